@@ -1,0 +1,4 @@
+//! Acceleration structures: boxes and the BVH shared by both levels of the scene.
+
+pub mod aabb;
+pub mod bvh;

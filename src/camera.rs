@@ -1,0 +1,115 @@
+//! Pinhole cameras of the course format.
+//!
+//! Default type: `Position`, `Gaze`, `Up`, `NearPlane` "l r b t", `NearDistance`,
+//! `ImageResolution` "w h", `ImageName`. `_type: lookAt`: `GazePoint` and `FovY` (vertical, degrees)
+//! instead of `Gaze` and `NearPlane`, symmetric near plane with aspect w/h. Basis: w = -gaze,
+//! u = up x w, v = w x u; `_handedness: left` flips u. Pixel (i, j) has its centre at image
+//! coordinates (i + 0.5, j + 0.5), row 0 at the top.
+
+use crate::geometry::Ray;
+use glam::Vec3;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Camera {
+    pub image_name: String,
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub position: Vec3,
+    pub u: Vec3,
+    pub v: Vec3,
+    pub w: Vec3,
+    /// Near plane extents `[left, right, bottom, top]` at `near_distance`.
+    pub near_plane: [f32; 4],
+    pub near_distance: f32,
+}
+
+impl Camera {
+    /// Builds the camera basis; `None` when gaze is zero or parallel to up.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        image_name: String,
+        (width, height): (u32, u32),
+        position: Vec3,
+        gaze: Vec3,
+        up: Vec3,
+        near_plane: [f32; 4],
+        near_distance: f32,
+        left_handed: bool,
+    ) -> Option<Camera> {
+        let w = (-gaze).try_normalize()?;
+        let mut u = up.cross(w).try_normalize()?;
+        if left_handed {
+            u = -u;
+        }
+        let v = w.cross(u);
+        Some(Camera { image_name, width, height, samples: 1, position, u, v, w, near_plane, near_distance })
+    }
+
+    /// The near plane of a `lookAt` camera: symmetric, vertical field of view `fovy_degrees`.
+    pub fn look_at_near_plane(fovy_degrees: f32, near_distance: f32, (width, height): (u32, u32)) -> [f32; 4] {
+        let top = near_distance * (fovy_degrees.to_radians() * 0.5).tan();
+        let right = top * width as f32 / height.max(1) as f32;
+        [-right, right, -top, top]
+    }
+
+    /// The primary ray through image position `(x, y)` (pixel units, origin at the top-left corner).
+    #[inline]
+    pub fn ray(&self, x: f32, y: f32) -> Ray {
+        let [l, r, b, t] = self.near_plane;
+        let su = l + (r - l) * x / self.width as f32;
+        let sv = t - (t - b) * y / self.height as f32;
+        let dir = -self.w * self.near_distance + self.u * su + self.v * sv;
+        Ray::new(self.position, dir.normalize())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cam(left: bool) -> Camera {
+        Camera::new("a.png".into(), (100, 50), Vec3::ZERO, -Vec3::Z, Vec3::Y, [-2.0, 2.0, -1.0, 1.0], 1.0, left)
+            .unwrap()
+    }
+
+    #[test]
+    fn centre_and_corner_rays() {
+        let c = cam(false);
+        let centre = c.ray(50.0, 25.0);
+        assert!((centre.d - -Vec3::Z).length() < 1e-6);
+        // Top-left corner of the image is at (l, t) on the near plane.
+        let corner = c.ray(0.0, 0.0);
+        assert!((corner.d - Vec3::new(-2.0, 1.0, -1.0).normalize()).length() < 1e-6);
+        // First pixel centre.
+        let p = c.ray(0.5, 0.5);
+        assert!((p.d - Vec3::new(-2.0 + 0.02, 1.0 - 0.02, -1.0).normalize()).length() < 1e-6);
+    }
+
+    #[test]
+    fn left_handed_flips_u_and_up_is_reorthogonalised() {
+        let c = cam(true);
+        assert!(c.ray(0.0, 25.0).d.x > 0.0);
+        let tilted = Camera::new(
+            "a".into(),
+            (10, 10),
+            Vec3::ZERO,
+            -Vec3::Z,
+            Vec3::new(0.0, 1.0, 0.5),
+            [-1.0, 1.0, -1.0, 1.0],
+            1.0,
+            false,
+        )
+        .unwrap();
+        assert!(tilted.v.dot(tilted.w).abs() < 1e-6);
+        assert!((tilted.v - Vec3::Y).length() < 1e-6);
+    }
+
+    #[test]
+    fn degenerate_gaze_is_refused_and_look_at_plane() {
+        assert!(Camera::new("a".into(), (1, 1), Vec3::ZERO, Vec3::ZERO, Vec3::Y, [0.0; 4], 1.0, false).is_none());
+        assert!(Camera::new("a".into(), (1, 1), Vec3::ZERO, Vec3::Y, Vec3::Y, [0.0; 4], 1.0, false).is_none());
+        let p = Camera::look_at_near_plane(90.0, 1.0, (200, 100));
+        assert!((p[3] - 1.0).abs() < 1e-6 && (p[1] - 2.0).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,199 @@
+//! Triangle meshes: shared, immutable geometry with its own BVH in object space.
+//!
+//! A mesh owns its vertex positions, optional per-vertex shading normals (smooth shading: the
+//! area-weighted average of the faces around each vertex, or the normals a PLY file carries), and
+//! its triangles stored in BVH leaf order next to a precomputed intersection layout. Mesh objects
+//! and every `MeshInstance` of them hold an `Arc<Mesh>`: instancing never copies triangles.
+
+use super::Tolerance;
+use super::triangle::TriAccel;
+use crate::accel::aabb::Aabb;
+use crate::accel::bvh::Bvh;
+use glam::Vec3;
+
+/// How a mesh's shading normal is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shading {
+    Flat,
+    Smooth,
+}
+
+#[derive(Debug)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    /// Per-vertex unit shading normals, when smooth.
+    pub normals: Option<Vec<Vec3>>,
+    /// Vertex indices, in BVH slot order.
+    pub tris: Vec<[u32; 3]>,
+    accel: Vec<TriAccel>,
+    pub bvh: Bvh,
+}
+
+/// A hit on a mesh: distance, triangle slot and barycentrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshHit {
+    pub t: f32,
+    pub slot: u32,
+    pub u: f32,
+    pub v: f32,
+}
+
+impl Mesh {
+    /// Builds a mesh. Triangles of zero area (or with non-finite vertices) are dropped; the count
+    /// of dropped ones is returned so the loader can warn. Indices must be in range (the loader
+    /// checks them); out-of-range triangles are dropped too rather than panicking.
+    pub fn new(
+        positions: Vec<Vec3>,
+        tris: Vec<[u32; 3]>,
+        shading: Shading,
+        vertex_normals: Option<Vec<Vec3>>,
+    ) -> (Mesh, usize) {
+        let n = positions.len();
+        let before = tris.len();
+        let tris: Vec<[u32; 3]> = tris
+            .into_iter()
+            .filter(|t| {
+                t.iter().all(|&i| (i as usize) < n) && {
+                    let [a, b, c] = t.map(|i| positions[i as usize]);
+                    let cross = (b - a).cross(c - a);
+                    cross.length_squared() > 0.0 && cross.is_finite()
+                }
+            })
+            .collect();
+        let dropped = before - tris.len();
+        let normals = match (shading, vertex_normals) {
+            (_, Some(given)) if given.len() == n => Some(given.into_iter().map(|v| v.normalize_or_zero()).collect()),
+            (Shading::Smooth, _) => Some(area_weighted_normals(&positions, &tris)),
+            (Shading::Flat, _) => None,
+        };
+        let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
+        let bvh = Bvh::build(&boxes);
+        let tris: Vec<[u32; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
+        let accel = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                TriAccel::new(a, b, c)
+            })
+            .collect();
+        (Mesh { positions, normals, tris, accel, bvh }, dropped)
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    /// The closest hit with `t < tmax`.
+    #[inline]
+    pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<MeshHit> {
+        let mut best = None;
+        self.bvh.traverse(o, d, tmax, |first, count, tmax| {
+            for slot in first..first + count {
+                if let Some((t, u, v)) = self.accel[slot].intersect(o, d, *tmax, tol) {
+                    *tmax = t;
+                    best = Some(MeshHit { t, slot: slot as u32, u, v });
+                }
+            }
+            false
+        });
+        best
+    }
+
+    /// Whether anything lies on the ray before `tmax`.
+    #[inline]
+    pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
+        let mut hit = false;
+        self.bvh.traverse(o, d, tmax, |first, count, tmax| {
+            hit = (first..first + count).any(|slot| self.accel[slot].intersect(o, d, *tmax, tol).is_some());
+            hit
+        });
+        hit
+    }
+
+    /// Object-space geometric normal (unit, counter-clockwise front) and shading normal at a hit.
+    #[inline]
+    pub fn normals_at(&self, hit: &MeshHit) -> (Vec3, Vec3) {
+        let slot = hit.slot as usize;
+        let ng = self.accel[slot].normal().normalize();
+        let ns = match &self.normals {
+            Some(vn) => {
+                let [a, b, c] = self.tris[slot].map(|i| vn[i as usize]);
+                let n = a * (1.0 - hit.u - hit.v) + b * hit.u + c * hit.v;
+                let n = n.normalize_or_zero();
+                if n == Vec3::ZERO { ng } else { n }
+            }
+            None => ng,
+        };
+        (ng, ns)
+    }
+}
+
+/// Per-vertex normals as the sum of adjacent face normals weighted by face area.
+pub fn area_weighted_normals(positions: &[Vec3], tris: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut acc = vec![Vec3::ZERO; positions.len()];
+    for t in tris {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let n = (b - a).cross(c - a); // length = 2 * area
+        for &i in t {
+            acc[i as usize] += n;
+        }
+    }
+    acc.into_iter().map(|n| n.normalize_or_zero()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unit quad in z = 0 split into two triangles, plus a degenerate one.
+    fn quad() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y, Vec3::new(2.0, 0.0, 0.0)];
+        (p, vec![[0, 1, 2], [0, 2, 3], [0, 1, 4]])
+    }
+
+    #[test]
+    fn degenerate_triangles_are_dropped_and_counted() {
+        let (p, t) = quad();
+        let (mesh, dropped) = Mesh::new(p, t, Shading::Flat, None);
+        assert_eq!((mesh.triangle_count(), dropped), (2, 1));
+    }
+
+    #[test]
+    fn closest_hit_and_occlusion() {
+        let (p, t) = quad();
+        let (mesh, _) = Mesh::new(p, t, Shading::Flat, None);
+        let tol = Tolerance::new(1e-6);
+        let h = mesh.intersect(Vec3::new(0.3, 0.6, 1.0), -Vec3::Z, f32::INFINITY, tol).unwrap();
+        assert!((h.t - 1.0).abs() < 1e-6);
+        assert!(mesh.occluded(Vec3::new(0.3, 0.6, 1.0), -Vec3::Z, 2.0, tol));
+        assert!(!mesh.occluded(Vec3::new(0.3, 0.6, 1.0), -Vec3::Z, 0.5, tol));
+        assert!(mesh.intersect(Vec3::new(1.3, 0.6, 1.0), -Vec3::Z, f32::INFINITY, tol).is_none());
+        let (ng, ns) = mesh.normals_at(&h);
+        assert_eq!(ng, Vec3::Z);
+        assert_eq!(ns, Vec3::Z);
+    }
+
+    #[test]
+    fn smooth_normals_weight_faces_by_area() {
+        // Vertex 0 is shared by a big face in z=0 (normal +z) and a small one in x=0 (normal +x).
+        let p = vec![Vec3::ZERO, Vec3::X * 2.0, Vec3::Y * 2.0, Vec3::Y * 0.5, Vec3::Z * 0.5];
+        let n = area_weighted_normals(&p, &[[0, 1, 2], [0, 3, 4]]);
+        let expected = Vec3::new(0.25, 0.0, 4.0).normalize();
+        assert!((n[0] - expected).length() < 1e-6, "{:?}", n[0]);
+        assert_eq!(n[1], Vec3::Z);
+    }
+
+    #[test]
+    fn smooth_shading_interpolates_vertex_normals() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        let vn = vec![Vec3::Z, Vec3::X, Vec3::Z];
+        let (mesh, _) = Mesh::new(p, vec![[0, 1, 2]], Shading::Smooth, Some(vn));
+        let h = mesh.intersect(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z, f32::INFINITY, Tolerance::new(1e-6)).unwrap();
+        let (_, ns) = mesh.normals_at(&h);
+        assert!((ns - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5);
+    }
+}

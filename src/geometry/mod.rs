@@ -1,0 +1,43 @@
+//! Shapes and how rays meet them: rays, triangles, spheres, planes, meshes, and the transformed
+//! objects (instances) that the top-level BVH holds.
+
+pub mod mesh;
+pub mod object;
+pub mod plane;
+pub mod sphere;
+pub mod transform;
+pub mod triangle;
+
+use glam::Vec3;
+
+/// A ray `o + t*d`. `d` need not be unit length in object space; world rays are normalised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ray {
+    pub o: Vec3,
+    pub d: Vec3,
+}
+
+impl Ray {
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        Ray { o, d }
+    }
+    #[inline]
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.o + self.d * t
+    }
+}
+
+/// The tolerances of intersection tests, from the scene's `IntersectionTestEpsilon`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Hits closer than this along the ray are ignored.
+    pub t_min: f32,
+    /// Barycentric slack: a hit this far outside an edge still counts (closes cracks between triangles).
+    pub edge: f32,
+}
+
+impl Tolerance {
+    pub fn new(eps: f32) -> Self {
+        Tolerance { t_min: eps, edge: eps }
+    }
+}

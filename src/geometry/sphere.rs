@@ -1,0 +1,67 @@
+//! Ray-sphere intersection in the sphere's own space (transformed spheres are ellipsoids in the
+//! world; the object transform brings the ray here, and `t` keeps its meaning because the
+//! direction is not renormalised).
+
+use super::Tolerance;
+use glam::Vec3;
+
+/// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere.
+#[inline]
+pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
+    let oc = o - center;
+    let a = d.length_squared();
+    let b = oc.dot(d);
+    let c = oc.length_squared() - radius * radius;
+    let disc = b * b - a * c;
+    if disc < 0.0 || a == 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    // Numerically stable roots.
+    let q = -b - s.copysign(b);
+    let (mut t0, mut t1) = (q / a, if q != 0.0 { c / q } else { -b / a });
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    if t0 > tol.t_min && t0 < tmax {
+        Some(t0)
+    } else if t1 > tol.t_min && t1 < tmax {
+        Some(t1)
+    } else {
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TOL: Tolerance = Tolerance { t_min: 1e-4, edge: 0.0 };
+
+    #[test]
+    fn front_hit_inside_hit_and_misses() {
+        let c = Vec3::new(0.0, 0.0, -5.0);
+        let d = Vec3::new(0.0, 0.0, -1.0);
+        assert!((intersect_sphere(c, 1.0, Vec3::ZERO, d, 100.0, TOL).unwrap() - 4.0).abs() < 1e-5);
+        // From the centre, the far side.
+        assert!((intersect_sphere(c, 1.0, c, d, 100.0, TOL).unwrap() - 1.0).abs() < 1e-5);
+        assert!(intersect_sphere(c, 1.0, Vec3::new(2.0, 0.0, 0.0), d, 100.0, TOL).is_none());
+        assert!(intersect_sphere(c, 1.0, Vec3::ZERO, -d, 100.0, TOL).is_none());
+        assert!(intersect_sphere(c, 1.0, Vec3::ZERO, d, 3.0, TOL).is_none());
+    }
+
+    #[test]
+    fn unnormalised_direction_keeps_t_meaning_and_tangent_counts() {
+        let c = Vec3::new(0.0, 0.0, -5.0);
+        let t = intersect_sphere(c, 1.0, Vec3::ZERO, Vec3::new(0.0, 0.0, -2.0), 100.0, TOL).unwrap();
+        assert!((t - 2.0).abs() < 1e-5);
+        assert!(intersect_sphere(c, 1.0, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, -1.0), 100.0, TOL).is_some());
+    }
+
+    #[test]
+    fn leaving_a_surface_the_ray_starts_on_is_not_a_hit_at_zero() {
+        // A ray starting on the surface going outwards must not hit it again at t ~ 0.
+        let o = Vec3::new(0.0, 0.0, 1.0);
+        assert!(intersect_sphere(Vec3::ZERO, 1.0, o, Vec3::Z, 100.0, TOL).is_none());
+    }
+}

@@ -1,0 +1,96 @@
+//! The course's recursive ray tracing model (HW1-HW3).
+//!
+//! At a hit: `L = ka*Ia + sum over visible point lights of (kd*max(0, n.l) + ks*max(0, n.h)^p) * I/d^2`,
+//! plus, below `MaxRecursionDepth` bounces, `km * L(reflected)` for mirrors, `Fr * km * L(reflected)`
+//! for conductors, and `Fr * L(reflected) + (1 - Fr) * L(refracted)` for dielectrics (total
+//! internal reflection keeps only the reflected part). Light travelling a distance `x` inside a
+//! dielectric is attenuated by `exp(-c*x)` (Beer's law). Camera rays that hit nothing see the
+//! background colour; secondary rays that hit nothing bring back black. Normals are turned to
+//! face the incoming ray; secondary rays start `ShadowRayEpsilon` off the surface along the
+//! geometric normal, on the side they leave towards.
+
+use super::RayStats;
+use crate::geometry::Ray;
+use crate::light::Light;
+use crate::material::{MaterialKind, fresnel};
+use crate::scene::Scene;
+use glam::Vec3;
+
+/// Radiance arriving along a camera ray.
+pub fn camera_ray(scene: &Scene, ray: &Ray, stats: &mut RayStats) -> Vec3 {
+    trace(scene, ray, 0, None, stats)
+}
+
+#[inline]
+fn reflect(d: Vec3, n: Vec3) -> Vec3 {
+    d - 2.0 * d.dot(n) * n
+}
+
+/// `medium` is the absorption coefficient of the dielectric the ray travels through, if any.
+fn trace(scene: &Scene, ray: &Ray, depth: u32, medium: Option<Vec3>, stats: &mut RayStats) -> Vec3 {
+    stats.rays += 1;
+    let Some(hit) = scene.intersect(ray, f32::INFINITY) else {
+        return if depth == 0 { scene.settings.background } else { Vec3::ZERO };
+    };
+    let it = scene.interaction(ray, &hit);
+    let m = &scene.materials[it.material as usize];
+    let wo = -ray.d;
+    let front = it.ng.dot(wo) >= 0.0;
+    let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
+    let eps = scene.settings.shadow_epsilon;
+    let above = it.p + ng * eps;
+
+    let mut l = m.ambient * scene.ambient;
+    for light in &scene.lights {
+        match *light {
+            Light::Point { position, intensity } => {
+                let to = position - above;
+                let d2 = to.length_squared();
+                let dist = d2.sqrt();
+                let wi = to / dist;
+                if ns.dot(wi) <= 0.0 {
+                    continue;
+                }
+                stats.shadow_rays += 1;
+                if scene.occluded(&Ray::new(above, wi), dist) {
+                    continue;
+                }
+                l += m.blinn_phong(ns, wo, wi, intensity / d2);
+            }
+        }
+    }
+
+    if depth < scene.settings.max_recursion_depth {
+        let reflected = || Ray::new(above, reflect(ray.d, ns).normalize());
+        match m.kind {
+            MaterialKind::Plain => {}
+            MaterialKind::Mirror => {
+                l += m.mirror * trace(scene, &reflected(), depth + 1, medium, stats);
+            }
+            MaterialKind::Conductor { eta, k } => {
+                let fr = fresnel::conductor(ns.dot(wo), eta, k);
+                l += m.mirror * fr * trace(scene, &reflected(), depth + 1, medium, stats);
+            }
+            MaterialKind::Dielectric { eta, absorption } => {
+                let (n1, n2) = if front { (1.0, eta) } else { (eta, 1.0) };
+                let cos_i = ns.dot(wo).max(0.0);
+                match fresnel::dielectric(cos_i, n1, n2) {
+                    Some((fr, cos_t)) => {
+                        let ratio = n1 / n2;
+                        let t_dir = (ray.d * ratio + ns * (ratio * cos_i - cos_t)).normalize();
+                        let refracted = Ray::new(it.p - ng * eps, t_dir);
+                        // Entering the object puts the ray in its medium; leaving puts it in air.
+                        let inner = if front { Some(absorption) } else { None };
+                        l += fr * trace(scene, &reflected(), depth + 1, medium, stats);
+                        l += (1.0 - fr) * trace(scene, &refracted, depth + 1, inner, stats);
+                    }
+                    None => l += trace(scene, &reflected(), depth + 1, medium, stats),
+                }
+            }
+        }
+    }
+    if let Some(c) = medium {
+        l *= (-c * hit.t).exp();
+    }
+    l
+}

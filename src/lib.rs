@@ -1,0 +1,22 @@
+//! glint: a ray tracer for the scene format of METU's CENG795 Advanced Ray Tracing course.
+//!
+//! The pipeline, one verb per stage: a scene file is **read** into a generic tree
+//! ([`scene::tree`]), **loaded** into a typed description ([`scene::desc::SceneDesc`]), **built** into
+//! an immutable, shareable [`scene::Scene`] (meshes read, BVHs built), and **rendered** per camera
+//! ([`render`]) into images that the caller writes ([`image`]).
+//!
+//! The library never prints and never exits: everything returns [`error::Result`], warnings are
+//! returned as values, and progress is reported through a callback.
+
+pub mod accel;
+pub mod camera;
+pub mod error;
+pub mod geometry;
+pub mod image;
+pub mod integrator;
+pub mod light;
+pub mod material;
+pub mod render;
+pub mod scene;
+
+pub use error::{Diagnostic, Error, Result};

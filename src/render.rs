@@ -1,0 +1,74 @@
+//! Rendering one camera of a scene into a film, tiles in parallel on the current rayon pool.
+//!
+//! Each pixel depends only on the scene and its own coordinates, so the image is the same whatever
+//! the number of threads or the order tiles finish in.
+
+use crate::image::{RgbImage, to_u8};
+use crate::integrator::{RayStats, whitted};
+use crate::scene::Scene;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Edge of a square tile in pixels.
+pub const TILE: u32 = 32;
+
+/// Linear radiance per pixel, row-major from the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<Vec3>,
+}
+
+impl Film {
+    /// 8 bits per channel: clamp to [0, 255] and round to nearest, no gamma (the course's rule).
+    pub fn to_rgb8(&self) -> RgbImage {
+        let mut img = RgbImage::new(self.width, self.height);
+        for (out, p) in img.data.chunks_exact_mut(3).zip(&self.pixels) {
+            out.copy_from_slice(&[to_u8(p.x), to_u8(p.y), to_u8(p.z)]);
+        }
+        img
+    }
+}
+
+/// Renders camera `camera` of `scene`. `progress(pixels)` is called as tiles finish, from any thread.
+pub fn render(scene: &Scene, camera: usize, progress: &(dyn Fn(u64) + Sync)) -> (Film, RayStats) {
+    let cam = &scene.cameras[camera];
+    let (w, h) = (cam.width, cam.height);
+    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    let tiles: Vec<(Vec<Vec3>, RayStats)> = (0..tx * ty)
+        .into_par_iter()
+        .map(|t| {
+            let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
+            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let mut stats = RayStats::default();
+            let mut px = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
+                    let mut c = whitted::camera_ray(scene, &ray, &mut stats);
+                    if !c.is_finite() {
+                        stats.bad_samples += 1;
+                        c = Vec3::ZERO;
+                    }
+                    px.push(c);
+                }
+            }
+            progress(px.len() as u64);
+            (px, stats)
+        })
+        .collect();
+    let mut film = Film { width: w, height: h, pixels: vec![Vec3::ZERO; (w * h) as usize] };
+    let mut stats = RayStats::default();
+    for (t, (px, s)) in tiles.iter().enumerate() {
+        let t = t as u32;
+        let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
+        let tw = (x0 + TILE).min(w) - x0;
+        for (k, row) in px.chunks_exact(tw as usize).enumerate() {
+            let start = ((y0 + k as u32) * w + x0) as usize;
+            film.pixels[start..start + tw as usize].copy_from_slice(row);
+        }
+        stats.merge(s);
+    }
+    (film, stats)
+}

@@ -1,0 +1,76 @@
+//! `SceneDesc`: the scene as written, typed and checked, defaults applied and ids resolved, but with
+//! no heavy work done yet (PLY files are named, not read; no BVH). `build` turns it into a `Scene`.
+
+use crate::camera::Camera;
+use crate::error::Diagnostic;
+use crate::geometry::mesh::Shading;
+use crate::geometry::plane::Plane;
+use crate::light::Light;
+use crate::material::Material;
+use glam::{DMat4, Vec3};
+use std::path::PathBuf;
+
+/// Scene-wide settings with the defaults of the course.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    pub background: Vec3,
+    /// Offset of secondary-ray origins along the normal (`ShadowRayEpsilon`, default 1e-3).
+    pub shadow_epsilon: f32,
+    /// Tolerance of intersection tests (`IntersectionTestEpsilon`, default 1e-6).
+    pub intersection_epsilon: f32,
+    /// Bounces off mirrors, conductors and dielectrics (`MaxRecursionDepth`).
+    pub max_recursion_depth: u32,
+}
+
+/// Where a mesh's triangles come from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GeometrySource {
+    /// Triangles given in the scene file, with the vertices they use (compacted, 0-based).
+    Inline { positions: Vec<Vec3>, triangles: Vec<[u32; 3]> },
+    /// A PLY file (absolute or relative to the working directory once resolved).
+    Ply(PathBuf),
+}
+
+/// One unique piece of triangle geometry, shared by every object that shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeometryDesc {
+    pub source: GeometrySource,
+    pub shading: Shading,
+    /// Where it was defined, for messages (`Objects.Mesh[2]`).
+    pub origin: String,
+}
+
+/// A Mesh or MeshInstance placed in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshObjectDesc {
+    pub geometry: usize,
+    pub material: u32,
+    pub world_from_object: DMat4,
+    /// Translation over the shutter interval (`MotionBlur`).
+    pub motion: Vec3,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereDesc {
+    pub center: Vec3,
+    pub radius: f32,
+    pub material: u32,
+    pub world_from_object: DMat4,
+    pub motion: Vec3,
+}
+
+#[derive(Debug, Clone)]
+pub struct SceneDesc {
+    pub file: PathBuf,
+    pub settings: Settings,
+    pub cameras: Vec<Camera>,
+    pub ambient: Vec3,
+    pub lights: Vec<Light>,
+    pub materials: Vec<Material>,
+    pub geometries: Vec<GeometryDesc>,
+    pub meshes: Vec<MeshObjectDesc>,
+    pub spheres: Vec<SphereDesc>,
+    pub planes: Vec<Plane>,
+    /// Things that did not stop loading but deserve a word (unknown keys, ignored features).
+    pub warnings: Vec<Diagnostic>,
+}

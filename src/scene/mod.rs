@@ -1,0 +1,11 @@
+//! Scenes: reading files into a tree, loading the tree into a description, and building the
+//! renderable [`Scene`].
+
+pub mod build;
+pub mod desc;
+pub mod json;
+pub mod load;
+pub mod ply;
+pub mod tree;
+
+pub use build::{GeometryCache, Hit, Interaction, Scene, build};
