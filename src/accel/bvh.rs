@@ -251,16 +251,28 @@ impl Ctx<'_> {
     }
 }
 
+/// Node boxes are grown by a relative hair so that no box is flat: a ray with a zero direction
+/// component that lies exactly in a face plane of a flat box (an axis-aligned triangle seen
+/// edge-on along an axis) then still enters it.
+fn padded(b: &Aabb) -> Aabb {
+    let pad = (b.min.abs().max(b.max.abs()) + b.extent()) * 1e-6 + Vec3::splat(1e-30);
+    Aabb::new(b.min - pad, b.max + pad)
+}
+
 fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
     let at = out.len();
     match node {
-        BuildNode::Leaf { bounds, start, count } => out.push(BvhNode {
-            min: bounds.min.into(),
-            index: *start as u32,
-            max: bounds.max.into(),
-            count: *count as u32,
-        }),
+        BuildNode::Leaf { bounds, start, count } => {
+            let bounds = padded(bounds);
+            out.push(BvhNode {
+                min: bounds.min.into(),
+                index: *start as u32,
+                max: bounds.max.into(),
+                count: *count as u32,
+            })
+        }
         BuildNode::Inner { bounds, children } => {
+            let bounds = padded(bounds);
             out.push(BvhNode { min: bounds.min.into(), index: 0, max: bounds.max.into(), count: 0 });
             flatten(&children[0], out);
             out[at].index = out.len() as u32;
