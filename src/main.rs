@@ -5,6 +5,7 @@
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glint::image::{self, read_png, write_png};
+use glint::render::Quantize;
 use glint::scene::desc::SceneDesc;
 use glint::scene::{GeometryCache, build, load};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -48,6 +49,17 @@ struct RenderArgs {
     /// No progress bars and no per-image lines; errors and warnings are still shown.
     #[arg(short, long)]
     quiet: bool,
+    /// How linear values become 8-bit levels after clamping to [0, 255]: `truncate` (drop the
+    /// fraction; matches the course's reference images) or `round` (to nearest, as the assignment
+    /// texts say).
+    #[arg(long, value_enum, default_value_t = QuantizeArg::Truncate)]
+    quantize: QuantizeArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum QuantizeArg {
+    Truncate,
+    Round,
 }
 
 #[derive(Args)]
@@ -182,7 +194,11 @@ fn render_one(file: &Path, args: &RenderArgs, cache: &GeometryCache) -> anyhow::
         let (film, stats) = glint::render::render(&scene, ci, &|n| bar.inc(n));
         let render_s = t3.elapsed().as_secs_f64();
         bar.finish_and_clear();
-        write_png(&out, &film.to_rgb8())?;
+        let q = match args.quantize {
+            QuantizeArg::Truncate => Quantize::Truncate,
+            QuantizeArg::Round => Quantize::Round,
+        };
+        write_png(&out, &film.to_rgb8(q))?;
         if stats.bad_samples > 0 {
             eprintln!(
                 "warning: {}: {} sample(s) were NaN or infinite and were set to black",
