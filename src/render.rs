@@ -60,7 +60,10 @@ mod tests {
     #[test]
     fn quantization_clamps_and_truncates_or_rounds() {
         let t = Quantize::Truncate;
-        assert_eq!([t.apply(-1.0), t.apply(0.99), t.apply(254.9), t.apply(1e9), t.apply(f32::NAN)], [0, 0, 254, 255, 0]);
+        assert_eq!(
+            [t.apply(-1.0), t.apply(0.99), t.apply(254.9), t.apply(1e9), t.apply(f32::NAN)],
+            [0, 0, 254, 255, 0]
+        );
         let r = Quantize::Round;
         assert_eq!([r.apply(-1.0), r.apply(0.5), r.apply(254.4), r.apply(254.6), r.apply(1e9)], [0, 1, 254, 255, 255]);
     }

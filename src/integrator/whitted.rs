@@ -39,12 +39,19 @@ fn trace(scene: &Scene, ray: &Ray, depth: u32, medium: Option<Vec3>, stats: &mut
     let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
     let eps = scene.settings.shadow_epsilon;
     let above = it.p + ng * eps;
+    // Shadow rays leave along the shading normal: on smooth meshes near the terminator, leaving
+    // along the geometric normal makes them hit the neighbouring faces (the course references
+    // match this choice by 15 to 18 dB on the smooth HW1 scenes).
+    let sh_origin = it.p + ns * eps;
 
-    let mut l = m.ambient * scene.ambient;
+    // The inner side of a dielectric gets no ambient term (the HW1 glass references match this
+    // by 20 dB over adding it); other surfaces a ray meets inside a medium do.
+    let inner_side = medium.is_some() && matches!(m.kind, MaterialKind::Dielectric { .. });
+    let mut l = if inner_side { Vec3::ZERO } else { m.ambient * scene.ambient };
     for light in &scene.lights {
         match *light {
             Light::Point { position, intensity } => {
-                let to = position - above;
+                let to = position - sh_origin;
                 let d2 = to.length_squared();
                 let dist = d2.sqrt();
                 let wi = to / dist;
@@ -52,7 +59,7 @@ fn trace(scene: &Scene, ray: &Ray, depth: u32, medium: Option<Vec3>, stats: &mut
                     continue;
                 }
                 stats.shadow_rays += 1;
-                if scene.occluded(&Ray::new(above, wi), dist) {
+                if scene.occluded(&Ray::new(sh_origin, wi), dist) {
                     continue;
                 }
                 l += m.blinn_phong(ns, wo, wi, intensity / d2);
