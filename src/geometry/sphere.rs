@@ -8,7 +8,9 @@ use glam::Vec3;
 /// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere.
 #[inline]
 pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
-    let oc = o - center;
+    // In f64: silhouettes are decided by a discriminant near zero, where f32 loses pixels.
+    let (oc, d) = ((o - center).as_dvec3(), d.as_dvec3());
+    let radius = radius as f64;
     let a = d.length_squared();
     let b = oc.dot(d);
     let c = oc.length_squared() - radius * radius;
@@ -23,10 +25,11 @@ pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, 
     if t0 > t1 {
         std::mem::swap(&mut t0, &mut t1);
     }
-    if t0 > tol.t_min && t0 < tmax {
-        Some(t0)
-    } else if t1 > tol.t_min && t1 < tmax {
-        Some(t1)
+    let (t_min, tmax) = (tol.t_min as f64, tmax as f64);
+    if t0 > t_min && t0 < tmax {
+        Some(t0 as f32)
+    } else if t1 > t_min && t1 < tmax {
+        Some(t1 as f32)
     } else {
         None
     }

@@ -1,0 +1,106 @@
+//! The `glint` binary: exit codes, output files and messages.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn glint() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_glint"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("glint-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+#[test]
+fn render_writes_the_image_and_a_summary_line() {
+    let out = temp_dir("render");
+    let r = glint()
+        .args(["render", "--quiet"])
+        .arg(repo("tests/scenes/two_spheres_small.json"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(out.join("small.png").is_file());
+    let r = glint()
+        .arg("render")
+        .arg(repo("tests/scenes/two_spheres_small.json"))
+        .arg("--output-dir")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(stdout.contains("64x64") && stdout.contains("Mrays/s"), "{stdout}");
+    // No temporary files left behind.
+    let names: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
+#[test]
+fn bad_scene_exits_1_with_file_line_and_path_and_writes_nothing() {
+    let out = temp_dir("bad");
+    let scene = out.join("bad.json");
+    std::fs::write(
+        &scene,
+        r#"{"Scene": {
+  "Cameras": {"Camera": {"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
+     "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "bad.png"}},
+  "Materials": {"Material": {"_id": "1"}},
+  "VertexData": {"_data": "0 0 -2 1 0 -2 0 1 -2"},
+  "Objects": {"Mesh": {"_id": "1", "Material": "7", "Faces": {"_data": "1 2 3"}}}
+}}"#,
+    )
+    .unwrap();
+    let r = glint().arg("render").arg(&scene).arg("-o").arg(&out).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("bad.json:6:")
+            && err.contains("Objects.Mesh.Material")
+            && err.contains("unknown material id \"7\""),
+        "{err}"
+    );
+    assert!(err.contains("defined material ids: 1"), "{err}");
+    assert!(!out.join("bad.png").exists());
+}
+
+#[test]
+fn bad_command_line_exits_2() {
+    let r = glint().args(["render"]).output().unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    let r = glint().args(["render", "x.json", "--no-such-flag"]).output().unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    let r = glint().args(["--help"]).output().unwrap();
+    assert_eq!(r.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("Exit status"));
+}
+
+#[test]
+fn compare_reports_psnr_and_enforces_min_psnr() {
+    let out = temp_dir("compare");
+    glint()
+        .arg("render")
+        .arg("-q")
+        .arg(repo("tests/scenes/two_spheres_small.json"))
+        .arg("-o")
+        .arg(&out)
+        .status()
+        .unwrap();
+    let img = out.join("small.png");
+    let r = glint().arg("compare").arg(&img).arg(&img).arg("--min-psnr").arg("40").output().unwrap();
+    assert!(r.status.success());
+    assert!(String::from_utf8_lossy(&r.stdout).contains("PSNR inf dB"));
+    // Against a different image: the showcase is another size, which is an error (exit 1).
+    glint().arg("render").arg("-q").arg(repo("examples/showcase.json")).arg("-o").arg(&out).status().unwrap();
+    let r = glint().arg("compare").arg(&img).arg(out.join("showcase.png")).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("size"));
+}

@@ -1,0 +1,49 @@
+//! End-to-end renders of small scenes of our own with answers we can work out by hand.
+
+use glint::image::RgbImage;
+use glint::render::{Quantize, render};
+use glint::scene::{GeometryCache, build, load};
+use std::path::Path;
+
+fn render_scene(path: &str) -> RgbImage {
+    let desc = load::load_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).unwrap();
+    let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
+    render(&scene, 0, &|_| {}).0.to_rgb8(Quantize::Truncate)
+}
+
+#[test]
+fn background_ambient_and_direct_light_where_expected() {
+    let img = render_scene("tests/scenes/two_spheres_small.json");
+    assert_eq!((img.width, img.height), (64, 64));
+    // Top corner: nothing there but the background.
+    assert_eq!(img.get(0, 0), [10, 20, 30]);
+    // Centre: the red sphere's top-facing front, lit from above: ambient 10 plus diffuse.
+    let c = img.get(32, 30);
+    assert!(c[0] > 10 && c[1] == 0 && c[2] == 0, "{c:?}");
+    // Below it: the big green sphere (ground). The red sphere's shadow falls just behind it as
+    // seen from the camera (rows 39-41 of column 32: the light at (0,4,0) through the centre
+    // (0,0,-5) meets the ground at z = -6.9), where only the ambient term (10) remains.
+    let shadow = img.get(32, 40);
+    let lit = img.get(32, 63);
+    assert_eq!(shadow, [0, 10, 0], "shadowed ground");
+    assert!(lit[1] > 10, "lit ground {lit:?}");
+}
+
+#[test]
+fn same_image_whatever_the_thread_count() {
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let a = one.install(|| render_scene("examples/showcase.json"));
+    let three = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+    let b = three.install(|| render_scene("examples/showcase.json"));
+    assert_eq!(a, b);
+}
+
+#[test]
+fn the_bundled_example_renders_every_material() {
+    let img = render_scene("examples/showcase.json");
+    // Something of every kind is visible: count distinct colours as a cheap sanity check.
+    let mut colours: Vec<[u8; 3]> = img.data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(colours.len() > 1000, "{} colours", colours.len());
+}
