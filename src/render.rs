@@ -53,22 +53,6 @@ impl Film {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn quantization_clamps_and_truncates_or_rounds() {
-        let t = Quantize::Truncate;
-        assert_eq!(
-            [t.apply(-1.0), t.apply(0.99), t.apply(254.9), t.apply(1e9), t.apply(f32::NAN)],
-            [0, 0, 254, 255, 0]
-        );
-        let r = Quantize::Round;
-        assert_eq!([r.apply(-1.0), r.apply(0.5), r.apply(254.4), r.apply(254.6), r.apply(1e9)], [0, 1, 254, 255, 255]);
-    }
-}
-
 /// Renders camera `camera` of `scene`. `progress(pixels)` is called as tiles finish, from any thread.
 pub fn render(scene: &Scene, camera: usize, progress: &(dyn Fn(u64) + Sync)) -> (Film, RayStats) {
     let cam = &scene.cameras[camera];
@@ -109,4 +93,20 @@ pub fn render(scene: &Scene, camera: usize, progress: &(dyn Fn(u64) + Sync)) -> 
         stats.merge(s);
     }
     (film, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantization_clamps_and_truncates_or_rounds() {
+        let t = Quantize::Truncate;
+        assert_eq!(
+            [t.apply(-1.0), t.apply(0.99), t.apply(254.9), t.apply(1e9), t.apply(f32::NAN)],
+            [0, 0, 254, 255, 0]
+        );
+        let r = Quantize::Round;
+        assert_eq!([r.apply(-1.0), r.apply(0.5), r.apply(254.4), r.apply(254.6), r.apply(1e9)], [0, 1, 254, 255, 255]);
+    }
 }
