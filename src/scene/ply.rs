@@ -1107,7 +1107,7 @@ mod tests {
 
     /// `cargo test --release -- --ignored --nocapture timing`
     #[test]
-    #[ignore]
+    #[ignore = "a timing run for release mode, not a correctness check"]
     fn timing_1m_vertices_2m_faces() {
         let side = 1000u32;
         let header = format!(
