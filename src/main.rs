@@ -5,6 +5,7 @@
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glint::image::{self, read_png, write_png};
+use glint::integrator::whitted::Options;
 use glint::render::Quantize;
 use glint::scene::desc::SceneDesc;
 use glint::scene::{GeometryCache, build, load};
@@ -49,6 +50,10 @@ struct RenderArgs {
     /// No progress bars and no per-image lines; errors and warnings are still shown.
     #[arg(short, long)]
     quiet: bool,
+    /// Back-face culling for camera rays (never for shadow rays or inside dielectrics): faster on
+    /// closed meshes; changes the image where open geometry is seen from behind.
+    #[arg(long)]
+    cull_backfaces: bool,
     /// How linear values become 8-bit levels after clamping to [0, 255]: `truncate` (drop the
     /// fraction; matches the course's reference images) or `round` (to nearest, as the assignment
     /// texts say).
@@ -191,7 +196,8 @@ fn render_one(file: &Path, args: &RenderArgs, cache: &GeometryCache) -> anyhow::
         );
         bar.set_prefix(cam.image_name.clone());
         let t3 = Instant::now();
-        let (film, stats) = glint::render::render(&scene, ci, &|n| bar.inc(n));
+        let opts = Options { cull_backfaces: args.cull_backfaces };
+        let (film, stats) = glint::render::render(&scene, ci, &opts, &|n| bar.inc(n));
         let render_s = t3.elapsed().as_secs_f64();
         bar.finish_and_clear();
         let q = match args.quantize {

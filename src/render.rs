@@ -4,6 +4,7 @@
 //! the number of threads or the order tiles finish in.
 
 use crate::image::{RgbImage, to_u8};
+use crate::integrator::whitted::Options;
 use crate::integrator::{RayStats, whitted};
 use crate::scene::Scene;
 use glam::Vec3;
@@ -53,8 +54,8 @@ impl Film {
     }
 }
 
-/// Renders camera `camera` of `scene`. `progress(pixels)` is called as tiles finish, from any thread.
-pub fn render(scene: &Scene, camera: usize, progress: &(dyn Fn(u64) + Sync)) -> (Film, RayStats) {
+/// Renders camera `camera` of `scene` with the integrator's options. `progress(pixels)` is called as tiles finish, from any thread.
+pub fn render(scene: &Scene, camera: usize, opts: &Options, progress: &(dyn Fn(u64) + Sync)) -> (Film, RayStats) {
     let cam = &scene.cameras[camera];
     let (w, h) = (cam.width, cam.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
@@ -68,7 +69,7 @@ pub fn render(scene: &Scene, camera: usize, progress: &(dyn Fn(u64) + Sync)) -> 
             for y in y0..y1 {
                 for x in x0..x1 {
                     let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
-                    let mut c = whitted::camera_ray(scene, &ray, &mut stats);
+                    let mut c = whitted::camera_ray(scene, &ray, opts, &mut stats);
                     if !c.is_finite() {
                         stats.bad_samples += 1;
                         c = Vec3::ZERO;

@@ -6,6 +6,7 @@
 //! `target/corpus/` and the PSNR and worst pixel are printed.
 
 use glint::image::{compare, diff_image, read_png, write_png};
+use glint::integrator::whitted::Options;
 use glint::render::{Quantize, render};
 use glint::scene::{GeometryCache, build, load};
 use std::collections::HashMap;
@@ -17,6 +18,7 @@ struct Row {
     reference: String,
     min_psnr: f64,
     max_share_percent: f64,
+    cull: bool,
 }
 
 fn table() -> Vec<Row> {
@@ -25,13 +27,16 @@ fn table() -> Vec<Row> {
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| {
             let f: Vec<&str> = l.split('\t').collect();
-            assert_eq!(f.len(), 5, "corpus.tsv: bad row {l:?}");
+            assert!(f.len() == 5 || f.len() == 6, "corpus.tsv: bad row {l:?}");
+            let flags = f.get(5).copied().unwrap_or("");
+            assert!(flags.is_empty() || flags == "cull", "corpus.tsv: unknown flag {flags:?}");
             Row {
                 scene: f[0].into(),
                 image: f[1].into(),
                 reference: f[2].into(),
                 min_psnr: f[3].parse().expect("min PSNR"),
                 max_share_percent: f[4].parse().expect("max share"),
+                cull: flags == "cull",
             }
         })
         .collect()
@@ -64,7 +69,8 @@ fn course_scenes_match_their_references() {
             let (scene, _) = build(&desc, &cache).unwrap_or_else(|e| panic!("{}: {e}", row.scene));
             let mut by_name = HashMap::new();
             for (i, cam) in scene.cameras.iter().enumerate() {
-                let (film, _) = render(&scene, i, &|_| {});
+                let opts = Options { cull_backfaces: row.cull };
+                let (film, _) = render(&scene, i, &opts, &|_| {});
                 by_name.insert(cam.image_name.clone(), film.to_rgb8(Quantize::default()));
             }
             images.insert(row.scene.clone(), by_name);

@@ -8,7 +8,7 @@ use std::path::Path;
 fn render_scene(path: &str) -> RgbImage {
     let desc = load::load_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).unwrap();
     let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
-    render(&scene, 0, &|_| {}).0.to_rgb8(Quantize::Truncate)
+    render(&scene, 0, &Default::default(), &|_| {}).0.to_rgb8(Quantize::Truncate)
 }
 
 #[test]

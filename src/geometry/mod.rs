@@ -34,10 +34,17 @@ pub struct Tolerance {
     pub t_min: f32,
     /// Barycentric slack: a hit this far outside an edge still counts (closes cracks between triangles).
     pub edge: f32,
+    /// Ignore surfaces whose front faces away from the ray (back-face culling).
+    pub cull_backfaces: bool,
 }
 
 impl Tolerance {
     pub fn new(eps: f32) -> Self {
-        Tolerance { t_min: eps, edge: eps }
+        Tolerance { t_min: eps, edge: eps, cull_backfaces: false }
+    }
+
+    /// The same tolerance with back-face culling on or off.
+    pub fn culling(self, cull_backfaces: bool) -> Self {
+        Tolerance { cull_backfaces, ..self }
     }
 }

@@ -15,7 +15,7 @@ impl Plane {
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
         let denom = self.normal.dot(d);
-        if denom == 0.0 {
+        if denom == 0.0 || (tol.cull_backfaces && denom > 0.0) {
             return None;
         }
         let t = (self.point - o).dot(self.normal) / denom;

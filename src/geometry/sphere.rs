@@ -28,7 +28,8 @@ pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, 
     let (t_min, tmax) = (tol.t_min as f64, tmax as f64);
     if t0 > t_min && t0 < tmax {
         Some(t0 as f32)
-    } else if t1 > t_min && t1 < tmax {
+    } else if t1 > t_min && t1 < tmax && !tol.cull_backfaces {
+        // The far root is where the ray leaves: the sphere's inner (back) side.
         Some(t1 as f32)
     } else {
         None
@@ -39,7 +40,7 @@ pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, 
 mod tests {
     use super::*;
 
-    const TOL: Tolerance = Tolerance { t_min: 1e-4, edge: 0.0 };
+    const TOL: Tolerance = Tolerance { t_min: 1e-4, edge: 0.0, cull_backfaces: false };
 
     #[test]
     fn front_hit_inside_hit_and_misses() {
@@ -51,6 +52,13 @@ mod tests {
         assert!(intersect_sphere(c, 1.0, Vec3::new(2.0, 0.0, 0.0), d, 100.0, TOL).is_none());
         assert!(intersect_sphere(c, 1.0, Vec3::ZERO, -d, 100.0, TOL).is_none());
         assert!(intersect_sphere(c, 1.0, Vec3::ZERO, d, 3.0, TOL).is_none());
+    }
+
+    #[test]
+    fn culling_ignores_the_inside() {
+        let c = Vec3::new(0.0, 0.0, -5.0);
+        assert!(intersect_sphere(c, 1.0, c, Vec3::Z, 100.0, TOL.culling(true)).is_none());
+        assert!(intersect_sphere(c, 1.0, Vec3::ZERO, -Vec3::Z, 100.0, TOL.culling(true)).is_some());
     }
 
     #[test]

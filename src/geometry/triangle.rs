@@ -23,12 +23,13 @@ impl TriAccel {
     }
 
     /// The hit distance and barycentrics (u at b, v at c) if the ray `o + t*d` meets the triangle
-    /// with `tol.t_min < t < tmax`. Both faces count.
+    /// with `tol.t_min < t < tmax`. Both faces count unless `tol.cull_backfaces`.
     #[inline(always)]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<(f32, f32, f32)> {
         let p = d.cross(self.e2);
         let det = self.e1.dot(p);
-        if det == 0.0 || !det.is_finite() {
+        // det = -d.n: negative when the ray meets the back face.
+        if det == 0.0 || !det.is_finite() || (tol.cull_backfaces && det < 0.0) {
             return None;
         }
         let inv = 1.0 / det;
@@ -51,7 +52,7 @@ impl TriAccel {
 mod tests {
     use super::*;
 
-    const TOL: Tolerance = Tolerance { t_min: 1e-6, edge: 1e-6 };
+    const TOL: Tolerance = Tolerance { t_min: 1e-6, edge: 1e-6, cull_backfaces: false };
 
     fn tri() -> TriAccel {
         TriAccel::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
@@ -84,6 +85,13 @@ mod tests {
         assert!(t.intersect(Vec3::new(0.5, 0.5, 1.0), down, 10.0, TOL).is_some()); // on the hypotenuse
         assert!(t.intersect(Vec3::new(0.0, 0.0, 1.0), down, 10.0, TOL).is_some()); // on a vertex
         assert!(t.intersect(Vec3::new(0.5, -1e-7, 1.0), down, 10.0, TOL).is_some()); // just outside
+    }
+
+    #[test]
+    fn culling_drops_back_faces_only() {
+        let cull = TOL.culling(true);
+        assert!(tri().intersect(Vec3::new(0.25, 0.25, 2.0), Vec3::new(0.0, 0.0, -1.0), 10.0, cull).is_some());
+        assert!(tri().intersect(Vec3::new(0.25, 0.25, -2.0), Vec3::new(0.0, 0.0, 1.0), 10.0, cull).is_none());
     }
 
     #[test]

@@ -183,10 +183,10 @@ fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, Optio
 }
 
 impl Scene {
-    /// The closest hit along the ray before `tmax`.
+    /// The closest hit along the ray before `tmax`; `cull` ignores back faces.
     #[inline]
-    pub fn intersect(&self, ray: &Ray, tmax: f32) -> Option<Hit> {
-        let tol = self.tolerance;
+    pub fn intersect(&self, ray: &Ray, tmax: f32, cull: bool) -> Option<Hit> {
+        let tol = self.tolerance.culling(cull);
         let mut best: Option<Hit> = None;
         let mut tmax = tmax;
         for (i, p) in self.planes.iter().enumerate() {
