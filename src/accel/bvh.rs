@@ -8,27 +8,61 @@
 //! stack: no allocation per ray. The BVH stores a permutation of the primitives; callers reorder
 //! their primitive arrays by [`Bvh::order`] so that leaves address contiguous slots.
 
-use super::aabb::{Aabb, slab};
-use glam::Vec3;
+use super::aabb::Aabb;
+#[cfg(test)]
+use super::aabb::slab;
+use glam::{Vec3, Vec3A, Vec4};
 
 /// One node: a box, and either two children (`count == 0`; left child is the next node, right
 /// child at `index`) or a leaf of `count` primitives starting at slot `index`.
+///
+/// Stored as two SIMD vectors whose fourth lanes carry `index` and `count` as bits, so that the
+/// slab test reads each box with one aligned load per corner.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
 pub struct BvhNode {
-    min: [f32; 3],
-    index: u32,
-    max: [f32; 3],
-    count: u32,
+    lo: Vec4,
+    hi: Vec4,
 }
 
 impl BvhNode {
+    fn new(b: &Aabb, index: u32, count: u32) -> Self {
+        BvhNode { lo: b.min.extend(f32::from_bits(index)), hi: b.max.extend(f32::from_bits(count)) }
+    }
     pub fn bounds(&self) -> Aabb {
-        Aabb::new(Vec3::from(self.min), Vec3::from(self.max))
+        Aabb::new(self.lo.truncate(), self.hi.truncate())
+    }
+    #[inline(always)]
+    fn min(&self) -> Vec3A {
+        Vec3A::from_vec4(self.lo)
+    }
+    #[inline(always)]
+    fn max(&self) -> Vec3A {
+        Vec3A::from_vec4(self.hi)
+    }
+    /// First primitive slot (leaf) or right child (interior).
+    #[inline(always)]
+    pub fn index(&self) -> u32 {
+        self.lo.w.to_bits()
+    }
+    /// Primitives in a leaf; 0 for an interior node.
+    #[inline(always)]
+    pub fn count(&self) -> u32 {
+        self.hi.w.to_bits()
     }
     pub fn is_leaf(&self) -> bool {
-        self.count > 0
+        self.count() > 0
     }
+}
+
+/// The slab test on SIMD vectors (lane 3 ignored).
+#[inline(always)]
+fn slab_a(min: Vec3A, max: Vec3A, org: Vec3A, inv: Vec3A, tmax: f32) -> Option<f32> {
+    let t0 = (min - org) * inv;
+    let t1 = (max - org) * inv;
+    let near = t0.min(t1).max_element().max(0.0);
+    let far = t0.max(t1).min_element().min(tmax);
+    if near <= far { Some(near) } else { None }
 }
 
 /// A built hierarchy: flattened nodes and the primitive order its leaves refer to.
@@ -93,10 +127,11 @@ impl Bvh {
         if self.nodes.is_empty() {
             return;
         }
-        let inv = safe_recip(dir);
+        let inv = Vec3A::from(safe_recip(dir));
+        let org = Vec3A::from(org);
         let nodes = &self.nodes[..];
         let root = &nodes[0];
-        if slab(Vec3::from(root.min), Vec3::from(root.max), org, inv, tmax).is_none() {
+        if slab_a(root.min(), root.max(), org, inv, tmax).is_none() {
             return;
         }
         let mut stack = [(0u32, 0.0f32); STACK];
@@ -104,15 +139,16 @@ impl Bvh {
         let mut current = 0usize;
         loop {
             let node = &nodes[current];
-            if node.count > 0 {
-                if leaf(node.index as usize, node.count as usize, &mut tmax) {
+            let count = node.count();
+            if count > 0 {
+                if leaf(node.index() as usize, count as usize, &mut tmax) {
                     return;
                 }
             } else {
-                let (l, r) = (current + 1, node.index as usize);
+                let (l, r) = (current + 1, node.index() as usize);
                 let (nl, nr) = (&nodes[l], &nodes[r]);
-                let hl = slab(Vec3::from(nl.min), Vec3::from(nl.max), org, inv, tmax);
-                let hr = slab(Vec3::from(nr.min), Vec3::from(nr.max), org, inv, tmax);
+                let hl = slab_a(nl.min(), nl.max(), org, inv, tmax);
+                let hr = slab_a(nr.min(), nr.max(), org, inv, tmax);
                 match (hl, hr) {
                     (Some(a), Some(b)) => {
                         let (near, far, tfar) = if a <= b { (l, r, b) } else { (r, l, a) };
@@ -264,18 +300,13 @@ fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
     match node {
         BuildNode::Leaf { bounds, start, count } => {
             let bounds = padded(bounds);
-            out.push(BvhNode {
-                min: bounds.min.into(),
-                index: *start as u32,
-                max: bounds.max.into(),
-                count: *count as u32,
-            })
+            out.push(BvhNode::new(&bounds, *start as u32, *count as u32))
         }
         BuildNode::Inner { bounds, children } => {
             let bounds = padded(bounds);
-            out.push(BvhNode { min: bounds.min.into(), index: 0, max: bounds.max.into(), count: 0 });
+            out.push(BvhNode::new(&bounds, 0, 0));
             flatten(&children[0], out);
-            out[at].index = out.len() as u32;
+            out[at] = BvhNode::new(&bounds, out.len() as u32, 0);
             flatten(&children[1], out);
         }
     }
@@ -314,13 +345,13 @@ mod tests {
         fn walk(bvh: &Bvh, boxes: &[Aabb], i: usize, seen: &mut [u32]) -> Aabb {
             let n = &bvh.nodes[i];
             if n.is_leaf() {
-                for s in n.index as usize..(n.index + n.count) as usize {
+                for s in n.index() as usize..(n.index() + n.count()) as usize {
                     let p = bvh.order[s] as usize;
                     seen[p] += 1;
                     assert!(n.bounds().contains(&boxes[p]));
                 }
             } else {
-                for c in [i + 1, n.index as usize] {
+                for c in [i + 1, n.index() as usize] {
                     let cb = walk(bvh, boxes, c, seen);
                     assert!(n.bounds().contains(&cb));
                 }
@@ -341,7 +372,7 @@ mod tests {
         let same = vec![Aabb::new(Vec3::ZERO, Vec3::ONE); 1000];
         let bvh = Bvh::build(&same);
         check_invariants(&bvh, &same);
-        assert!(bvh.nodes.iter().filter(|n| n.is_leaf()).all(|n| n.count as usize <= MAX_LEAF));
+        assert!(bvh.nodes.iter().filter(|n| n.is_leaf()).all(|n| n.count() as usize <= MAX_LEAF));
         assert!(Bvh::build(&[]).is_empty());
     }
 

@@ -25,6 +25,8 @@ pub struct Mesh {
     pub normals: Option<Vec<Vec3>>,
     /// Vertex indices, in BVH slot order.
     pub tris: Vec<[u32; 3]>,
+    /// Per-triangle material, in slot order, for meshes merged from several objects.
+    materials: Option<Vec<u32>>,
     accel: Vec<TriAccel>,
     pub bvh: Bvh,
 }
@@ -48,27 +50,40 @@ impl Mesh {
         shading: Shading,
         vertex_normals: Option<Vec<Vec3>>,
     ) -> (Mesh, usize) {
-        let n = positions.len();
-        let before = tris.len();
-        let tris: Vec<[u32; 3]> = tris
-            .into_iter()
-            .filter(|t| {
-                t.iter().all(|&i| (i as usize) < n) && {
-                    let [a, b, c] = t.map(|i| positions[i as usize]);
-                    let cross = (b - a).cross(c - a);
-                    cross.length_squared() > 0.0 && cross.is_finite()
-                }
-            })
-            .collect();
-        let dropped = before - tris.len();
+        let (tris, _, dropped) = keep_valid(&positions, tris, None);
         let normals = match (shading, vertex_normals) {
-            (_, Some(given)) if given.len() == n => Some(given.into_iter().map(|v| v.normalize_or_zero()).collect()),
+            (_, Some(given)) if given.len() == positions.len() => {
+                Some(given.into_iter().map(|v| v.normalize_or_zero()).collect())
+            }
             (Shading::Smooth, _) => Some(area_weighted_normals(&positions, &tris)),
             (Shading::Flat, _) => None,
         };
+        (Mesh::assemble(positions, tris, None, normals), dropped)
+    }
+
+    /// A mesh whose triangles carry their own materials (several objects merged into one).
+    /// `normals`, when given, has one entry per vertex; a zero normal means "flat here".
+    pub fn with_materials(
+        positions: Vec<Vec3>,
+        tris: Vec<[u32; 3]>,
+        materials: Vec<u32>,
+        normals: Option<Vec<Vec3>>,
+    ) -> Mesh {
+        let (tris, materials, _) = keep_valid(&positions, tris, Some(materials));
+        Mesh::assemble(positions, tris, materials, normals)
+    }
+
+    /// Builds the BVH and stores triangles (and materials) in its slot order.
+    fn assemble(
+        positions: Vec<Vec3>,
+        tris: Vec<[u32; 3]>,
+        materials: Option<Vec<u32>>,
+        normals: Option<Vec<Vec3>>,
+    ) -> Mesh {
         let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
         let bvh = Bvh::build(&boxes);
         let tris: Vec<[u32; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
+        let materials = materials.map(|m| bvh.order.iter().map(|&i| m[i as usize]).collect());
         let accel = tris
             .iter()
             .map(|t| {
@@ -76,7 +91,13 @@ impl Mesh {
                 TriAccel::new(a, b, c)
             })
             .collect();
-        (Mesh { positions, normals, tris, accel, bvh }, dropped)
+        Mesh { positions, normals, tris, materials, accel, bvh }
+    }
+
+    /// The material of the triangle in `slot`, when the mesh carries per-triangle materials.
+    #[inline]
+    pub fn material_at(&self, slot: u32) -> Option<u32> {
+        self.materials.as_ref().map(|m| m[slot as usize])
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -132,6 +153,33 @@ impl Mesh {
     }
 }
 
+/// Drops triangles with out-of-range indices, zero area or non-finite vertices (and their
+/// materials); returns what is left and how many were dropped.
+fn keep_valid(
+    positions: &[Vec3],
+    tris: Vec<[u32; 3]>,
+    materials: Option<Vec<u32>>,
+) -> (Vec<[u32; 3]>, Option<Vec<u32>>, usize) {
+    let n = positions.len();
+    let valid = |t: &[u32; 3]| {
+        t.iter().all(|&i| (i as usize) < n) && {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            let cross = (b - a).cross(c - a);
+            cross.length_squared() > 0.0 && cross.is_finite()
+        }
+    };
+    let before = tris.len();
+    let (tris, materials): (Vec<[u32; 3]>, Option<Vec<u32>>) = match materials {
+        None => (tris.into_iter().filter(|t| valid(t)).collect(), None),
+        Some(m) => {
+            let (t, m): (Vec<_>, Vec<_>) = tris.into_iter().zip(m).filter(|(t, _)| valid(t)).unzip();
+            (t, Some(m))
+        }
+    };
+    let dropped = before - tris.len();
+    (tris, materials, dropped)
+}
+
 /// Per-vertex normals as the sum of adjacent face normals weighted by face area.
 pub fn area_weighted_normals(positions: &[Vec3], tris: &[[u32; 3]]) -> Vec<Vec3> {
     let mut acc = vec![Vec3::ZERO; positions.len()];
@@ -160,6 +208,25 @@ mod tests {
         let (p, t) = quad();
         let (mesh, dropped) = Mesh::new(p, t, Shading::Flat, None);
         assert_eq!((mesh.triangle_count(), dropped), (2, 1));
+        assert_eq!(mesh.material_at(0), None);
+    }
+
+    #[test]
+    fn merged_meshes_keep_per_triangle_materials_and_flat_parts() {
+        // Two copies of a triangle in z = 0: the first smooth (tilted vertex normals), the
+        // second flat (zero vertex normals, as merging writes for flat meshes); one degenerate.
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let p: Vec<Vec3> = tri.iter().copied().chain(tri.iter().map(|v| *v + Vec3::new(5.0, 0.0, 0.0))).collect();
+        let tilted = Vec3::new(0.0, 1.0, 1.0).normalize();
+        let normals = vec![tilted, tilted, tilted, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO];
+        let mesh = Mesh::with_materials(p, vec![[0, 1, 2], [3, 3, 4], [3, 4, 5]], vec![7, 8, 9], Some(normals));
+        assert_eq!(mesh.triangle_count(), 2);
+        let tol = Tolerance::new(1e-6);
+        let a = mesh.intersect(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, f32::INFINITY, tol).unwrap();
+        let b = mesh.intersect(Vec3::new(5.2, 0.2, 1.0), -Vec3::Z, f32::INFINITY, tol).unwrap();
+        assert_eq!((mesh.material_at(a.slot), mesh.material_at(b.slot)), (Some(7), Some(9)));
+        assert!((mesh.normals_at(&a).1 - tilted).length() < 1e-6);
+        assert_eq!(mesh.normals_at(&b).1, Vec3::Z);
     }
 
     #[test]

@@ -33,6 +33,23 @@ pub struct ObjectHit {
 }
 
 impl Object {
+    /// Triangles of the shape (0 for spheres).
+    pub fn triangle_count(&self) -> usize {
+        match &self.shape {
+            Shape::Mesh(m) => m.triangle_count(),
+            Shape::Sphere { .. } => 0,
+        }
+    }
+
+    /// The material at a hit: the mesh's own per-triangle material if it has them.
+    #[inline]
+    pub fn material_at(&self, slot: u32) -> u32 {
+        match &self.shape {
+            Shape::Mesh(m) => m.material_at(slot).unwrap_or(self.material),
+            Shape::Sphere { .. } => self.material,
+        }
+    }
+
     /// World-space bounds.
     pub fn bounds(&self) -> Aabb {
         let local = match &self.shape {

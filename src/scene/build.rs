@@ -107,12 +107,14 @@ pub fn build(desc: &SceneDesc, cache: &GeometryCache) -> Result<(Scene, Vec<Diag
         }
     };
     let mut objects = Vec::with_capacity(desc.meshes.len() + desc.spheres.len());
-    let mut triangle_count = 0;
     for m in &desc.meshes {
         let mesh = meshes[m.geometry].clone();
-        triangle_count += mesh.triangle_count();
         let transform = transform(&m.world_from_object, &desc.geometries[m.geometry].origin)?;
         objects.push(Object { shape: Shape::Mesh(mesh), material: m.material, transform });
+    }
+    let triangle_count: usize = objects.iter().map(Object::triangle_count).sum();
+    if objects.len() > 1 && triangle_count <= MERGE_BUDGET {
+        objects = vec![merge(&objects)];
     }
     for s in &desc.spheres {
         let transform = transform(&s.world_from_object, "Objects.Sphere")?;
@@ -139,6 +141,40 @@ pub fn build(desc: &SceneDesc, cache: &GeometryCache) -> Result<(Scene, Vec<Diag
         triangle_count,
     };
     Ok((scene, warnings))
+}
+
+/// Up to this many placed triangles, all mesh objects are merged into one world-space mesh with
+/// one BVH: overlapping objects and instances then cost no more than their triangles, where a
+/// two-level BVH would traverse every overlapping instance. Above it, instances keep sharing
+/// their mesh (a thousand instances of one mesh never copy its triangles).
+pub const MERGE_BUDGET: usize = 1 << 20;
+
+/// Bakes mesh objects into one world-space mesh with per-triangle materials.
+fn merge(objects: &[Object]) -> Object {
+    let any_smooth = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.normals.is_some()));
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut tris = Vec::new();
+    let mut materials = Vec::new();
+    for o in objects {
+        let Shape::Mesh(m) = &o.shape else { continue };
+        let base = positions.len() as u32;
+        match &o.transform {
+            None => positions.extend_from_slice(&m.positions),
+            Some(x) => positions.extend(m.positions.iter().map(|&p| x.point_to_world(p))),
+        }
+        if any_smooth {
+            match (&m.normals, &o.transform) {
+                (None, _) => normals.extend(std::iter::repeat_n(Vec3::ZERO, m.positions.len())),
+                (Some(n), None) => normals.extend_from_slice(n),
+                (Some(n), Some(x)) => normals.extend(n.iter().map(|&v| x.normal_to_world(v).normalize_or_zero())),
+            }
+        }
+        tris.extend(m.tris.iter().map(|t| t.map(|i| i + base)));
+        materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
+    }
+    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals));
+    Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None }
 }
 
 /// Builds (or fetches from the cache) one geometry; the string is a warning worth showing.
@@ -231,6 +267,6 @@ impl Scene {
         }
         let obj = &self.objects[hit.index as usize];
         let (ng, ns) = obj.normals(ray, &hit.local);
-        Interaction { p, ng, ns, material: obj.material }
+        Interaction { p, ng, ns, material: obj.material_at(hit.local.slot) }
     }
 }
