@@ -17,7 +17,10 @@ use glam::{Vec3, Vec3A, Vec4};
 /// child at `index`) or a leaf of `count` primitives starting at slot `index`.
 ///
 /// Stored as two SIMD vectors whose fourth lanes carry `index` and `count` as bits, so that the
-/// slab test reads each box with one aligned load per corner.
+/// slab test reads each box with one aligned load per corner. The slab test does arithmetic on
+/// that lane too (and ignores the result), so its bits are tagged with [`LANE_TAG`] to make them a
+/// normal float: small integers read as floats are denormals, which cost a microcode assist in
+/// every SIMD operation that touches them.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
 pub struct BvhNode {
@@ -27,7 +30,9 @@ pub struct BvhNode {
 
 impl BvhNode {
     fn new(b: &Aabb, index: u32, count: u32) -> Self {
-        BvhNode { lo: b.min.extend(f32::from_bits(index)), hi: b.max.extend(f32::from_bits(count)) }
+        debug_assert!(index < LANE_TAG && count < LANE_TAG);
+        let tag = |v: u32| f32::from_bits(v | LANE_TAG);
+        BvhNode { lo: b.min.extend(tag(index)), hi: b.max.extend(tag(count)) }
     }
     pub fn bounds(&self) -> Aabb {
         Aabb::new(self.lo.truncate(), self.hi.truncate())
@@ -43,17 +48,21 @@ impl BvhNode {
     /// First primitive slot (leaf) or right child (interior).
     #[inline(always)]
     pub fn index(&self) -> u32 {
-        self.lo.w.to_bits()
+        self.lo.w.to_bits() & !LANE_TAG
     }
     /// Primitives in a leaf; 0 for an interior node.
     #[inline(always)]
     pub fn count(&self) -> u32 {
-        self.hi.w.to_bits()
+        self.hi.w.to_bits() & !LANE_TAG
     }
     pub fn is_leaf(&self) -> bool {
         self.count() > 0
     }
 }
+
+/// Set in the fourth-lane bits of a node (exponent 128: the floats 2.0 to 4.0); limits slots and
+/// nodes to 2^30, far beyond what fits in memory.
+const LANE_TAG: u32 = 1 << 30;
 
 /// The slab test on SIMD vectors (lane 3 ignored).
 #[inline(always)]
