@@ -138,6 +138,8 @@ pub fn write_png(path: &Path, img: &RgbImage) -> Result<(), ImageError> {
         let mut encoder = png::Encoder::new(&mut encoded, img.width, img.height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
+        // Renders are written often (animations): fast deflate, a little larger files.
+        encoder.set_compression(png::Compression::Fast);
         let mut writer = encoder.write_header().map_err(encode_err)?;
         writer.write_image_data(&img.data).map_err(encode_err)?;
         writer.finish().map_err(encode_err)?;

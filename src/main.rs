@@ -9,7 +9,7 @@ use glint::integrator::whitted::Options;
 use glint::render::Quantize;
 use glint::scene::desc::SceneDesc;
 use glint::scene::{GeometryCache, build, load};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -139,13 +139,49 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.output_dir)
         .with_context(|| format!("{}: cannot create the output directory", args.output_dir.display()))?;
     let cache = GeometryCache::new();
+    let ui = Ui::new(args.quiet, files.len());
     let mut failed = 0;
-    for file in &files {
-        if let Err(e) = pool.install(|| render_one(file, args, &cache)) {
-            eprintln!("error: {e:#}");
-            failed += 1;
+    // Scenes are loaded and built one ahead on a second thread (its parallel parts join the same
+    // pool), so the cores never wait between frames of an animation.
+    std::thread::scope(|s| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Loaded>(1);
+        let (pool, cache, files) = (&pool, &cache, &files);
+        s.spawn(move || {
+            for file in files {
+                let loaded = pool.install(|| load_scene(file, cache));
+                if tx.send(loaded).is_err() {
+                    return;
+                }
+            }
+        });
+        // Images are encoded and written on a third thread, off the render's critical path.
+        let (wtx, wrx) = std::sync::mpsc::sync_channel::<Finished>(2);
+        let ui = &ui;
+        let writer = s.spawn(move || {
+            let mut failed = 0;
+            for f in wrx {
+                match write_png(&f.path, &f.image) {
+                    Ok(()) => ui.result(&f.summary),
+                    Err(e) => {
+                        ui.println(&format!("error: {e:#}"));
+                        failed += 1;
+                    }
+                }
+            }
+            failed
+        });
+        for loaded in rx {
+            let file = loaded.file.clone();
+            if let Err(e) = pool.install(|| render_scene(loaded, args, ui, &wtx)) {
+                ui.println(&format!("error: {}: {e:#}", file.display()));
+                failed += 1;
+            }
+            ui.scene_done();
         }
-    }
+        drop(wtx);
+        failed += writer.join().unwrap_or(1);
+    });
+    ui.finish();
     if failed > 0 {
         if files.len() > 1 {
             eprintln!("error: {failed} of {} scene(s) failed", files.len());
@@ -155,23 +191,101 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn warn_all(desc_warnings: &[glint::Diagnostic]) {
-    for w in desc_warnings {
-        eprintln!("warning: {w}");
+/// The terminal side of a render run: an overall bar over the scenes, a bar per image, and
+/// messages printed above them.
+struct Ui {
+    multi: MultiProgress,
+    overall: ProgressBar,
+    quiet: bool,
+}
+
+impl Ui {
+    fn new(quiet: bool, scenes: usize) -> Ui {
+        let target = if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() };
+        let multi = MultiProgress::with_draw_target(target);
+        let overall = if scenes > 1 { multi.add(ProgressBar::new(scenes as u64)) } else { ProgressBar::hidden() };
+        overall.set_style(
+            ProgressStyle::with_template("scenes {pos}/{len} [{bar:30}] {elapsed_precise} eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        Ui { multi, overall, quiet }
+    }
+
+    fn image_bar(&self, name: &str, pixels: u64) -> ProgressBar {
+        let bar = self.multi.add(ProgressBar::new(pixels));
+        bar.set_style(
+            ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(name.to_string());
+        bar
+    }
+
+    /// A warning or error line on stderr, above the bars.
+    fn println(&self, line: &str) {
+        self.multi.suspend(|| eprintln!("{line}"));
+    }
+
+    /// A result line on stdout, above the bars.
+    fn result(&self, line: &str) {
+        if !self.quiet {
+            self.multi.suspend(|| println!("{line}"));
+        }
+    }
+
+    fn warn_all(&self, warnings: &[glint::Diagnostic]) {
+        for w in warnings {
+            self.println(&format!("warning: {w}"));
+        }
+    }
+
+    fn scene_done(&self) {
+        self.overall.inc(1);
+    }
+
+    fn finish(&self) {
+        self.overall.finish_and_clear();
     }
 }
 
-fn render_one(file: &Path, args: &RenderArgs, cache: &GeometryCache) -> anyhow::Result<()> {
+/// A scene read and built (or the reason it could not be), with the time each stage took.
+struct Loaded {
+    file: PathBuf,
+    scene: glint::Result<(SceneDesc, glint::scene::Scene, Vec<glint::Diagnostic>)>,
+    parse_s: f64,
+    build_s: f64,
+}
+
+fn load_scene(file: &Path, cache: &GeometryCache) -> Loaded {
     let t0 = Instant::now();
-    let desc: SceneDesc = load::load_file(file)?;
-    warn_all(&desc.warnings);
+    let desc = load::load_file(file);
+    let parse_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let (scene, warnings) = build(&desc, cache)?;
-    warn_all(&warnings);
-    let t2 = Instant::now();
-    let (parse_s, build_s) = ((t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64());
-    if args.stats && !args.quiet {
-        eprintln!(
+    let scene = desc.and_then(|desc| build(&desc, cache).map(|(scene, warnings)| (desc, scene, warnings)));
+    Loaded { file: file.to_path_buf(), scene, parse_s, build_s: t1.elapsed().as_secs_f64() }
+}
+
+/// A rendered image on its way to the disk, and the line to print once it is there.
+struct Finished {
+    path: PathBuf,
+    image: glint::image::RgbImage,
+    summary: String,
+}
+
+fn render_scene(
+    loaded: Loaded,
+    args: &RenderArgs,
+    ui: &Ui,
+    writer: &std::sync::mpsc::SyncSender<Finished>,
+) -> anyhow::Result<()> {
+    let (desc, scene, warnings) = loaded.scene?;
+    ui.warn_all(&desc.warnings);
+    ui.warn_all(&warnings);
+    let file = &loaded.file;
+    if args.stats {
+        ui.result(&format!(
             "{}: {} object(s), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
             file.display(),
             scene.objects.len(),
@@ -179,60 +293,49 @@ fn render_one(file: &Path, args: &RenderArgs, cache: &GeometryCache) -> anyhow::
             scene.triangle_count,
             scene.lights.len(),
             scene.cameras.len()
-        );
+        ));
     }
+    let opts = Options { cull_backfaces: args.cull_backfaces };
+    let q = match args.quantize {
+        QuantizeArg::Truncate => Quantize::Truncate,
+        QuantizeArg::Round => Quantize::Round,
+    };
     for (ci, cam) in scene.cameras.iter().enumerate() {
-        let out = output_path(&args.output_dir, &cam.image_name)?;
-        let pixels = cam.width as u64 * cam.height as u64;
-        let bar = if args.quiet {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::with_draw_target(Some(pixels), ProgressDrawTarget::stderr())
-        };
-        bar.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% {elapsed_precise} eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        bar.set_prefix(cam.image_name.clone());
-        let t3 = Instant::now();
-        let opts = Options { cull_backfaces: args.cull_backfaces };
+        let out = output_path(&args.output_dir, &cam.image_name, ui)?;
+        let bar = ui.image_bar(&cam.image_name, cam.width as u64 * cam.height as u64);
+        let t = Instant::now();
         let (film, stats) = glint::render::render(&scene, ci, &opts, &|n| bar.inc(n));
-        let render_s = t3.elapsed().as_secs_f64();
+        let render_s = t.elapsed().as_secs_f64();
         bar.finish_and_clear();
-        let q = match args.quantize {
-            QuantizeArg::Truncate => Quantize::Truncate,
-            QuantizeArg::Round => Quantize::Round,
-        };
-        write_png(&out, &film.to_rgb8(q))?;
+        ui.multi.remove(&bar);
         if stats.bad_samples > 0 {
-            eprintln!(
+            ui.println(&format!(
                 "warning: {}: {} sample(s) were NaN or infinite and were set to black",
                 cam.image_name, stats.bad_samples
-            );
+            ));
         }
-        if !args.quiet {
-            println!(
-                "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
-                out.display(),
-                cam.width,
-                cam.height,
-                parse_s,
-                build_s,
-                render_s,
-                stats.total() as f64 / render_s.max(1e-9) / 1e6
-            );
-            if args.stats {
-                println!("  rays: {} camera/secondary, {} shadow", stats.rays, stats.shadow_rays);
-            }
+        let mut summary = format!(
+            "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
+            out.display(),
+            cam.width,
+            cam.height,
+            loaded.parse_s,
+            loaded.build_s,
+            render_s,
+            stats.total() as f64 / render_s.max(1e-9) / 1e6
+        );
+        if args.stats {
+            summary += &format!("\n  rays: {} camera/secondary, {} shadow", stats.rays, stats.shadow_rays);
         }
+        let image = film.to_rgb8(q);
+        writer.send(Finished { path: out, image, summary }).context("the image writer stopped")?;
     }
     Ok(())
 }
 
 /// Where an image goes: only the file name of `ImageName` is used, so no scene can write outside
 /// the output directory.
-fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
+fn output_path(dir: &Path, image_name: &str, ui: &Ui) -> anyhow::Result<PathBuf> {
     let name = Path::new(image_name)
         .file_name()
         .filter(|n| *n != "..")
@@ -246,7 +349,7 @@ fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
     let mut path = dir.join(name);
     if path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
         path.set_extension("png");
-        eprintln!("warning: ImageName \"{image_name}\" is not a .png; writing {}", path.display());
+        ui.println(&format!("warning: ImageName \"{image_name}\" is not a .png; writing {}", path.display()));
     }
     Ok(path)
 }
