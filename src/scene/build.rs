@@ -72,8 +72,26 @@ pub struct Interaction {
     pub material: u32,
 }
 
-/// Builds the scene; also returns warnings found while reading meshes.
+/// Choices of the build that do not change the image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BuildOptions {
+    /// Placed triangles up to which mesh objects are merged into one BVH (see [`MERGE_BUDGET`]).
+    pub merge_budget: usize,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions { merge_budget: MERGE_BUDGET }
+    }
+}
+
+/// Builds the scene with default options; also returns warnings found while reading meshes.
 pub fn build(desc: &SceneDesc, cache: &GeometryCache) -> Result<(Scene, Vec<Diagnostic>)> {
+    build_with(desc, cache, &BuildOptions::default())
+}
+
+/// Builds the scene.
+pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) -> Result<(Scene, Vec<Diagnostic>)> {
     let built: Vec<Result<(Arc<Mesh>, Option<String>)>> =
         desc.geometries.par_iter().map(|g| geometry(g, cache)).collect();
     let mut meshes = Vec::with_capacity(built.len());
@@ -113,7 +131,7 @@ pub fn build(desc: &SceneDesc, cache: &GeometryCache) -> Result<(Scene, Vec<Diag
         objects.push(Object { shape: Shape::Mesh(mesh), material: m.material, transform });
     }
     let triangle_count: usize = objects.iter().map(Object::triangle_count).sum();
-    if objects.len() > 1 && triangle_count <= MERGE_BUDGET {
+    if objects.len() > 1 && triangle_count <= opts.merge_budget {
         objects = vec![merge(&objects)];
     }
     for s in &desc.spheres {
@@ -268,5 +286,171 @@ impl Scene {
         let obj = &self.objects[hit.index as usize];
         let (ng, ns) = obj.normals(ray, &hit.local);
         Interaction { p, ng, ns, material: obj.material_at(hit.local.slot) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::mesh::Shading;
+    use crate::geometry::transform::build as xf;
+    use crate::scene::desc::{MeshObjectDesc, SphereDesc};
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn f(&mut self) -> f32 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((self.0 >> 40) as f32) / (1u64 << 24) as f32
+        }
+        fn v(&mut self, s: f32) -> Vec3 {
+            Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
+        }
+    }
+
+    fn empty_desc() -> SceneDesc {
+        SceneDesc {
+            file: PathBuf::from("test.json"),
+            settings: Settings {
+                background: Vec3::ZERO,
+                shadow_epsilon: 1e-3,
+                intersection_epsilon: 1e-6,
+                max_recursion_depth: 1,
+            },
+            cameras: Vec::new(),
+            ambient: Vec3::ZERO,
+            lights: Vec::new(),
+            materials: Vec::new(),
+            geometries: Vec::new(),
+            meshes: Vec::new(),
+            spheres: Vec::new(),
+            planes: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Two random meshes instanced 40 times under random transforms, plus transformed spheres.
+    fn random_scene(r: &mut Lcg) -> SceneDesc {
+        let mut desc = empty_desc();
+        for _ in 0..2 {
+            let positions: Vec<Vec3> = (0..60).map(|_| r.v(2.0)).collect();
+            let triangles = (0..20).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+            desc.geometries.push(GeometryDesc {
+                source: GeometrySource::Inline { positions, triangles },
+                shading: Shading::Flat,
+                origin: "Objects.Mesh".into(),
+            });
+        }
+        let random_m = |r: &mut Lcg| {
+            let t = r.v(12.0);
+            let axis = r.v(1.0) + Vec3::splat(0.01);
+            let s = [0.3 + r.f() as f64, 0.3 + r.f() as f64, 0.3 + r.f() as f64];
+            xf::translation(t.as_dvec3().into())
+                * xf::rotation(r.f() as f64 * 360.0, axis.as_dvec3().into())
+                * xf::scaling(s)
+        };
+        for i in 0..40 {
+            let world_from_object = random_m(r);
+            desc.meshes.push(MeshObjectDesc {
+                geometry: i % 2,
+                material: i as u32,
+                world_from_object,
+                motion: Vec3::ZERO,
+            });
+        }
+        for i in 0..10 {
+            let world_from_object = random_m(r);
+            desc.spheres.push(SphereDesc {
+                center: r.v(1.0),
+                radius: 0.2 + r.f(),
+                material: 100 + i,
+                world_from_object,
+                motion: Vec3::ZERO,
+            });
+        }
+        desc
+    }
+
+    /// The closest hit by testing every triangle and sphere in world space.
+    fn brute_force(desc: &SceneDesc, ray: &Ray) -> Option<(f32, u32)> {
+        let tol = Tolerance::new(desc.settings.intersection_epsilon);
+        let mut best: Option<(f32, u32)> = None;
+        let mut consider = |t: f32, m: u32| {
+            if best.is_none_or(|(bt, _)| t < bt) {
+                best = Some((t, m));
+            }
+        };
+        for m in &desc.meshes {
+            let GeometrySource::Inline { positions, triangles } = &desc.geometries[m.geometry].source else { continue };
+            let w = m.world_from_object.as_mat4();
+            for t in triangles {
+                let [a, b, c] = t.map(|i| w.transform_point3(positions[i as usize]));
+                let tri = crate::geometry::triangle::TriAccel::new(a, b, c);
+                if let Some((t, _, _)) = tri.intersect(ray.o, ray.d, f32::INFINITY, tol) {
+                    consider(t, m.material);
+                }
+            }
+        }
+        for s in &desc.spheres {
+            let x = Transform::from_dmat4(s.world_from_object).unwrap();
+            let (o, d) = (x.point_to_object(ray.o), x.vector_to_object(ray.d));
+            if let Some(t) = crate::geometry::sphere::intersect_sphere(s.center, s.radius, o, d, f32::INFINITY, tol) {
+                consider(t, s.material);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn two_level_and_merged_bvhs_agree_with_brute_force() {
+        let mut r = Lcg(2024);
+        for _scene in 0..4 {
+            let desc = random_scene(&mut r);
+            let cache = GeometryCache::new();
+            let two_level = build_with(&desc, &cache, &BuildOptions { merge_budget: 0 }).unwrap().0;
+            assert_eq!(two_level.objects.len(), 50, "instances stay separate objects");
+            let merged = build(&desc, &cache).unwrap().0;
+            assert_eq!(merged.objects.len(), 11, "meshes merge, spheres stay");
+            for _ in 0..400 {
+                let o = r.v(40.0);
+                let ray = Ray::new(o, (r.v(10.0) - o).normalize());
+                let expected = brute_force(&desc, &ray);
+                for scene in [&two_level, &merged] {
+                    let got = scene.intersect(&ray, f32::INFINITY, false).map(|h| {
+                        let it = scene.interaction(&ray, &h);
+                        (h.t, it.material)
+                    });
+                    match (expected, got) {
+                        (None, None) => {}
+                        (Some((te, me)), Some((tg, mg))) => {
+                            assert!((te - tg).abs() <= 1e-3 * te.max(1.0), "t {te} vs {tg}");
+                            // Near-ties between two surfaces may resolve either way.
+                            if (te - tg).abs() < 1e-5 * te.max(1.0) {
+                                assert_eq!(me, mg);
+                            }
+                        }
+                        other => panic!("brute force and BVH disagree: {other:?}"),
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn instances_share_their_mesh() {
+        let mut r = Lcg(7);
+        let desc = random_scene(&mut r);
+        let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: 0 }).unwrap();
+        let meshes: Vec<*const Mesh> = scene
+            .objects
+            .iter()
+            .filter_map(|o| match &o.shape {
+                Shape::Mesh(m) => Some(Arc::as_ptr(m)),
+                _ => None,
+            })
+            .collect();
+        let mut unique = meshes.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!((meshes.len(), unique.len()), (40, 2));
     }
 }
