@@ -2,98 +2,71 @@
 //! of glint, used both inside each mesh (over triangles, in object space) and over the scene's
 //! objects and instances (the top level).
 //!
-//! Build: binned SAH (surface area heuristic) over primitive centroids, subtrees built in parallel
-//! with rayon for large inputs, flattened into 32-byte nodes in depth-first order (the left child
-//! follows its parent). Traversal is ordered (nearer child first) with early exit, on a fixed-size
-//! stack: no allocation per ray. The BVH stores a permutation of the primitives; callers reorder
-//! their primitive arrays by [`Bvh::order`] so that leaves address contiguous slots.
+//! The binary SAH tree of [`super::sah`] is collapsed into 4-wide nodes (each node keeps opening
+//! its largest child until it has four), laid out so that one node tests its four child boxes at
+//! once with SIMD. Traversal is ordered (nearest child first), with early exit for any-hit queries,
+//! on a fixed-size stack: no allocation per ray. The BVH stores a permutation of the primitives;
+//! callers reorder their primitive arrays by [`Bvh::order`] so that leaves address contiguous slots.
 
 use super::aabb::Aabb;
-#[cfg(test)]
-use super::aabb::slab;
-use glam::{Vec3, Vec3A, Vec4};
+use super::sah::{BuildNode, MAX_DEPTH, build_tree};
+use glam::{BVec4A, Vec3, Vec4};
+use std::mem::MaybeUninit;
 
-/// One node: a box, and either two children (`count == 0`; left child is the next node, right
-/// child at `index`) or a leaf of `count` primitives starting at slot `index`.
-///
-/// Stored as two SIMD vectors whose fourth lanes carry `index` and `count` as bits, so that the
-/// slab test reads each box with one aligned load per corner. The slab test does arithmetic on
-/// that lane too (and ignores the result), so its bits are tagged with [`LANE_TAG`] to make them a
-/// normal float: small integers read as floats are denormals, which cost a microcode assist in
-/// every SIMD operation that touches them.
+/// Four child boxes, structure of arrays: `b[0..3]` are the minimum x, y, z of the four children
+/// and `b[3..6]` the maxima. A child is an inner node (`count == 0`, `child` = node index), a leaf
+/// (`count` primitives from slot `child`), or empty (inverted box, never entered).
 #[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
-pub struct BvhNode {
-    lo: Vec4,
-    hi: Vec4,
+#[repr(C, align(64))]
+pub struct Node4 {
+    b: [[f32; 4]; 6],
+    child: [u32; 4],
+    count: [u32; 4],
 }
 
-impl BvhNode {
-    fn new(b: &Aabb, index: u32, count: u32) -> Self {
-        debug_assert!(index < LANE_TAG && count < LANE_TAG);
-        let tag = |v: u32| f32::from_bits(v | LANE_TAG);
-        BvhNode { lo: b.min.extend(tag(index)), hi: b.max.extend(tag(count)) }
+impl Node4 {
+    const EMPTY: Node4 = Node4 {
+        b: [[f32::MAX; 4], [f32::MAX; 4], [f32::MAX; 4], [-f32::MAX; 4], [-f32::MAX; 4], [-f32::MAX; 4]],
+        child: [0; 4],
+        count: [0; 4],
+    };
+
+    fn set(&mut self, i: usize, b: &Aabb, child: u32, count: u32) {
+        let b = padded(b);
+        for axis in 0..3 {
+            self.b[axis][i] = b.min[axis];
+            self.b[axis + 3][i] = b.max[axis];
+        }
+        self.child[i] = child;
+        self.count[i] = count;
     }
-    pub fn bounds(&self) -> Aabb {
-        Aabb::new(self.lo.truncate(), self.hi.truncate())
+
+    /// The box of child `i` (inverted for an empty slot).
+    pub fn child_bounds(&self, i: usize) -> Aabb {
+        Aabb::new(
+            Vec3::new(self.b[0][i], self.b[1][i], self.b[2][i]),
+            Vec3::new(self.b[3][i], self.b[4][i], self.b[5][i]),
+        )
     }
-    #[inline(always)]
-    fn min(&self) -> Vec3A {
-        Vec3A::from_vec4(self.lo)
-    }
-    #[inline(always)]
-    fn max(&self) -> Vec3A {
-        Vec3A::from_vec4(self.hi)
-    }
-    /// First primitive slot (leaf) or right child (interior).
-    #[inline(always)]
-    pub fn index(&self) -> u32 {
-        self.lo.w.to_bits() & !LANE_TAG
-    }
-    /// Primitives in a leaf; 0 for an interior node.
-    #[inline(always)]
-    pub fn count(&self) -> u32 {
-        self.hi.w.to_bits() & !LANE_TAG
-    }
-    pub fn is_leaf(&self) -> bool {
-        self.count() > 0
+
+    /// `(child, count)` of slot `i`, or `None` for an empty slot.
+    pub fn slot(&self, i: usize) -> Option<(u32, u32)> {
+        (self.b[0][i] <= self.b[3][i]).then_some((self.child[i], self.count[i]))
     }
 }
 
-/// Set in the fourth-lane bits of a node (exponent 128: the floats 2.0 to 4.0); limits slots and
-/// nodes to 2^30, far beyond what fits in memory.
-const LANE_TAG: u32 = 1 << 30;
-
-/// The slab test on SIMD vectors (lane 3 ignored).
-#[inline(always)]
-fn slab_a(min: Vec3A, max: Vec3A, org: Vec3A, inv: Vec3A, tmax: f32) -> Option<f32> {
-    let t0 = (min - org) * inv;
-    let t1 = (max - org) * inv;
-    let near = t0.min(t1).max_element().max(0.0);
-    let far = t0.max(t1).min_element().min(tmax);
-    if near <= far { Some(near) } else { None }
-}
-
-/// A built hierarchy: flattened nodes and the primitive order its leaves refer to.
+/// A built hierarchy: wide nodes (the root first) and the primitive order its leaves refer to.
 #[derive(Debug, Clone, Default)]
 pub struct Bvh {
-    pub nodes: Vec<BvhNode>,
+    pub nodes: Vec<Node4>,
     /// `order[slot]` is the caller's index of the primitive stored at `slot`.
     pub order: Vec<u32>,
+    bounds: Option<Aabb>,
 }
 
-/// Tuning of the build.
-const BINS: usize = 16;
-const MAX_LEAF: usize = 8;
-const TRAVERSAL_COST: f32 = 1.0;
-const PARALLEL_THRESHOLD: usize = 16 * 1024;
-/// Deepest tree the traversal stack can hold.
-const STACK: usize = 64;
-
-enum BuildNode {
-    Leaf { bounds: Aabb, start: usize, count: usize },
-    Inner { bounds: Aabb, children: Box<[BuildNode; 2]> },
-}
+/// Entries the traversal stack can hold: up to three pushes per level of a tree at most
+/// `MAX_DEPTH` deep.
+const STACK: usize = 3 * MAX_DEPTH + 8;
 
 impl Bvh {
     /// Builds a BVH over primitives with the given boxes. Primitives with empty boxes are kept
@@ -102,18 +75,16 @@ impl Bvh {
         if boxes.is_empty() {
             return Bvh::default();
         }
-        let centroids: Vec<Vec3> = boxes.iter().map(|b| if b.is_empty() { Vec3::ZERO } else { b.centroid() }).collect();
         let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-        let ctx = Ctx { boxes, centroids: &centroids };
-        let root = ctx.build(&mut order, 0, 0);
-        let mut nodes = Vec::with_capacity(2 * boxes.len() / 2 + 1);
-        flatten(&root, &mut nodes);
-        Bvh { nodes, order }
+        let root = build_tree(boxes, &mut order);
+        let mut nodes = Vec::with_capacity(boxes.len() / 4 + 1);
+        collapse(&root, &mut nodes);
+        Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }
 
     /// The box around everything; empty for an empty BVH.
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(Aabb::EMPTY, BvhNode::bounds)
+        self.bounds.unwrap_or(Aabb::EMPTY)
     }
 
     /// Number of primitive slots.
@@ -136,59 +107,84 @@ impl Bvh {
         if self.nodes.is_empty() {
             return;
         }
-        let inv = Vec3A::from(safe_recip(dir));
-        let org = Vec3A::from(org);
+        let inv = safe_recip(dir);
+        // Which row of a node holds the near plane on each axis.
+        let near_row =
+            [if inv.x >= 0.0 { 0 } else { 3 }, if inv.y >= 0.0 { 1 } else { 4 }, if inv.z >= 0.0 { 2 } else { 5 }];
+        let far_row = [(near_row[0] + 3) % 6, (near_row[1] + 3) % 6, (near_row[2] + 3) % 6];
+        let (ox, oy, oz) = (Vec4::splat(org.x), Vec4::splat(org.y), Vec4::splat(org.z));
+        let (ix, iy, iz) = (Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z));
         let nodes = &self.nodes[..];
-        let root = &nodes[0];
-        if slab_a(root.min(), root.max(), org, inv, tmax).is_none() {
-            return;
-        }
-        let mut stack = [(0u32, 0.0f32); STACK];
+        // Stack entries: (child, count, entry distance). The stack is left uninitialised:
+        // zeroing 2 KiB per traversal cost more than the traversal itself.
+        let mut stack = [const { MaybeUninit::<(u32, u32, f32)>::uninit() }; STACK];
         let mut sp = 0usize;
-        let mut current = 0usize;
+        // The node being visited: the root (node 0) first.
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let node = &nodes[current];
-            let count = node.count();
             if count > 0 {
-                if leaf(node.index() as usize, count as usize, &mut tmax) {
+                if leaf(child as usize, count as usize, &mut tmax) {
                     return;
                 }
             } else {
-                let (l, r) = (current + 1, node.index() as usize);
-                let (nl, nr) = (&nodes[l], &nodes[r]);
-                let hl = slab_a(nl.min(), nl.max(), org, inv, tmax);
-                let hr = slab_a(nr.min(), nr.max(), org, inv, tmax);
-                match (hl, hr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far, tfar) = if a <= b { (l, r, b) } else { (r, l, a) };
-                        // The build bounds depth below STACK; never index out of bounds anyway.
+                let n = &nodes[child as usize];
+                let tx0 = (Vec4::from_array(n.b[near_row[0]]) - ox) * ix;
+                let ty0 = (Vec4::from_array(n.b[near_row[1]]) - oy) * iy;
+                let tz0 = (Vec4::from_array(n.b[near_row[2]]) - oz) * iz;
+                let tx1 = (Vec4::from_array(n.b[far_row[0]]) - ox) * ix;
+                let ty1 = (Vec4::from_array(n.b[far_row[1]]) - oy) * iy;
+                let tz1 = (Vec4::from_array(n.b[far_row[2]]) - oz) * iz;
+                let t_enter = tx0.max(ty0).max(tz0.max(Vec4::ZERO));
+                let t_exit = tx1.min(ty1).min(tz1.min(Vec4::splat(tmax)));
+                let hit: BVec4A = t_enter.cmple(t_exit);
+                let mut mask = hit.bitmask();
+                if mask != 0 {
+                    let te = t_enter.to_array();
+                    let first = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if mask == 0 {
+                        // One child entered: visit it next, no stack traffic.
+                        (child, count) = (n.child[first], n.count[first]);
+                        continue;
+                    }
+                    // Several: push all but the nearest, farthest first; visit the nearest.
+                    let mut hits = [(0usize, 0.0f32); 4];
+                    hits[0] = (first, te[first]);
+                    let mut k = 1;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        // Insertion into `hits[..k]`, kept sorted by decreasing distance.
+                        let mut j = k;
+                        while j > 0 && hits[j - 1].1 < te[i] {
+                            hits[j] = hits[j - 1];
+                            j -= 1;
+                        }
+                        hits[j] = (i, te[i]);
+                        k += 1;
+                    }
+                    for &(i, t) in &hits[..k - 1] {
                         if sp < STACK {
-                            stack[sp] = (far as u32, tfar);
+                            stack[sp].write((n.child[i], n.count[i], t));
                             sp += 1;
                         }
-                        current = near;
-                        continue;
                     }
-                    (Some(_), None) => {
-                        current = l;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        current = r;
-                        continue;
-                    }
-                    (None, None) => {}
+                    let nearest = hits[k - 1].0;
+                    (child, count) = (n.child[nearest], n.count[nearest]);
+                    continue;
                 }
             }
-            // Pop the next node that may still be in front of the closest hit.
+            // Pop the next entry that may still be in front of the closest hit.
             loop {
                 if sp == 0 {
                     return;
                 }
                 sp -= 1;
-                let (node, tnear) = stack[sp];
+                // SAFETY: entries below `sp` have all been written: `sp` only grows right
+                // after `stack[sp]` is written.
+                let (c, n, tnear) = unsafe { stack[sp].assume_init() };
                 if tnear <= tmax {
-                    current = node as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
@@ -196,104 +192,46 @@ impl Bvh {
     }
 }
 
+/// Writes the wide node for binary subtree `node` (and everything below it) and returns its index.
+fn collapse(node: &BuildNode, out: &mut Vec<Node4>) -> u32 {
+    let at = out.len();
+    out.push(Node4::EMPTY);
+    // Gather up to four children by opening the largest inner child, as long as that fits.
+    let mut kids: Vec<&BuildNode> = match node {
+        BuildNode::Leaf { .. } => vec![node],
+        BuildNode::Inner { children, .. } => vec![&children[0], &children[1]],
+    };
+    while kids.len() < 4 {
+        let open = kids
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| matches!(k, BuildNode::Inner { .. }))
+            .max_by(|a, b| a.1.bounds().half_area().total_cmp(&b.1.bounds().half_area()))
+            .map(|(i, _)| i);
+        let Some(i) = open else { break };
+        let BuildNode::Inner { children, .. } = kids.swap_remove(i) else { break };
+        kids.push(&children[0]);
+        kids.push(&children[1]);
+    }
+    let mut n = Node4::EMPTY;
+    for (i, k) in kids.iter().enumerate() {
+        match k {
+            BuildNode::Leaf { bounds, start, count } => n.set(i, bounds, *start as u32, *count as u32),
+            BuildNode::Inner { bounds, .. } => {
+                let child = collapse(k, out);
+                n.set(i, bounds, child, 0);
+            }
+        }
+    }
+    out[at] = n;
+    at as u32
+}
+
 /// `1 / dir` with infinities replaced by the largest finite value of the same sign, so that a ray
 /// lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than `0 * inf = NaN`.
 #[inline]
 pub fn safe_recip(dir: Vec3) -> Vec3 {
     dir.recip().clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX))
-}
-
-struct Ctx<'a> {
-    boxes: &'a [Aabb],
-    centroids: &'a [Vec3],
-}
-
-impl Ctx<'_> {
-    /// Builds the subtree over `prims` (a window of the order array starting at `offset`).
-    fn build(&self, prims: &mut [u32], offset: usize, depth: usize) -> BuildNode {
-        let bounds = prims.iter().fold(Aabb::EMPTY, |b, &i| b.union(self.boxes[i as usize]));
-        let n = prims.len();
-        let leaf = BuildNode::Leaf { bounds, start: offset, count: n };
-        if n <= 2 || depth >= STACK - 2 {
-            return leaf;
-        }
-        let cbounds = prims.iter().fold(Aabb::EMPTY, |b, &i| b.grow(self.centroids[i as usize]));
-        let mid = match self.sah_split(prims, &bounds, &cbounds) {
-            Some(mid) => mid,
-            None if n <= MAX_LEAF => return leaf,
-            // All centroids coincide (or no split helps) but the leaf would be too big:
-            // split in the middle of the order, which at least bounds leaf size.
-            None => n / 2,
-        };
-        let (left, right) = prims.split_at_mut(mid);
-        let (a, b) = if n >= PARALLEL_THRESHOLD {
-            rayon::join(|| self.build(left, offset, depth + 1), || self.build(right, offset + mid, depth + 1))
-        } else {
-            (self.build(left, offset, depth + 1), self.build(right, offset + mid, depth + 1))
-        };
-        BuildNode::Inner { bounds, children: Box::new([a, b]) }
-    }
-
-    /// Finds the best binned SAH split and partitions `prims` by it; returns the split point, or
-    /// `None` when a leaf is cheaper (and small enough) or no axis has extent.
-    fn sah_split(&self, prims: &mut [u32], bounds: &Aabb, cbounds: &Aabb) -> Option<usize> {
-        let n = prims.len();
-        let extent = cbounds.extent();
-        let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin)
-        for axis in 0..3 {
-            if extent[axis] <= 0.0 {
-                continue;
-            }
-            let scale = BINS as f32 / extent[axis];
-            let lo = cbounds.min[axis];
-            let mut bin_boxes = [Aabb::EMPTY; BINS];
-            let mut bin_counts = [0usize; BINS];
-            for &i in prims.iter() {
-                let b = (((self.centroids[i as usize][axis] - lo) * scale) as usize).min(BINS - 1);
-                bin_counts[b] += 1;
-                bin_boxes[b] = bin_boxes[b].union(self.boxes[i as usize]);
-            }
-            // Sweep from the right to get the cost of each right side, then from the left.
-            let mut right_area = [0.0f32; BINS];
-            let mut right_count = [0usize; BINS];
-            let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
-            for b in (1..BINS).rev() {
-                acc = acc.union(bin_boxes[b]);
-                cnt += bin_counts[b];
-                right_area[b] = acc.half_area();
-                right_count[b] = cnt;
-            }
-            let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
-            for b in 0..BINS - 1 {
-                acc = acc.union(bin_boxes[b]);
-                cnt += bin_counts[b];
-                if cnt == 0 || right_count[b + 1] == 0 {
-                    continue;
-                }
-                let cost = acc.half_area() * cnt as f32 + right_area[b + 1] * right_count[b + 1] as f32;
-                if best.is_none_or(|(c, _, _)| cost < c) {
-                    best = Some((cost, axis, b));
-                }
-            }
-        }
-        let (cost, axis, bin) = best?;
-        let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
-        let split_cost = TRAVERSAL_COST + cost / parent_area;
-        if n <= MAX_LEAF && split_cost >= n as f32 {
-            return None;
-        }
-        let scale = BINS as f32 / extent[axis];
-        let lo = cbounds.min[axis];
-        let goes_left = |i: u32| (((self.centroids[i as usize][axis] - lo) * scale) as usize).min(BINS - 1) <= bin;
-        let mut mid = 0;
-        for k in 0..n {
-            if goes_left(prims[k]) {
-                prims.swap(k, mid);
-                mid += 1;
-            }
-        }
-        (mid > 0 && mid < n).then_some(mid)
-    }
 }
 
 /// Node boxes are grown by a relative hair so that no box is flat: a ray with a zero direction
@@ -304,26 +242,11 @@ fn padded(b: &Aabb) -> Aabb {
     Aabb::new(b.min - pad, b.max + pad)
 }
 
-fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) {
-    let at = out.len();
-    match node {
-        BuildNode::Leaf { bounds, start, count } => {
-            let bounds = padded(bounds);
-            out.push(BvhNode::new(&bounds, *start as u32, *count as u32))
-        }
-        BuildNode::Inner { bounds, children } => {
-            let bounds = padded(bounds);
-            out.push(BvhNode::new(&bounds, 0, 0));
-            flatten(&children[0], out);
-            out[at] = BvhNode::new(&bounds, out.len() as u32, 0);
-            flatten(&children[1], out);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::aabb::slab;
+    use crate::accel::sah::MAX_LEAF;
 
     /// A tiny deterministic generator for test data.
     pub(crate) struct Lcg(u64);
@@ -349,23 +272,29 @@ mod tests {
     }
 
     fn check_invariants(bvh: &Bvh, boxes: &[Aabb]) {
-        // Every primitive is in exactly one leaf, and every child lies inside its parent.
+        // Every primitive is in exactly one leaf, every child lies inside its parent's slot box.
         let mut seen = vec![0u32; boxes.len()];
-        fn walk(bvh: &Bvh, boxes: &[Aabb], i: usize, seen: &mut [u32]) -> Aabb {
-            let n = &bvh.nodes[i];
-            if n.is_leaf() {
-                for s in n.index() as usize..(n.index() + n.count()) as usize {
-                    let p = bvh.order[s] as usize;
-                    seen[p] += 1;
-                    assert!(n.bounds().contains(&boxes[p]));
-                }
-            } else {
-                for c in [i + 1, n.index() as usize] {
-                    let cb = walk(bvh, boxes, c, seen);
-                    assert!(n.bounds().contains(&cb));
+        fn walk(bvh: &Bvh, boxes: &[Aabb], node: usize, seen: &mut [u32]) {
+            let n = &bvh.nodes[node];
+            for i in 0..4 {
+                let Some((child, count)) = n.slot(i) else { continue };
+                let b = n.child_bounds(i);
+                if count > 0 {
+                    for s in child as usize..(child + count) as usize {
+                        let p = bvh.order[s] as usize;
+                        seen[p] += 1;
+                        assert!(b.contains(&boxes[p]));
+                    }
+                } else {
+                    let c = &bvh.nodes[child as usize];
+                    for j in 0..4 {
+                        if c.slot(j).is_some() {
+                            assert!(b.contains(&c.child_bounds(j)));
+                        }
+                    }
+                    walk(bvh, boxes, child as usize, seen);
                 }
             }
-            n.bounds()
         }
         walk(bvh, boxes, 0, &mut seen);
         assert!(seen.iter().all(|&c| c == 1));
@@ -381,7 +310,7 @@ mod tests {
         let same = vec![Aabb::new(Vec3::ZERO, Vec3::ONE); 1000];
         let bvh = Bvh::build(&same);
         check_invariants(&bvh, &same);
-        assert!(bvh.nodes.iter().filter(|n| n.is_leaf()).all(|n| n.count() as usize <= MAX_LEAF));
+        assert!(bvh.nodes.iter().flat_map(|n| n.count).all(|c| c as usize <= MAX_LEAF));
         assert!(Bvh::build(&[]).is_empty());
     }
 

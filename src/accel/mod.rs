@@ -1,4 +1,6 @@
-//! Acceleration structures: boxes and the BVH shared by both levels of the scene.
+//! Acceleration structures: boxes, the binned SAH builder, and the wide BVH shared by both levels
+//! of the scene.
 
 pub mod aabb;
 pub mod bvh;
+pub mod sah;
