@@ -17,6 +17,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod render;
+pub mod sampling;
 pub mod scene;
 
 pub use error::{Diagnostic, Error, Result};

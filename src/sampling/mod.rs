@@ -1,0 +1,258 @@
+//! Sampling: where in the pixel, on the lens, in the shutter interval and on the lights each
+//! camera sample looks, and how samples are reconstructed into pixels.
+//!
+//! A [`Sampler`] answers `get_2d(pixel, sample, dimension)`: a point of `[0, 1)^2` that depends
+//! only on those numbers and the seed. The samples of one pixel are stratified per dimension
+//! (for the stratified kinds), and every dimension is decorrelated from the others by its own
+//! permutation or scramble, so pixel position, lens, time and light samples never line up.
+
+pub mod filter;
+pub mod hash;
+
+use glam::Vec2;
+use hash::{hash, owen_scramble, permute, unit};
+
+/// The sampling patterns glint offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SamplerKind {
+    /// The centres of a regular grid (no randomness within a pixel; strata shuffled per dimension).
+    Uniform,
+    /// Independent uniform random points.
+    Random,
+    /// One random point in each cell of a grid (stratified).
+    Jittered,
+    /// Latin hypercube: one sample in each row and each column of an n x n grid.
+    NRooks,
+    /// Correlated multi-jittered (Kensler 2013): jittered and n-rooks at once.
+    MultiJittered,
+    /// Owen-scrambled Sobol (0,2)-sequence, index-shuffled per dimension (Burley 2020); the
+    /// default: lowest error at equal sample counts in BENCH.md's comparison.
+    #[default]
+    Sobol,
+}
+
+impl SamplerKind {
+    pub const ALL: [SamplerKind; 6] = [
+        SamplerKind::Uniform,
+        SamplerKind::Random,
+        SamplerKind::Jittered,
+        SamplerKind::NRooks,
+        SamplerKind::MultiJittered,
+        SamplerKind::Sobol,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplerKind::Uniform => "uniform",
+            SamplerKind::Random => "random",
+            SamplerKind::Jittered => "jittered",
+            SamplerKind::NRooks => "n-rooks",
+            SamplerKind::MultiJittered => "multi-jittered",
+            SamplerKind::Sobol => "sobol",
+        }
+    }
+}
+
+/// Dimensions a camera sample uses; per-bounce dimensions come from [`Dim::bounce`].
+pub struct Dim;
+
+impl Dim {
+    pub const PIXEL: u32 = 0;
+    pub const LENS: u32 = 1;
+    pub const TIME: u32 = 2;
+    /// Dimension `k` of the event `event` at bounce `depth` (lights, glossy lobes).
+    pub fn bounce(depth: u32, event: u32) -> u32 {
+        16 + depth * 64 + event
+    }
+}
+
+/// A sampler for `spp` samples per pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sampler {
+    pub kind: SamplerKind,
+    pub spp: u32,
+    pub seed: u32,
+    /// Grid of the stratified kinds: `cols * rows >= spp`.
+    cols: u32,
+    rows: u32,
+}
+
+impl Sampler {
+    pub fn new(kind: SamplerKind, spp: u32, seed: u32) -> Self {
+        let spp = spp.max(1);
+        let cols = (spp as f64).sqrt().floor().max(1.0) as u32;
+        let rows = spp.div_ceil(cols);
+        Sampler { kind, spp, seed, cols, rows }
+    }
+
+    /// Sample `s` (of `spp`) of `pixel` in 2D dimension `dim`.
+    #[inline]
+    pub fn get_2d(&self, pixel: u32, s: u32, dim: u32) -> Vec2 {
+        let key = hash(&[pixel, dim, self.seed]);
+        let r = |salt: u32| unit(hash(&[key, s, salt]));
+        let (cols, rows) = (self.cols, self.rows);
+        match self.kind {
+            SamplerKind::Random => Vec2::new(r(1), r(2)),
+            SamplerKind::Uniform | SamplerKind::Jittered => {
+                let cell = permute(s, self.spp, key);
+                let (cx, cy) = (cell % cols, cell / cols);
+                let (jx, jy) = if self.kind == SamplerKind::Uniform { (0.5, 0.5) } else { (r(1), r(2)) };
+                Vec2::new((cx as f32 + jx) / cols as f32, (cy as f32 + jy) / rows as f32)
+            }
+            SamplerKind::NRooks => {
+                let n = self.spp as f32;
+                let x = permute(s, self.spp, key ^ 0x68e3_1da4);
+                let y = permute(s, self.spp, key ^ 0xb529_7a4d);
+                Vec2::new((x as f32 + r(1)) / n, (y as f32 + r(2)) / n)
+            }
+            SamplerKind::MultiJittered => {
+                // Kensler's correlated multi-jittering on a cols x rows grid.
+                let s = permute(s, self.spp, key ^ 0x51633e2d);
+                let (m, n) = (cols, rows);
+                let (i, j) = (s % m, s / m);
+                let sx = permute(i, m, key.wrapping_mul(0x68bc_21eb));
+                let sy = permute(j, n, key.wrapping_mul(0x02e5_be93));
+                let x = (i as f32 + (sy as f32 + r(1)) / n as f32) / m as f32;
+                let y = (j as f32 + (sx as f32 + r(2)) / m as f32) / n as f32;
+                Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS))
+            }
+            SamplerKind::Sobol => {
+                let i = owen_scramble(s, hash(&[key, 0x5a7f]));
+                let x = owen_scramble(i.reverse_bits(), hash(&[key, 1]));
+                let y = owen_scramble(sobol_dim1(i), hash(&[key, 2]));
+                Vec2::new(to_unit(x), to_unit(y))
+            }
+        }
+    }
+
+    /// A 1D sample (the first coordinate of a 2D one).
+    #[inline]
+    pub fn get_1d(&self, pixel: u32, s: u32, dim: u32) -> f32 {
+        self.get_2d(pixel, s, dim).x
+    }
+}
+
+const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// A 32-bit fixed-point fraction as a float in [0, 1).
+#[inline]
+fn to_unit(x: u32) -> f32 {
+    ((x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)).min(ONE_MINUS_EPS)
+}
+
+/// The second dimension of the Sobol sequence (direction numbers of the polynomial x + 1).
+#[inline]
+fn sobol_dim1(mut i: u32) -> u32 {
+    let mut v = 1u32 << 31;
+    let mut x = 0;
+    while i != 0 {
+        if i & 1 == 1 {
+            x ^= v;
+        }
+        i >>= 1;
+        v ^= v >> 1;
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn points(kind: SamplerKind, spp: u32, pixel: u32, dim: u32) -> Vec<Vec2> {
+        let s = Sampler::new(kind, spp, 7);
+        (0..spp).map(|i| s.get_2d(pixel, i, dim)).collect()
+    }
+
+    /// Each cell of a k x k grid holds exactly one point.
+    fn one_per_cell(p: &[Vec2], k: u32) -> bool {
+        let mut seen = vec![0; (k * k) as usize];
+        for v in p {
+            let (x, y) = ((v.x * k as f32) as u32, (v.y * k as f32) as u32);
+            seen[(y * k + x) as usize] += 1;
+        }
+        seen.iter().all(|&c| c == 1)
+    }
+
+    /// Each of n columns and each of n rows holds exactly one point.
+    fn n_rooks(p: &[Vec2]) -> bool {
+        let n = p.len();
+        let (mut cols, mut rows) = (vec![0; n], vec![0; n]);
+        for v in p {
+            cols[(v.x * n as f32) as usize] += 1;
+            rows[(v.y * n as f32) as usize] += 1;
+        }
+        cols.iter().chain(&rows).all(|&c| c == 1)
+    }
+
+    #[test]
+    fn all_points_are_in_the_unit_square() {
+        for kind in SamplerKind::ALL {
+            for spp in [1, 2, 5, 16, 100] {
+                for v in points(kind, spp, 3, 4) {
+                    assert!((0.0..1.0).contains(&v.x) && (0.0..1.0).contains(&v.y), "{kind:?} {v}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stratified_kinds_put_one_sample_in_each_stratum() {
+        for pixel in [0, 1, 999] {
+            for dim in [Dim::PIXEL, Dim::LENS, Dim::bounce(2, 1)] {
+                for kind in [SamplerKind::Uniform, SamplerKind::Jittered, SamplerKind::MultiJittered] {
+                    assert!(one_per_cell(&points(kind, 16, pixel, dim), 4), "{kind:?}");
+                    assert!(one_per_cell(&points(kind, 100, pixel, dim), 10), "{kind:?}");
+                }
+                assert!(n_rooks(&points(SamplerKind::NRooks, 64, pixel, dim)));
+                assert!(n_rooks(&points(SamplerKind::MultiJittered, 64, pixel, dim)));
+                // The (0,2)-sequence: every 4x4 cell and every 16x1 / 1x16 elementary interval.
+                let p = points(SamplerKind::Sobol, 16, pixel, dim);
+                assert!(one_per_cell(&p, 4) && n_rooks(&p));
+            }
+        }
+    }
+
+    /// Star discrepancy estimated over a grid of anchored boxes.
+    fn discrepancy(p: &[Vec2]) -> f32 {
+        let mut worst = 0.0f32;
+        for a in 1..=20 {
+            for b in 1..=20 {
+                let (x, y) = (a as f32 / 20.0, b as f32 / 20.0);
+                let inside = p.iter().filter(|v| v.x < x && v.y < y).count() as f32 / p.len() as f32;
+                worst = worst.max((inside - x * y).abs());
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn stratified_kinds_have_lower_discrepancy_than_random() {
+        let avg = |kind| (0..20).map(|px| discrepancy(&points(kind, 64, px, 0))).sum::<f32>() / 20.0;
+        let random = avg(SamplerKind::Random);
+        for kind in [SamplerKind::Jittered, SamplerKind::MultiJittered, SamplerKind::Sobol] {
+            assert!(avg(kind) < 0.6 * random, "{kind:?}: {} vs random {random}", avg(kind));
+        }
+    }
+
+    #[test]
+    fn dimensions_and_pixels_are_decorrelated() {
+        // The same sample index must not land in the same stratum in every dimension.
+        for kind in SamplerKind::ALL {
+            let a = points(kind, 16, 5, Dim::PIXEL);
+            let b = points(kind, 16, 5, Dim::LENS);
+            let c = points(kind, 16, 6, Dim::PIXEL);
+            let same = |p: &[Vec2], q: &[Vec2]| p.iter().zip(q).filter(|(u, v)| (**u - **v).length() < 1e-6).count();
+            if kind != SamplerKind::Uniform {
+                assert!(same(&a, &b) < 4 && same(&a, &c) < 4, "{kind:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn samples_are_deterministic() {
+        for kind in SamplerKind::ALL {
+            assert_eq!(points(kind, 9, 42, 3), points(kind, 9, 42, 3));
+        }
+    }
+}
