@@ -5,9 +5,14 @@
 //! instead of `Gaze` and `NearPlane`, symmetric near plane with aspect w/h. Basis: w = -gaze,
 //! u = up x w, v = w x u; `_handedness: left` flips u. Pixel (i, j) has its centre at image
 //! coordinates (i + 0.5, j + 0.5), row 0 at the top.
+//!
+//! Depth of field: `ApertureSize` (edge of a square lens centred on `Position`; a disk of that
+//! diameter with [`Aperture::Disk`]) and `FocusDistance` (distance of the plane in focus along the
+//! gaze). Each ray leaves a point sampled on the lens towards where the pinhole ray through the
+//! same film point meets the plane in focus.
 
 use crate::geometry::Ray;
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Camera {
@@ -22,6 +27,20 @@ pub struct Camera {
     /// Near plane extents `[left, right, bottom, top]` at `near_distance`.
     pub near_plane: [f32; 4],
     pub near_distance: f32,
+    /// Lens size (0: a pinhole camera).
+    pub aperture_size: f32,
+    pub aperture: Aperture,
+    pub focus_distance: f32,
+}
+
+/// The shape of the lens of a thin-lens camera.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Aperture {
+    /// A square of edge `aperture_size`, as the course describes.
+    #[default]
+    Square,
+    /// A disk of diameter `aperture_size`.
+    Disk,
 }
 
 impl Camera {
@@ -43,7 +62,21 @@ impl Camera {
             u = -u;
         }
         let v = w.cross(u);
-        Some(Camera { image_name, width, height, samples: 1, position, u, v, w, near_plane, near_distance })
+        Some(Camera {
+            image_name,
+            width,
+            height,
+            samples: 1,
+            position,
+            u,
+            v,
+            w,
+            near_plane,
+            near_distance,
+            aperture_size: 0.0,
+            aperture: Aperture::Square,
+            focus_distance: 1.0,
+        })
     }
 
     /// The near plane of a `lookAt` camera: symmetric, vertical field of view `fovy_degrees`.
@@ -53,7 +86,7 @@ impl Camera {
         [-right, right, -top, top]
     }
 
-    /// The primary ray through image position `(x, y)` (pixel units, origin at the top-left corner).
+    /// The pinhole ray through image position `(x, y)` (pixel units, origin at the top-left corner).
     #[inline]
     pub fn ray(&self, x: f32, y: f32) -> Ray {
         let [l, r, b, t] = self.near_plane;
@@ -62,6 +95,41 @@ impl Camera {
         let dir = -self.w * self.near_distance + self.u * su + self.v * sv;
         Ray::new(self.position, dir.normalize())
     }
+
+    /// The ray through image position `film` from lens sample `lens` in `[0, 1)^2`, at `time`.
+    #[inline]
+    pub fn ray_sample(&self, film: Vec2, lens: Vec2, time: f32) -> Ray {
+        let pinhole = self.ray(film.x, film.y);
+        let mut ray = if self.aperture_size > 0.0 {
+            let offset = match self.aperture {
+                Aperture::Square => (lens - Vec2::splat(0.5)) * self.aperture_size,
+                Aperture::Disk => concentric_disk(lens) * (0.5 * self.aperture_size),
+            };
+            let origin = self.position + self.u * offset.x + self.v * offset.y;
+            // Where the pinhole ray meets the plane in focus.
+            let along = pinhole.d.dot(-self.w).max(1e-6);
+            let focus = self.position + pinhole.d * (self.focus_distance / along);
+            Ray::new(origin, (focus - origin).normalize())
+        } else {
+            pinhole
+        };
+        ray.time = time;
+        ray
+    }
+}
+
+/// Maps the unit square onto the unit disk, keeping strata compact (Shirley and Chiu).
+pub fn concentric_disk(p: Vec2) -> Vec2 {
+    let o = p * 2.0 - Vec2::ONE;
+    if o == Vec2::ZERO {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if o.x.abs() > o.y.abs() {
+        (o.x, std::f32::consts::FRAC_PI_4 * (o.y / o.x))
+    } else {
+        (o.y, std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y))
+    };
+    Vec2::new(theta.cos(), theta.sin()) * r
 }
 
 #[cfg(test)]
@@ -103,6 +171,34 @@ mod tests {
         .unwrap();
         assert!(tilted.v.dot(tilted.w).abs() < 1e-6);
         assert!((tilted.v - Vec3::Y).length() < 1e-6);
+    }
+
+    #[test]
+    fn thin_lens_rays_converge_on_the_plane_in_focus() {
+        let mut c = cam(false);
+        c.aperture_size = 0.5;
+        c.focus_distance = 7.0;
+        for aperture in [Aperture::Square, Aperture::Disk] {
+            c.aperture = aperture;
+            for film in [Vec2::new(50.0, 25.0), Vec2::new(10.5, 3.5), Vec2::new(90.0, 40.0)] {
+                let pinhole = c.ray(film.x, film.y);
+                let target = pinhole.o + pinhole.d * (7.0 / pinhole.d.dot(-c.w));
+                for lens in [Vec2::new(0.1, 0.9), Vec2::new(0.5, 0.5), Vec2::new(0.99, 0.01)] {
+                    let r = c.ray_sample(film, lens, 0.25);
+                    assert_eq!(r.time, 0.25);
+                    // Starts on the lens (within the aperture, in the lens plane)...
+                    let off = r.o - c.position;
+                    assert!(off.dot(c.w).abs() < 1e-6 && off.length() <= 0.5 * 0.5 * 2f32.sqrt() + 1e-6);
+                    // ... and passes through the in-focus point of the pinhole ray.
+                    let t = (target - r.o).dot(r.d);
+                    assert!((r.o + r.d * t - target).length() < 1e-4, "{aperture:?}");
+                }
+            }
+        }
+        // Disk samples stay within the disk.
+        for (a, b) in [(0.0, 0.0), (0.99, 0.5), (0.3, 0.999)] {
+            assert!(concentric_disk(Vec2::new(a, b)).length() <= 1.0 + 1e-6);
+        }
     }
 
     #[test]

@@ -1,13 +1,17 @@
 //! Rendering one camera of a scene into a film, tiles in parallel on the current rayon pool.
 //!
-//! Each pixel depends only on the scene and its own coordinates, so the image is the same whatever
-//! the number of threads or the order tiles finish in.
+//! Every sample depends only on the scene, its pixel, its index and the seed, and tiles are
+//! summed in a fixed order, so the image is the same whatever the number of threads or the order
+//! tiles finish in. One sample per pixel goes through the pixel centre (the course's HW1 and HW2
+//! model); more are placed by the sampler and reconstructed with the pixel filter.
 
 use crate::image::{RgbImage, to_u8};
-use crate::integrator::whitted::Options;
+use crate::integrator::whitted::{Options, SampleCtx};
 use crate::integrator::{RayStats, whitted};
+use crate::sampling::filter::Filter;
+use crate::sampling::{Dim, Sampler, SamplerKind};
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
 /// Edge of a square tile in pixels.
@@ -54,46 +58,137 @@ impl Film {
     }
 }
 
-/// Renders camera `camera` of `scene` with the integrator's options. `progress(pixels)` is called as tiles finish, from any thread.
+/// Everything about a render that is not in the scene file.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RenderOptions {
+    pub integrator: Options,
+    pub sampler: SamplerKind,
+    /// Samples per pixel instead of the camera's `NumSamples`.
+    pub spp: Option<u32>,
+    pub seed: u32,
+    pub filter: Filter,
+}
+
+/// Renders camera `camera` of `scene` with default sampling and the integrator's options.
 pub fn render(scene: &Scene, camera: usize, opts: &Options, progress: &(dyn Fn(u64) + Sync)) -> (Film, RayStats) {
+    render_with(scene, camera, &RenderOptions { integrator: *opts, ..Default::default() }, progress)
+}
+
+/// Renders camera `camera` of `scene`. `progress(pixels)` is called as tiles finish, from any thread.
+///
+/// Each tile accumulates `sum(w * L)` and `sum(w)` over the samples of its pixels into a buffer
+/// that reaches the filter radius beyond the tile; buffers are added into the film in tile order,
+/// so the sums, and the image, do not depend on which thread rendered what.
+pub fn render_with(
+    scene: &Scene,
+    camera: usize,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Film, RayStats) {
     let cam = &scene.cameras[camera];
     let (w, h) = (cam.width, cam.height);
+    let spp = opts.spp.unwrap_or(cam.samples).max(1);
+    let sampler = Sampler::new(opts.sampler, spp, opts.seed);
+    let filter = opts.filter;
+    // How far beyond its own pixel a sample can reach.
+    let margin = (filter.radius() - 0.5).max(0.0).ceil() as i64;
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let tiles: Vec<(Vec<Vec3>, RayStats)> = (0..tx * ty)
+    let tiles: Vec<(TileBuffer, RayStats)> = (0..tx * ty)
         .into_par_iter()
         .map(|t| {
             let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
             let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let mut buf = TileBuffer::new(
+                x0 as i64 - margin,
+                y0 as i64 - margin,
+                x1 - x0 + 2 * margin as u32,
+                y1 - y0 + 2 * margin as u32,
+            );
             let mut stats = RayStats::default();
-            let mut px = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
             for y in y0..y1 {
                 for x in x0..x1 {
-                    let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
-                    let mut c = whitted::camera_ray(scene, &ray, opts, &mut stats);
-                    if !c.is_finite() {
-                        stats.bad_samples += 1;
-                        c = Vec3::ZERO;
+                    let pixel = y * w + x;
+                    for s in 0..spp {
+                        let ctx = SampleCtx { sampler: &sampler, pixel, index: s };
+                        let (film_pos, lens, time) = if spp == 1 {
+                            (Vec2::new(x as f32 + 0.5, y as f32 + 0.5), Vec2::splat(0.5), 0.0)
+                        } else {
+                            let p = sampler.get_2d(pixel, s, Dim::PIXEL);
+                            let lens = sampler.get_2d(pixel, s, Dim::LENS);
+                            (Vec2::new(x as f32, y as f32) + p, lens, sampler.get_1d(pixel, s, Dim::TIME))
+                        };
+                        let ray = cam.ray_sample(film_pos, lens, time);
+                        let mut c = whitted::camera_ray(scene, &ray, &opts.integrator, &ctx, &mut stats);
+                        if !c.is_finite() {
+                            stats.bad_samples += 1;
+                            c = Vec3::ZERO;
+                        }
+                        buf.splat(film_pos, c, &filter, margin);
                     }
-                    px.push(c);
                 }
             }
-            progress(px.len() as u64);
-            (px, stats)
+            progress(((x1 - x0) * (y1 - y0)) as u64);
+            (buf, stats)
         })
         .collect();
-    let mut film = Film { width: w, height: h, pixels: vec![Vec3::ZERO; (w * h) as usize] };
+    let mut sum = vec![Vec4::ZERO; (w * h) as usize];
     let mut stats = RayStats::default();
-    for (t, (px, s)) in tiles.iter().enumerate() {
-        let t = t as u32;
-        let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-        let tw = (x0 + TILE).min(w) - x0;
-        for (k, row) in px.chunks_exact(tw as usize).enumerate() {
-            let start = ((y0 + k as u32) * w + x0) as usize;
-            film.pixels[start..start + tw as usize].copy_from_slice(row);
-        }
+    for (buf, s) in &tiles {
+        buf.add_into(&mut sum, w, h);
         stats.merge(s);
     }
-    (film, stats)
+    let pixels = sum.iter().map(|v| if v.w > 0.0 { v.truncate() / v.w } else { Vec3::ZERO }).collect();
+    (Film { width: w, height: h, pixels }, stats)
+}
+
+/// Filter-weighted sums over a window of pixels: `xyz` = sum of `w * L`, `w` = sum of `w`.
+struct TileBuffer {
+    x0: i64,
+    y0: i64,
+    width: u32,
+    height: u32,
+    sums: Vec<Vec4>,
+}
+
+impl TileBuffer {
+    fn new(x0: i64, y0: i64, width: u32, height: u32) -> Self {
+        TileBuffer { x0, y0, width, height, sums: vec![Vec4::ZERO; (width * height) as usize] }
+    }
+
+    /// Adds a sample at image position `p` to every pixel whose centre is within the filter.
+    #[inline]
+    fn splat(&mut self, p: Vec2, c: Vec3, filter: &Filter, margin: i64) {
+        let (px, py) = (p.x.floor() as i64, p.y.floor() as i64);
+        for y in py - margin..=py + margin {
+            for x in px - margin..=px + margin {
+                let wgt = filter.eval(p.x - (x as f32 + 0.5), p.y - (y as f32 + 0.5));
+                if wgt == 0.0 {
+                    continue;
+                }
+                let (bx, by) = (x - self.x0, y - self.y0);
+                if bx >= 0 && by >= 0 && (bx as u32) < self.width && (by as u32) < self.height {
+                    self.sums[(by as u32 * self.width + bx as u32) as usize] += (c * wgt).extend(wgt);
+                }
+            }
+        }
+    }
+
+    /// Adds this window into the film's sums (parts outside the image are dropped).
+    fn add_into(&self, sums: &mut [Vec4], w: u32, h: u32) {
+        for by in 0..self.height {
+            let y = self.y0 + by as i64;
+            if y < 0 || y >= h as i64 {
+                continue;
+            }
+            for bx in 0..self.width {
+                let x = self.x0 + bx as i64;
+                if x < 0 || x >= w as i64 {
+                    continue;
+                }
+                sums[(y as u32 * w + x as u32) as usize] += self.sums[(by * self.width + bx) as usize];
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -10,16 +10,24 @@ pub mod triangle;
 
 use glam::Vec3;
 
-/// A ray `o + t*d`. `d` need not be unit length in object space; world rays are normalised.
+/// A ray `o + t*d` at a moment `time` of the shutter interval [0, 1). `d` need not be unit
+/// length in object space; world rays are normalised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ray {
     pub o: Vec3,
     pub d: Vec3,
+    pub time: f32,
 }
 
 impl Ray {
+    /// A ray at time 0.
     pub fn new(o: Vec3, d: Vec3) -> Self {
-        Ray { o, d }
+        Ray { o, d, time: 0.0 }
+    }
+    /// A ray at the same moment as `self` (secondary rays share their camera sample's time).
+    #[inline]
+    pub fn spawn(&self, o: Vec3, d: Vec3) -> Ray {
+        Ray { o, d, time: self.time }
     }
     #[inline]
     pub fn at(&self, t: f32) -> Vec3 {

@@ -21,6 +21,9 @@ pub struct Object {
     /// Index into the scene's materials.
     pub material: u32,
     pub transform: Option<Transform>,
+    /// World-space translation over the shutter interval (`MotionBlur`): at time `t` the object
+    /// sits `t * motion` away from where its transform puts it.
+    pub motion: Vec3,
 }
 
 /// Where on an object a ray landed, in the object's space (`slot` and `u`, `v` for meshes).
@@ -56,18 +59,25 @@ impl Object {
             Shape::Mesh(m) => m.bounds(),
             Shape::Sphere { center, radius } => Aabb::new(center - Vec3::splat(*radius), center + Vec3::splat(*radius)),
         };
-        match &self.transform {
+        let world = match &self.transform {
             None => local,
             Some(_) if local.is_empty() => local,
             Some(x) => local.corners().iter().fold(Aabb::EMPTY, |b, &p| b.grow(x.point_to_world(p))),
+        };
+        // Bounded over the whole shutter interval.
+        if self.motion == Vec3::ZERO || world.is_empty() {
+            world
+        } else {
+            world.union(Aabb::new(world.min + self.motion, world.max + self.motion))
         }
     }
 
     #[inline]
     fn local_ray(&self, ray: &Ray) -> (Vec3, Vec3) {
+        let o = if self.motion == Vec3::ZERO { ray.o } else { ray.o - self.motion * ray.time };
         match &self.transform {
-            None => (ray.o, ray.d),
-            Some(x) => (x.point_to_object(ray.o), x.vector_to_object(ray.d)),
+            None => (o, ray.d),
+            Some(x) => (x.point_to_object(o), x.vector_to_object(ray.d)),
         }
     }
 
@@ -105,5 +115,32 @@ impl Object {
             None => (ng, ns),
             Some(x) => (x.normal_to_world(ng).normalize_or_zero(), x.normal_to_world(ns).normalize_or_zero()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moving_objects_are_bounded_over_the_shutter_and_hit_where_they_are() {
+        let motion = Vec3::new(4.0, 0.0, 0.0);
+        let o =
+            Object { shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 }, material: 0, transform: None, motion };
+        let b = o.bounds();
+        let tol = Tolerance::new(1e-6);
+        for k in 0..=10 {
+            let time = k as f32 / 10.0;
+            let centre = motion * time;
+            // The box contains the sphere at every moment...
+            assert!(b.contains(&Aabb::new(centre - Vec3::ONE, centre + Vec3::ONE)));
+            // ... and a ray aimed at the moving centre hits it at distance 4.
+            let ray = Ray { o: centre + Vec3::new(0.0, 0.0, 5.0), d: -Vec3::Z, time };
+            let hit = o.intersect(&ray, f32::INFINITY, tol).unwrap();
+            assert!((hit.t - 4.0).abs() < 1e-4, "time {time}: {}", hit.t);
+        }
+        // At time 0 the sphere is not yet at x = 4.
+        let late = Ray { o: Vec3::new(4.0, 0.0, 5.0), d: -Vec3::Z, time: 0.0 };
+        assert!(o.intersect(&late, f32::INFINITY, tol).is_none());
     }
 }

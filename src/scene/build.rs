@@ -128,18 +128,20 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     for m in &desc.meshes {
         let mesh = meshes[m.geometry].clone();
         let transform = transform(&m.world_from_object, &desc.geometries[m.geometry].origin)?;
-        objects.push(Object { shape: Shape::Mesh(mesh), material: m.material, transform });
+        objects.push(Object { shape: Shape::Mesh(mesh), material: m.material, transform, motion: m.motion });
     }
     let triangle_count: usize = objects.iter().map(Object::triangle_count).sum();
-    if objects.len() > 1 && triangle_count <= opts.merge_budget {
-        objects = vec![merge(&objects)];
-    }
+    // Moving objects keep their own place in the top level; the static ones may merge.
+    let (still, moving): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(|o| o.motion == Vec3::ZERO);
+    let mut objects = if still.len() > 1 && triangle_count <= opts.merge_budget { vec![merge(&still)] } else { still };
+    objects.extend(moving);
     for s in &desc.spheres {
         let transform = transform(&s.world_from_object, "Objects.Sphere")?;
         objects.push(Object {
             shape: Shape::Sphere { center: s.center, radius: s.radius },
             material: s.material,
             transform,
+            motion: s.motion,
         });
     }
     let boxes: Vec<Aabb> = objects.iter().map(Object::bounds).collect();
@@ -192,7 +194,7 @@ fn merge(objects: &[Object]) -> Object {
         materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
     }
     let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals));
-    Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None }
+    Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
 
 /// Builds (or fetches from the cache) one geometry; the string is a warning worth showing.
