@@ -9,6 +9,7 @@
 //! returned as values, and progress is reported through a callback.
 
 pub mod accel;
+pub mod bench;
 pub mod camera;
 pub mod error;
 pub mod geometry;
