@@ -6,7 +6,7 @@ use crate::image::ImageError;
 use crate::scene::ply::PlyError;
 use crate::scene::tree::SourceLoc;
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// One problem in a scene file.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +18,19 @@ pub struct Diagnostic {
     pub message: String,
     /// What would have been accepted, if that helps.
     pub help: Option<String>,
+}
+
+impl Diagnostic {
+    /// A diagnostic without help.
+    pub fn new(file: &Path, loc: Option<SourceLoc>, path: &str, message: impl Into<String>) -> Self {
+        Diagnostic { file: file.to_path_buf(), loc, path: path.to_string(), message: message.into(), help: None }
+    }
+
+    /// The same diagnostic with a line saying what would have been accepted.
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
 }
 
 impl fmt::Display for Diagnostic {
@@ -45,9 +58,11 @@ pub enum Error {
     /// (The cause is part of the message, not a `source()`, so that it is printed once.)
     #[error("{}: {cause}", .path.display())]
     Io { path: PathBuf, cause: std::io::Error },
-    #[error("{}: {cause} (read for {context})", .path.display())]
+    /// A PLY file named by the scene could not be read; `context` is the scene path that names it
+    /// (`Objects.Mesh[2].Faces._plyFile`).
+    #[error("{context}: {}: {cause}", .path.display())]
     Ply { path: PathBuf, context: String, cause: Box<PlyError> },
-    #[error("{0}")]
+    #[error(transparent)]
     Image(#[from] ImageError),
     /// A scene that reads fine but cannot be rendered as asked (e.g. too large for memory).
     #[error("{0}")]

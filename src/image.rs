@@ -126,6 +126,35 @@ pub fn to_u8(v: f32) -> u8 {
     if v.is_nan() { 0 } else { v.clamp(0.0, 255.0).round() as u8 }
 }
 
+/// The file a scene's `ImageName` is written to, inside the output directory.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutputName {
+    /// The last path component (`/` and `\\` both separate), ending in `.png`.
+    pub file_name: String,
+    /// The name had directory parts (`../out/a.png`), which were dropped.
+    pub dropped_dirs: bool,
+    /// The name did not end in `.png` (`a.exr`, `a`); it was given a `.png` extension.
+    pub changed_extension: bool,
+}
+
+/// Where an `ImageName` goes: only its file name, so that no scene can write outside the output
+/// directory, with `.png` as its extension. An error (saying why) when there is no file name.
+pub fn output_file_name(image_name: &str) -> Result<OutputName, String> {
+    let name = image_name.trim();
+    if let Some(c) = name.chars().find(|c| c.is_control()) {
+        return Err(format!("contains the control character {c:?}"));
+    }
+    let last = name.rsplit(['/', '\\']).next().unwrap_or("");
+    if last.is_empty() || last == "." || last == ".." {
+        return Err("has no file name".to_string());
+    }
+    let dropped_dirs = last.len() != name.len();
+    let is_png = Path::new(last).extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let file_name =
+        if is_png { last.to_string() } else { Path::new(last).with_extension("png").to_string_lossy().into_owned() };
+    Ok(OutputName { file_name, dropped_dirs, changed_extension: !is_png })
+}
+
 /// Writes a PNG atomically: the image is encoded into a temporary file in the
 /// same directory (`.NAME.tmp-<pid>-<n>`), which is then renamed over `path`.
 /// No fsync. On any error the temporary file is removed and `path` is left
@@ -430,6 +459,25 @@ mod tests {
         let mut writer = enc.write_header().unwrap();
         writer.write_image_data(data).unwrap();
         writer.finish().unwrap();
+    }
+
+    #[test]
+    fn output_names_stay_in_the_output_directory() {
+        let ok = |n: &str| output_file_name(n).unwrap();
+        assert_eq!(
+            ok("a.png"),
+            OutputName { file_name: "a.png".into(), dropped_dirs: false, changed_extension: false }
+        );
+        let up = ok("../../etc/x.PNG");
+        assert_eq!((up.file_name.as_str(), up.dropped_dirs), ("x.PNG", true));
+        assert_eq!(ok("/abs/dir/y.png").file_name, "y.png");
+        assert_eq!(ok("..\\win\\z.png").file_name, "z.png");
+        let exr = ok("sub/hdr.exr");
+        assert_eq!((exr.file_name.as_str(), exr.dropped_dirs, exr.changed_extension), ("hdr.png", true, true));
+        assert_eq!(ok("noext").file_name, "noext.png");
+        for bad in ["", "..", ".", "dir/", "../..", "a/b/..", "x\0.png", "a\nb.png"] {
+            assert!(output_file_name(bad).is_err(), "{bad:?}");
+        }
     }
 
     #[test]

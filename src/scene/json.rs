@@ -3,9 +3,13 @@
 //! A small hand-written parser rather than serde: we need source locations for every node, and the
 //! course format uses only a plain subset of JSON. Numbers, `true` and `false` are kept as text (the
 //! course writes every scalar as a string anyway); `null` becomes [`Value::Null`]. Nesting deeper than
-//! [`MAX_DEPTH`] is refused rather than overflowing the stack.
+//! [`MAX_DEPTH`] is refused rather than overflowing the stack. A UTF-8 byte-order mark is skipped.
+//! Errors say what was expected and found, where an unclosed object or list began when the file
+//! ends early, and what is wrong for the usual near-JSON mistakes (comments, single quotes,
+//! trailing commas, unquoted keys).
 
 use super::tree::{Node, SourceLoc, Value};
+use std::cell::Cell;
 use std::fmt;
 
 /// Deepest nesting accepted; real scenes nest five or six levels.
@@ -26,12 +30,21 @@ impl fmt::Display for JsonError {
 
 /// Parses a whole JSON document.
 pub fn parse(text: &str) -> Result<Node, JsonError> {
-    let mut p = Parser { s: text.as_bytes(), pos: 0, line: 1, line_start: 0 };
+    let bom = if text.starts_with('\u{feff}') { 3 } else { 0 };
+    let mut p =
+        Parser { s: text.as_bytes(), pos: bom, line: 1, line_start: bom, col: Cell::new((bom, 0)), open: Vec::new() };
     p.skip_ws();
     if p.pos >= p.s.len() {
         return Err(p.error("the file is empty (expected a JSON object)"));
     }
-    let node = p.value(0)?;
+    let node = p.value(0).map_err(|mut e| {
+        if p.pos >= p.s.len()
+            && let Some((what, at)) = p.open.last()
+        {
+            e.message += &format!("; the file ends inside the {what} that begins at {at} (is it truncated?)");
+        }
+        e
+    })?;
     p.skip_ws();
     if p.pos < p.s.len() {
         return Err(p.error("unexpected text after the end of the JSON document"));
@@ -44,15 +57,24 @@ struct Parser<'a> {
     pos: usize,
     line: u32,
     line_start: usize,
+    /// The last column computed, as (byte position, characters since the line start), so that
+    /// columns on long lines are counted incrementally rather than from the line start each time.
+    col: Cell<(usize, u32)>,
+    /// The objects and lists open around the current position: what they are and where they begin.
+    open: Vec<(&'static str, SourceLoc)>,
 }
 
 impl Parser<'_> {
     fn loc(&self) -> SourceLoc {
-        // Columns count characters, not bytes.
-        let col = std::str::from_utf8(&self.s[self.line_start..self.pos])
-            .map(|s| s.chars().count())
-            .unwrap_or(self.pos - self.line_start);
-        SourceLoc { line: self.line, col: col as u32 + 1 }
+        // Columns count characters, not bytes: every byte but UTF-8 continuation bytes.
+        let (mut at, mut col) = self.col.get();
+        if at < self.line_start || at > self.pos {
+            (at, col) = (self.line_start, 0);
+        }
+        let chars = self.s.get(at..self.pos).unwrap_or_default().iter().filter(|&&b| b & 0xC0 != 0x80).count();
+        col = col.saturating_add(chars as u32);
+        self.col.set((self.pos, col));
+        SourceLoc { line: self.line, col: col.saturating_add(1) }
     }
 
     fn error(&self, message: impl Into<String>) -> JsonError {
@@ -81,7 +103,32 @@ impl Parser<'_> {
         match self.peek() {
             None => "the end of the file".into(),
             Some(c) if c.is_ascii_graphic() => format!("'{}'", c as char),
+            Some(c) if c >= 0x80 => {
+                match std::str::from_utf8(&self.s[self.pos..]).ok().and_then(|s| s.chars().next()) {
+                    Some(ch) => format!("'{ch}'"),
+                    None => format!("byte 0x{c:02x}"),
+                }
+            }
             Some(c) => format!("byte 0x{c:02x}"),
+        }
+    }
+
+    /// What is probably meant, for the usual near-JSON mistakes at the current position.
+    fn hint(&self, key: bool) -> &'static str {
+        match self.peek() {
+            Some(b'/') | Some(b'#') => " (JSON has no comments)",
+            Some(b'\'') => " (JSON strings and keys use double quotes)",
+            Some(b'N' | b'I') if !key => {
+                " (NaN and Infinity are not JSON; write numbers in quotes as the course files do)"
+            }
+            Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
+                if key {
+                    " (keys must be in double quotes)"
+                } else {
+                    " (strings must be in double quotes)"
+                }
+            }
+            _ => "",
         }
     }
 
@@ -98,7 +145,13 @@ impl Parser<'_> {
             Some(b't') => self.keyword("true", Value::Text("true".into()))?,
             Some(b'f') => self.keyword("false", Value::Text("false".into()))?,
             Some(b'n') => self.keyword("null", Value::Null)?,
-            _ => return Err(self.error(format!("expected a JSON value, found {}", self.describe()))),
+            _ => {
+                return Err(self.error(format!(
+                    "expected a JSON value, found {}{}",
+                    self.describe(),
+                    self.hint(false)
+                )));
+            }
         };
         Ok(Node::new(value, loc))
     }
@@ -108,27 +161,37 @@ impl Parser<'_> {
             self.pos += word.len();
             Ok(value)
         } else {
-            Err(self.error(format!("expected a JSON value, found {}", self.describe())))
+            Err(self.error(format!("expected a JSON value, found {}{}", self.describe(), self.hint(false))))
         }
     }
 
     fn object(&mut self, depth: usize) -> Result<Value, JsonError> {
+        self.open.push(("object", self.loc()));
         self.pos += 1;
         let mut entries = Vec::new();
         self.skip_ws();
         if self.peek() == Some(b'}') {
             self.pos += 1;
+            self.open.pop();
             return Ok(Value::Map(entries));
         }
         loop {
             self.skip_ws();
+            if self.peek() == Some(b'}') {
+                return Err(self.error("expected a key in quotes, found '}' (JSON allows no comma before '}')"));
+            }
             if self.peek() != Some(b'"') {
-                return Err(self.error(format!("expected a key in quotes, found {}", self.describe())));
+                return Err(self.error(format!(
+                    "expected a key in quotes, found {}{}",
+                    self.describe(),
+                    self.hint(true)
+                )));
             }
             let key = self.string()?;
             self.skip_ws();
             if self.peek() != Some(b':') {
-                return Err(self.error(format!("expected ':' after key \"{key}\", found {}", self.describe())));
+                let found = self.describe();
+                return Err(self.error(format!("expected ':' after key \"{}\", found {found}", abbreviate(&key))));
             }
             self.pos += 1;
             self.skip_ws();
@@ -139,32 +202,51 @@ impl Parser<'_> {
                 Some(b',') => self.pos += 1,
                 Some(b'}') => {
                     self.pos += 1;
+                    self.open.pop();
                     return Ok(Value::Map(entries));
                 }
-                _ => return Err(self.error(format!("expected ',' or '}}' in an object, found {}", self.describe()))),
+                _ => {
+                    return Err(self.error(format!(
+                        "expected ',' or '}}' in an object, found {}{}",
+                        self.describe(),
+                        self.hint(true)
+                    )));
+                }
             }
         }
     }
 
     fn array(&mut self, depth: usize) -> Result<Value, JsonError> {
+        self.open.push(("list", self.loc()));
         self.pos += 1;
         let mut items = Vec::new();
         self.skip_ws();
         if self.peek() == Some(b']') {
             self.pos += 1;
+            self.open.pop();
             return Ok(Value::List(items));
         }
         loop {
             self.skip_ws();
+            if self.peek() == Some(b']') {
+                return Err(self.error("expected a JSON value, found ']' (JSON allows no comma before ']')"));
+            }
             items.push(self.value(depth + 1)?);
             self.skip_ws();
             match self.peek() {
                 Some(b',') => self.pos += 1,
                 Some(b']') => {
                     self.pos += 1;
+                    self.open.pop();
                     return Ok(Value::List(items));
                 }
-                _ => return Err(self.error(format!("expected ',' or ']' in a list, found {}", self.describe()))),
+                _ => {
+                    return Err(self.error(format!(
+                        "expected ',' or ']' in a list, found {}{}",
+                        self.describe(),
+                        self.hint(false)
+                    )));
+                }
             }
         }
     }
@@ -181,7 +263,7 @@ impl Parser<'_> {
         let text = std::str::from_utf8(&self.s[start..self.pos]).unwrap_or_default();
         if text.parse::<f64>().is_err() {
             self.pos = start;
-            return Err(self.error(format!("malformed number '{text}'")));
+            return Err(self.error(format!("malformed number '{}'", abbreviate(text))));
         }
         Ok(text.to_string())
     }
@@ -262,6 +344,11 @@ impl Parser<'_> {
     }
 }
 
+/// At most 40 characters of `s`, for messages.
+fn abbreviate(s: &str) -> String {
+    if s.chars().count() <= 40 { s.to_string() } else { format!("{}...", s.chars().take(37).collect::<String>()) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -296,6 +383,45 @@ mod tests {
         assert!(parse("{\"a\": \"1\n\"}").unwrap_err().message.contains("unterminated"));
         assert!(parse("{} x").unwrap_err().message.contains("after the end"));
         assert!(parse("{\"a\": 1.2.3}").unwrap_err().message.contains("malformed number"));
+    }
+
+    #[test]
+    fn near_json_mistakes_get_a_hint() {
+        let msg = |doc: &str| parse(doc).unwrap_err().message;
+        assert!(msg("{\"a\": \"1\",}").contains("no comma before '}'"));
+        assert!(msg("[1, 2,]").contains("no comma before ']'"));
+        assert!(msg("{// note\n}").contains("no comments"));
+        assert!(msg("{'a': '1'}").contains("double quotes"));
+        assert!(msg("{a: \"1\"}").contains("keys must be in double quotes"));
+        assert!(msg("{\"a\": abc}").contains("strings must be in double quotes"));
+        assert!(msg("{\"a\": NaN}").contains("NaN and Infinity are not JSON"));
+    }
+
+    #[test]
+    fn truncation_names_the_unclosed_object() {
+        let e = parse("{\"Scene\": {\n  \"Cameras\": {\"a\": [\"1\",").unwrap_err();
+        assert_eq!(e.loc.line, 2);
+        assert!(e.message.contains("the list that begins at 2:20"), "{}", e.message);
+        assert!(e.message.contains("truncated"), "{}", e.message);
+    }
+
+    #[test]
+    fn byte_order_mark_is_skipped_and_columns_count_characters() {
+        let root = parse("\u{feff}{\"k\": \"1\"}").unwrap();
+        assert_eq!(root.loc, SourceLoc { line: 1, col: 1 });
+        assert_eq!(root.get("k").unwrap().loc, SourceLoc { line: 1, col: 7 });
+        let e = parse("{\"é\": \"ü\" x}").unwrap_err();
+        assert_eq!(e.loc, SourceLoc { line: 1, col: 11 });
+    }
+
+    #[test]
+    fn long_lines_parse_in_linear_time() {
+        // 200 000 values on one line: quadratic column counting would take minutes.
+        let doc = format!("[{}\"x\"]", "\"1\",".repeat(200_000));
+        let t = std::time::Instant::now();
+        let root = parse(&doc).unwrap();
+        assert_eq!(root.items().len(), 200_001);
+        assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
     }
 
     #[test]

@@ -20,6 +20,8 @@
 //!   indices counts once in [`PlyMesh::skipped_faces`], and so does each fan
 //!   triangle dropped for repeating an index. Indices outside `0..vertex_count`
 //!   are an error.
+//! - Vertex values that are read (positions, normals, uvs) must be finite and fit
+//!   an f32; NaN, infinities and overflowing doubles are an error.
 //! - Any other element, in any order, is skipped.
 //!
 //! Header counts are never trusted for allocation: reservations are capped by
@@ -94,8 +96,8 @@ pub enum PlyError {
     #[error("PLY element `face` has no list property `vertex_indices` or `vertex_index`")]
     MissingFaceIndices,
     #[error(
-        "PLY body ends at {at} while reading {element} {index} (0-based; the header \
-         declares {count})"
+        "PLY body ends at {at} while reading {element} {index} (0-based) of the {count} its \
+         header declares: the file is truncated, or its header claims more than it holds"
     )]
     Truncated { element: String, index: u64, count: u64, at: BodyPos },
     #[error(
@@ -110,6 +112,11 @@ pub enum PlyError {
          {vertex_count} vertices"
     )]
     IndexOutOfRange { at: BodyPos, face: u64, index: i64, vertex_count: u64 },
+    #[error(
+        "PLY {at}: vertex {vertex} (0-based) has {what} {value}; only finite numbers within \
+         32-bit float range are accepted"
+    )]
+    NotFinite { at: BodyPos, vertex: u64, what: &'static str, value: f64 },
 }
 
 /// Reads and parses the PLY file at `path`.
@@ -512,8 +519,20 @@ impl Out {
         }
     }
 
-    fn vertex(&mut self, v: &[f64; 8]) {
+    fn vertex(&mut self, v: &[f64; 8], vertex: u64, at: BodyPos) -> Result<(), PlyError> {
         let m = &mut self.mesh;
+        let used = [
+            (0..3, "coordinate", true),
+            (3..6, "normal", m.normals.is_some()),
+            (6..8, "texture coordinate", m.uvs.is_some()),
+        ];
+        for (range, what, present) in used {
+            if let Some(&value) = v[range].iter().find(|x| !(x.is_finite() && x.abs() <= f64::from(f32::MAX)))
+                && present
+            {
+                return Err(PlyError::NotFinite { at, vertex, what, value });
+            }
+        }
         m.positions.push([v[0] as f32, v[1] as f32, v[2] as f32]);
         if let Some(n) = &mut m.normals {
             n.push([v[3] as f32, v[4] as f32, v[5] as f32]);
@@ -521,6 +540,7 @@ impl Out {
         if let Some(uv) = &mut m.uvs {
             uv.push([v[6] as f32, v[7] as f32]);
         }
+        Ok(())
     }
 
     fn index(&mut self, v: f64, face: u64, at: BodyPos) -> Result<(), PlyError> {
@@ -533,12 +553,13 @@ impl Out {
         Err(PlyError::IndexOutOfRange { at, face, index, vertex_count })
     }
 
-    fn finish(&mut self, role: Role, v: &[f64; 8]) {
+    fn finish(&mut self, role: Role, v: &[f64; 8], index: u64, at: BodyPos) -> Result<(), PlyError> {
         match role {
-            Role::Vertex => self.vertex(v),
+            Role::Vertex => self.vertex(v, index, at)?,
             Role::Face => self.face(),
             Role::Other => {}
         }
+        Ok(())
     }
 
     /// Fan-triangulates the indices in `idx` and clears it.
@@ -591,13 +612,14 @@ fn binary_element(data: &[u8], pos: &mut usize, big: bool, el: &Element, out: &m
                 }
             }
             out.reserve(Role::Vertex, el.count as usize);
-            for rec in records.chunks_exact(size) {
+            let first = *pos - len;
+            for (i, rec) in records.chunks_exact(size).enumerate() {
                 for &(off, ty, s) in &reads {
                     if let (Some(x), Some(dst)) = (ty.read(rec, off, big), v.get_mut(s)) {
                         *dst = x;
                     }
                 }
-                out.vertex(&v);
+                out.vertex(&v, i as u64, BodyPos::Byte(first + i * size))?;
             }
         }
         return Ok(());
@@ -606,6 +628,7 @@ fn binary_element(data: &[u8], pos: &mut usize, big: bool, el: &Element, out: &m
     let cap = el.count.min((remaining / el.min_size().max(1)) as u64);
     out.reserve(el.role(), cap as usize);
     for i in 0..el.count {
+        let start = *pos;
         for p in &el.props {
             match p.kind {
                 Kind::Scalar(ty) => {
@@ -639,7 +662,7 @@ fn binary_element(data: &[u8], pos: &mut usize, big: bool, el: &Element, out: &m
                 }
             }
         }
-        out.finish(el.role(), &v);
+        out.finish(el.role(), &v, i, BodyPos::Byte(start))?;
     }
     Ok(())
 }
@@ -716,7 +739,7 @@ fn ascii_element(tok: &mut Tokens, el: &Element, out: &mut Out) -> Result<(), Pl
                 }
             }
         }
-        out.finish(el.role(), &v);
+        out.finish(el.role(), &v, i, BodyPos::Line(tok.line))?;
     }
     Ok(())
 }
@@ -1041,6 +1064,21 @@ mod tests {
         let msg = parse_ply(&bin[..bin.len() - 1]).unwrap_err().to_string();
         println!("{msg}");
         assert!(msg.contains(&format!("byte {} while reading face 1", bin.len() - 1)));
+    }
+
+    #[test]
+    fn error_non_finite_vertices() {
+        let nan = ASCII_SQUARE.replace("1 1 0", "1 nan 0");
+        let e = parse_str(&nan).unwrap_err();
+        assert!(matches!(e, PlyError::NotFinite { vertex: 2, what: "coordinate", .. }), "{e}");
+        assert!(e.to_string().contains("line "), "{e}");
+        let huge = ASCII_SQUARE.replace("1 1 0", "1 1e39 0");
+        assert!(matches!(parse_str(&huge), Err(PlyError::NotFinite { .. })));
+        let mut bin = binary_square(false);
+        let body = bin.len() - 2 * 13 - 4 * 12;
+        bin[body + 4..body + 8].copy_from_slice(&f32::INFINITY.to_le_bytes());
+        let e = parse_ply(&bin).unwrap_err();
+        assert!(matches!(e, PlyError::NotFinite { vertex: 0, at: BodyPos::Byte(_), .. }), "{e}");
     }
 
     #[test]

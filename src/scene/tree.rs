@@ -69,6 +69,28 @@ impl Node {
         }
     }
 
+    /// The node at a scene path as the loader writes them, relative to this node:
+    /// `Objects.Mesh[2].Faces._plyFile` (1-based element numbers; `Key[1]` also finds a single,
+    /// bare element). `None` when nothing is there.
+    pub fn at_path(&self, path: &str) -> Option<&Node> {
+        let mut node = self;
+        for segment in path.split('.').filter(|s| !s.is_empty()) {
+            let (key, index) = match segment.strip_suffix(']').and_then(|s| s.split_once('[')) {
+                Some((key, n)) => (key, Some(n.parse::<usize>().ok()?)),
+                None => (segment, None),
+            };
+            node = node.get(key)?;
+            if let Some(n) = index {
+                node = match &node.value {
+                    Value::List(items) => items.get(n.checked_sub(1)?)?,
+                    _ if n == 1 => node,
+                    _ => return None,
+                };
+            }
+        }
+        Some(node)
+    }
+
     /// What kind of node this is, in words, for error messages.
     pub fn kind_name(&self) -> &'static str {
         match self.value {
@@ -97,5 +119,18 @@ mod tests {
         assert_eq!(Node::new(Value::Null, SourceLoc::default()).items().len(), 0);
         assert_eq!(one.get("a").and_then(Node::text), Some("1"));
         assert!(one.get("b").is_none());
+    }
+
+    #[test]
+    fn paths_find_nodes_in_lists_and_bare_elements() {
+        let one = Node::new(Value::Map(vec![("a".into(), leaf("1"))]), SourceLoc { line: 3, col: 4 });
+        let many = Node::new(Value::List(vec![leaf("x"), one.clone()]), SourceLoc::default());
+        let root = Node::new(Value::Map(vec![("L".into(), many), ("O".into(), one)]), SourceLoc::default());
+        assert_eq!(root.at_path("L[2].a").and_then(Node::text), Some("1"));
+        assert_eq!(root.at_path("O[1]").map(|n| n.loc), Some(SourceLoc { line: 3, col: 4 }));
+        assert_eq!(root.at_path("O.a").and_then(Node::text), Some("1"));
+        for missing in ["L[3]", "L[0]", "O[2]", "O.b", "L[x]", "Q"] {
+            assert!(root.at_path(missing).is_none(), "{missing}");
+        }
     }
 }

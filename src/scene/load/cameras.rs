@@ -1,0 +1,305 @@
+//! `Cameras`: one image per camera, checked so that it can be rendered and written.
+//!
+//! ```json
+//! "Cameras": {"Camera": [{"_id": "1", "Position": "x y z", "Gaze": "x y z", "Up": "x y z",
+//!   "NearPlane": "left right bottom top", "NearDistance": "1", "ImageResolution": "800 800",
+//!   "ImageName": "a.png", "NumSamples": "1", "_handedness": "right", "Transformations": "r1"},
+//!  {"_id": "2", "_type": "lookAt", "Position": "...", "GazePoint": "x y z", "FovY": "45", "Up": "...",
+//!   "NearDistance": "1", "ImageResolution": "...", "ImageName": "b.png"}]}
+//! ```
+//! Refused: no camera; a resolution that is not two whole numbers from 1 to [`MAX_RESOLUTION`],
+//! or whose buffers would need more than [`MAX_FILM_BYTES`]; a zero gaze, an up vector that is zero
+//! or parallel to the gaze; a near plane of zero width or height; a non-positive near distance; a
+//! sample count outside 1 to [`MAX_SAMPLES`]; an image name with no file name. Warned: an image
+//! name with directory parts (only its file name is used, inside the output directory) or without
+//! `.png`, and two cameras writing the same file.
+
+use super::values::{abbreviate, elements};
+use super::{Ctx, R, Transforms};
+use crate::camera::Camera;
+use crate::image::output_file_name;
+use crate::scene::tree::Node;
+use glam::DMat4;
+use std::collections::HashMap;
+
+/// Largest width or height accepted.
+pub const MAX_RESOLUTION: u32 = 65536;
+
+/// Bytes a render holds per pixel: the f32 RGB film (12), the tiles it is assembled from (12),
+/// and the 8-bit image written (3).
+pub const FILM_BYTES_PER_PIXEL: u64 = 27;
+
+/// Largest image buffers glint allocates for one camera (16 GiB); larger renders are refused.
+pub const MAX_FILM_BYTES: u64 = 16 << 30;
+
+/// Largest `NumSamples` accepted.
+pub const MAX_SAMPLES: u32 = 1 << 20;
+
+/// Memory the buffers of a `width` x `height` render need.
+pub fn film_bytes(width: u32, height: u32) -> u64 {
+    u64::from(width) * u64::from(height) * FILM_BYTES_PER_PIXEL
+}
+
+/// A byte count for people: `512 B`, `3.2 MiB`, `22.6 GiB`.
+pub fn format_bytes(n: u64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = n as f64;
+    let mut unit = 0;
+    while v >= 1024.0 && unit + 1 < UNITS.len() {
+        v /= 1024.0;
+        unit += 1;
+    }
+    if unit == 0 { format!("{n} B") } else { format!("{v:.1} {}", UNITS[unit]) }
+}
+
+impl Ctx {
+    pub(super) fn cameras(&mut self, scene: &Node, transforms: &Transforms) -> Vec<Camera> {
+        let mut out = Vec::new();
+        let Some(cs) = scene.get("Cameras") else {
+            let d = self.diag(Some(scene), "Scene", "the scene has no cameras").with_help(
+                "add Cameras.Camera with Position, Gaze, Up, NearPlane, NearDistance, ImageResolution, ImageName",
+            );
+            self.errors.push(d);
+            return out;
+        };
+        self.check_keys(cs, "Cameras", &["Camera"]);
+        let list = elements(cs, "Cameras", "Camera");
+        if list.is_empty() {
+            let d = self.diag(Some(cs), "Cameras", "no Camera element");
+            self.errors.push(d);
+        }
+        // File name written -> the camera that writes it first.
+        let mut written: HashMap<String, String> = HashMap::new();
+        for (node, path) in list {
+            let c = self.camera(node, &path, transforms);
+            let Some(c) = self.keep(c) else { continue };
+            if let Ok(name) = output_file_name(&c.image_name) {
+                if let Some(first) = written.get(&name.file_name) {
+                    let d = self.diag(
+                        node.get("ImageName"),
+                        &format!("{path}.ImageName"),
+                        format!("{} is also written by {first}; this image replaces it", name.file_name),
+                    );
+                    self.warn(d);
+                } else {
+                    written.insert(name.file_name, path);
+                }
+            }
+            out.push(c);
+        }
+        out
+    }
+
+    fn camera(&mut self, node: &Node, path: &str, transforms: &Transforms) -> R<Camera> {
+        self.check_keys(
+            node,
+            path,
+            &[
+                "_id",
+                "_type",
+                "_handedness",
+                "Position",
+                "Gaze",
+                "GazePoint",
+                "FovY",
+                "Up",
+                "NearPlane",
+                "NearDistance",
+                "ImageResolution",
+                "ImageName",
+                "NumSamples",
+                "Transformations",
+                "ApertureSize",
+                "FocusDistance",
+                "Tonemap",
+            ],
+        );
+        let size = self.resolution(node, path)?;
+        let image_name = self.image_name(node, path)?;
+        let position = self.vec3(node, path, "Position")?;
+        let up = self.vec3(node, path, "Up")?;
+        let near_distance = match node.get("NearDistance") {
+            Some(n) => {
+                let d = self.f64_of(n, &format!("{path}.NearDistance"))? as f32;
+                if d <= 0.0 {
+                    return Err(self.diag(
+                        Some(n),
+                        &format!("{path}.NearDistance"),
+                        format!("the near distance must be positive, found {d}"),
+                    ));
+                }
+                d
+            }
+            None => 1.0,
+        };
+        let look_at = match node.get("_type") {
+            Some(t) => {
+                let ty = self.text(t, &format!("{path}._type"))?.trim();
+                match ty.to_ascii_lowercase().as_str() {
+                    "lookat" => true,
+                    "" | "simple" => false,
+                    _ => {
+                        return Err(self
+                            .diag(
+                                Some(t),
+                                &format!("{path}._type"),
+                                format!("unknown camera type \"{}\"", abbreviate(ty)),
+                            )
+                            .with_help("accepted: lookAt (GazePoint and FovY), or no _type (Gaze and NearPlane)"));
+                    }
+                }
+            }
+            None => false,
+        };
+        let (gaze, near_plane) = if look_at {
+            let target = self.vec3(node, path, "GazePoint")?;
+            let fovy = self.f64_of(self.require(node, path, "FovY")?, &format!("{path}.FovY"))? as f32;
+            if !(fovy > 0.0 && fovy < 180.0) {
+                return Err(self.diag(
+                    node.get("FovY"),
+                    &format!("{path}.FovY"),
+                    format!("field of view must be between 0 and 180 degrees, found {fovy}"),
+                ));
+            }
+            (target - position, Camera::look_at_near_plane(fovy, near_distance, size))
+        } else {
+            let np = self.require(node, path, "NearPlane")?;
+            let npath = format!("{path}.NearPlane");
+            let v = self.numbers(np, &npath, Some(4))?;
+            let [l, r, b, t] = [v[0] as f32, v[1] as f32, v[2] as f32, v[3] as f32];
+            if l == r || b == t {
+                let which = if l == r { "width (left = right)" } else { "height (bottom = top)" };
+                return Err(self.diag(Some(np), &npath, format!("the near plane has zero {which}")));
+            }
+            if !(r - l).is_finite() || !(t - b).is_finite() {
+                return Err(self.diag(Some(np), &npath, "the near plane is too large for 32-bit floats"));
+            }
+            if l > r || b > t {
+                let d = self.diag(
+                    Some(np),
+                    &npath,
+                    format!(
+                        "{} is greater than {}; the image is mirrored",
+                        if l > r { "left" } else { "bottom" },
+                        if l > r { "right" } else { "top" }
+                    ),
+                );
+                self.warn(d.with_help("NearPlane is \"left right bottom top\""));
+            }
+            (self.vec3(node, path, "Gaze")?, [l, r, b, t])
+        };
+        let m = self.transform_of(node, path, transforms)?;
+        let (position, gaze, up) = if m == DMat4::IDENTITY {
+            (position, gaze, up)
+        } else {
+            let p = m.transform_point3(position.as_dvec3()).as_vec3();
+            (p, m.transform_vector3(gaze.as_dvec3()).as_vec3(), m.transform_vector3(up.as_dvec3()).as_vec3())
+        };
+        if !(position.is_finite() && gaze.is_finite() && up.is_finite()) {
+            return Err(self.diag(Some(node), path, "the camera's transformation moves it out of 32-bit float range"));
+        }
+        let left = match node.get("_handedness") {
+            Some(h) => self.text(h, &format!("{path}._handedness"))?.trim().eq_ignore_ascii_case("left"),
+            None => false,
+        };
+        let gaze_key = if look_at { "GazePoint" } else { "Gaze" };
+        let (gaze_node, gaze_path) = (node.get(gaze_key), format!("{path}.{gaze_key}"));
+        let mut cam =
+            Camera::new(image_name, size, position, gaze, up, near_plane, near_distance, left).ok_or_else(|| {
+                if gaze == glam::Vec3::ZERO {
+                    let what = if look_at { "GazePoint equals Position" } else { "Gaze is 0 0 0" };
+                    self.diag(gaze_node, &gaze_path, format!("the gaze direction is zero ({what})"))
+                } else if gaze.try_normalize().is_none() {
+                    self.diag(gaze_node, &gaze_path, "the gaze direction is too small or too large for 32-bit floats")
+                } else {
+                    self.diag(
+                        node.get("Up"),
+                        &format!("{path}.Up"),
+                        "Up is zero or parallel to the gaze direction, so the image has no orientation",
+                    )
+                    .with_help("give an Up that is not along the gaze, e.g. 0 1 0 for a camera looking along -z")
+                }
+            })?;
+        if let Some(n) = self.opt_int(node, path, "NumSamples", 1, i64::from(MAX_SAMPLES))? {
+            cam.samples = n as u32;
+        }
+        if cam.samples > 1 {
+            self.unsupported(node, path, "NumSamples", "multisampling (NumSamples > 1)");
+        }
+        for key in ["ApertureSize", "FocusDistance"] {
+            self.unsupported(node, path, key, "depth of field");
+        }
+        self.unsupported(node, path, "Tonemap", "tone mapping");
+        Ok(cam)
+    }
+
+    /// Width and height, which must fit in memory.
+    fn resolution(&self, node: &Node, path: &str) -> R<(u32, u32)> {
+        let n = self.require(node, path, "ImageResolution")?;
+        let rpath = format!("{path}.ImageResolution");
+        let res = self.numbers(n, &rpath, Some(2))?;
+        let max = f64::from(MAX_RESOLUTION);
+        if res.iter().any(|&v| !(1.0..=max).contains(&v) || v.fract() != 0.0) {
+            return Err(self
+                .diag(
+                    Some(n),
+                    &rpath,
+                    format!(
+                        "resolution must be two whole numbers from 1 to {MAX_RESOLUTION}, found {} x {}",
+                        res[0], res[1]
+                    ),
+                )
+                .with_help("ImageResolution is \"width height\" in pixels"));
+        }
+        let (w, h) = (res[0] as u32, res[1] as u32);
+        let need = film_bytes(w, h);
+        if need > MAX_FILM_BYTES {
+            return Err(self
+                .diag(
+                    Some(n),
+                    &rpath,
+                    format!(
+                        "a {w} x {h} image needs {} of memory for its buffers; glint refuses renders over {}",
+                        format_bytes(need),
+                        format_bytes(MAX_FILM_BYTES)
+                    ),
+                )
+                .with_help(format!(
+                    "{FILM_BYTES_PER_PIXEL} bytes per pixel: the f32 film, its tiles and the 8-bit image"
+                )));
+        }
+        Ok((w, h))
+    }
+
+    /// The image name as written; it must have a file name to write.
+    fn image_name(&mut self, node: &Node, path: &str) -> R<String> {
+        let n = self.require(node, path, "ImageName")?;
+        let npath = format!("{path}.ImageName");
+        let name = self.text(n, &npath)?.trim().to_string();
+        let out = output_file_name(&name).map_err(|why| {
+            self.diag(Some(n), &npath, format!("ImageName \"{}\" {why}", abbreviate(&name)))
+                .with_help("give a file name such as image.png; it is written in the output directory")
+        })?;
+        let mut changes = Vec::new();
+        if out.dropped_dirs {
+            changes.push("has directory parts");
+        }
+        if out.changed_extension {
+            changes.push("is not a .png");
+        }
+        if !changes.is_empty() {
+            let d = self.diag(
+                Some(n),
+                &npath,
+                format!(
+                    "ImageName \"{}\" {}; the image is written as {} in the output directory",
+                    abbreviate(&name),
+                    changes.join(" and "),
+                    out.file_name
+                ),
+            );
+            self.warn(if out.changed_extension { d.with_help("glint writes PNG images only (so far)") } else { d });
+        }
+        Ok(name)
+    }
+}

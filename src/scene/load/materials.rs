@@ -1,0 +1,128 @@
+//! `Materials` and the references to them (`"Material": "3"`).
+//!
+//! ```json
+//! "Materials": {"Material": [{"_id": "1", "AmbientReflectance": "r g b", "DiffuseReflectance": "r g b",
+//!   "SpecularReflectance": "r g b", "PhongExponent": "1",            // all optional, default 0 (exponent 1)
+//!   "_type": "mirror | conductor | dielectric",                       // absent: plain Blinn-Phong
+//!   "MirrorReflectance": "r g b", "RefractionIndex": "1.5", "AbsorptionIndex": "0",
+//!   "AbsorptionCoefficient": "r g b", "Roughness": "0"}]}
+//! ```
+//! An unknown `_type` is rendered as a plain material, with a warning; a repeated id keeps the
+//! first definition, with a warning.
+
+use super::values::{elements, id_list};
+use super::{Ctx, Materials, R};
+use crate::material::{Material, MaterialKind};
+use crate::scene::tree::Node;
+use glam::Vec3;
+use std::collections::HashMap;
+
+impl Ctx {
+    pub(super) fn materials(&mut self, scene: &Node) -> Materials {
+        let mut out = Materials { list: Vec::new(), ids: HashMap::new() };
+        let Some(ms) = scene.get("Materials") else { return out };
+        self.check_keys(ms, "Materials", &["Material", "BRDFs"]);
+        self.unsupported(ms, "Materials", "BRDFs", "BRDFs");
+        for (node, path) in elements(ms, "Materials", "Material") {
+            let m = self.material(node, &path);
+            let Some((id, m)) = self.keep(m) else { continue };
+            if out.ids.contains_key(&id) {
+                let d = self.diag(
+                    node.get("_id"),
+                    &format!("{path}._id"),
+                    format!("material id {id} is defined twice; the first one is used"),
+                );
+                self.warn(d);
+                continue;
+            }
+            out.ids.insert(id, out.list.len() as u32);
+            out.list.push(m);
+        }
+        out
+    }
+
+    fn material(&mut self, node: &Node, path: &str) -> R<(String, Material)> {
+        let id = self.id_of(node, path)?;
+        self.check_keys(
+            node,
+            path,
+            &[
+                "_id",
+                "_type",
+                "AmbientReflectance",
+                "DiffuseReflectance",
+                "SpecularReflectance",
+                "PhongExponent",
+                "MirrorReflectance",
+                "RefractionIndex",
+                "AbsorptionIndex",
+                "AbsorptionCoefficient",
+                "Roughness",
+            ],
+        );
+        let mut m = Material {
+            ambient: self.opt_vec3(node, path, "AmbientReflectance", Vec3::ZERO)?,
+            diffuse: self.opt_vec3(node, path, "DiffuseReflectance", Vec3::ZERO)?,
+            specular: self.opt_vec3(node, path, "SpecularReflectance", Vec3::ZERO)?,
+            phong_exponent: self.opt_f32(node, path, "PhongExponent", 1.0)?,
+            mirror: self.opt_vec3(node, path, "MirrorReflectance", Vec3::ZERO)?,
+            roughness: self.opt_f32(node, path, "Roughness", 0.0)?,
+            kind: MaterialKind::Plain,
+        };
+        let ty = match node.get("_type") {
+            Some(t) => self.text(t, &format!("{path}._type"))?.trim().to_ascii_lowercase(),
+            None => String::new(),
+        };
+        m.kind = match ty.as_str() {
+            "" | "plain" | "default" => MaterialKind::Plain,
+            "mirror" => MaterialKind::Mirror,
+            "conductor" => MaterialKind::Conductor {
+                eta: self.opt_f32(node, path, "RefractionIndex", 1.0)?,
+                k: self.opt_f32(node, path, "AbsorptionIndex", 0.0)?,
+            },
+            "dielectric" => {
+                let eta = self.opt_f32(node, path, "RefractionIndex", 1.0)?;
+                if eta <= 0.0 {
+                    return Err(self.diag(
+                        node.get("RefractionIndex"),
+                        &format!("{path}.RefractionIndex"),
+                        format!("refraction index must be positive, found {eta}"),
+                    ));
+                }
+                MaterialKind::Dielectric {
+                    eta,
+                    absorption: self.opt_vec3(node, path, "AbsorptionCoefficient", Vec3::ZERO)?,
+                }
+            }
+            other => {
+                let d = self
+                    .diag(
+                        node.get("_type"),
+                        &format!("{path}._type"),
+                        format!("unknown material type \"{other}\"; rendered as a plain Blinn-Phong material"),
+                    )
+                    .with_help("known types: mirror, conductor, dielectric (absent = plain)");
+                self.warn(d);
+                MaterialKind::Plain
+            }
+        };
+        if m.roughness != 0.0 {
+            self.unsupported(node, path, "Roughness", "glossy reflection (Roughness)");
+        }
+        Ok((id, m))
+    }
+
+    pub(super) fn material_ref(&self, node: &Node, path: &str, materials: &Materials) -> R<u32> {
+        let n = self.require(node, path, "Material")?;
+        let p = format!("{path}.Material");
+        let id = self.text(n, &p)?.trim();
+        materials.ids.get(id).copied().ok_or_else(|| {
+            let help = if materials.ids.is_empty() {
+                "the scene defines no materials".to_string()
+            } else {
+                format!("defined material ids: {}", id_list(materials.ids.keys().map(String::as_str)))
+            };
+            self.diag(Some(n), &p, format!("unknown material id \"{id}\"")).with_help(help)
+        })
+    }
+}

@@ -1,0 +1,278 @@
+//! `VertexData` and the simple objects: spheres, planes and loose triangles (meshes and their
+//! instances are in `meshes`).
+//!
+//! ```json
+//! "VertexData": {"_data": "x y z  x y z ...", "_type": "xyz"},   // any ordering of x, y, z
+//! "Objects": {"Sphere": {"_id": "1", "Material": "1", "Center": "3", "Radius": "0.5", "Transformations": "t1"},
+//!             "Plane": {"_id": "1", "Material": "1", "Point": "4", "Normal": "0 1 0"},
+//!             "Triangle": {"_id": "1", "Material": "1", "Indices": "1 2 3"}}
+//! ```
+//! Vertex references (`Center`, `Point`, `Indices`) are 1-based. A zero radius or plane normal is
+//! an error; a negative radius is warned about and its absolute value used.
+
+use super::values::{abbreviate, elements};
+use super::{Ctx, Materials, Objects, R, Transforms};
+use crate::geometry::mesh::Shading;
+use crate::geometry::plane::Plane;
+use crate::scene::desc::{GeometryDesc, GeometrySource, MeshObjectDesc, SphereDesc};
+use crate::scene::tree::{Node, Value};
+use glam::{DMat4, DVec3, Vec3};
+
+impl Ctx {
+    pub(super) fn vertices(&mut self, scene: &Node) -> Vec<Vec3> {
+        let Some(vd) = scene.get("VertexData") else { return Vec::new() };
+        let path = "Scene.VertexData";
+        let order = match vd.get("_type") {
+            None => Some([0, 1, 2]),
+            Some(t) => self.text(t, &format!("{path}._type")).ok().and_then(axis_order),
+        };
+        let Some(order) = order else {
+            let d = self
+                .diag(vd.get("_type"), &format!("{path}._type"), "unknown vertex layout")
+                .with_help("accepted: xyz or another ordering of x, y, z");
+            self.errors.push(d);
+            return Vec::new();
+        };
+        let data = match &vd.value {
+            Value::Text(_) => vd,
+            Value::Null => return Vec::new(),
+            _ => match vd.get("_data") {
+                Some(d) => d,
+                None => return Vec::new(), // PLY-only scenes leave it empty
+            },
+        };
+        let dpath = format!("{path}._data");
+        let Some(nums) = self.keep(self.numbers(data, &dpath, None)) else { return Vec::new() };
+        if nums.len() % 3 != 0 {
+            let d =
+                self.diag(Some(data), &dpath, format!("{} numbers is not a whole number of xyz triples", nums.len()));
+            self.errors.push(d.with_help(format!("the last vertex has {} of its 3 numbers", nums.len() % 3)));
+            return Vec::new();
+        }
+        nums.chunks_exact(3)
+            .map(|c| {
+                let mut p = [0f32; 3];
+                for (k, &axis) in order.iter().enumerate() {
+                    p[axis] = c[k] as f32;
+                }
+                Vec3::from(p)
+            })
+            .collect()
+    }
+
+    /// A 1-based vertex reference (`Center`, `Point`).
+    fn vertex_ref(&self, node: &Node, path: &str, key: &str, vertices: &[Vec3]) -> R<Vec3> {
+        let n = self.require(node, path, key)?;
+        let p = format!("{path}.{key}");
+        let text = self.text(n, &p)?.trim();
+        let help = || format!("VertexData has {} vertices, numbered from 1", vertices.len());
+        match text.parse::<u64>() {
+            Ok(i) if i >= 1 && i <= vertices.len() as u64 => Ok(vertices[i as usize - 1]),
+            Ok(i) => Err(self.diag(Some(n), &p, format!("vertex {i} does not exist")).with_help(help())),
+            Err(_) => Err(self
+                .diag(Some(n), &p, format!("expected a vertex number, found \"{}\"", abbreviate(text)))
+                .with_help(help())),
+        }
+    }
+
+    pub(super) fn objects(
+        &mut self,
+        scene: &Node,
+        transforms: &Transforms,
+        vertices: &[Vec3],
+        materials: &Materials,
+    ) -> Objects {
+        let mut out = Objects::default();
+        let Some(os) = scene.get("Objects") else {
+            let d =
+                self.diag(Some(scene), "Scene", "the scene has no Objects; the image will show only the background");
+            self.warn(d);
+            return out;
+        };
+        self.check_keys(
+            os,
+            "Objects",
+            &["Mesh", "MeshInstance", "Triangle", "Sphere", "Plane", "LightMesh", "LightSphere"],
+        );
+        for key in ["LightMesh", "LightSphere"] {
+            self.unsupported(os, "Objects", key, key);
+        }
+        self.meshes_and_instances(os, transforms, vertices, materials, &mut out);
+        self.triangles(os, transforms, vertices, materials, &mut out);
+        self.spheres(os, transforms, vertices, materials, &mut out);
+        self.planes(os, transforms, vertices, materials, &mut out);
+        out
+    }
+
+    fn spheres(
+        &mut self,
+        os: &Node,
+        transforms: &Transforms,
+        vertices: &[Vec3],
+        materials: &Materials,
+        out: &mut Objects,
+    ) {
+        for (node, path) in elements(os, "Objects", "Sphere") {
+            self.check_keys(
+                node,
+                &path,
+                &["_id", "Material", "Center", "Radius", "Transformations", "MotionBlur", "Textures"],
+            );
+            let s = (|| {
+                let material = self.material_ref(node, &path, materials)?;
+                let center = self.vertex_ref(node, &path, "Center", vertices)?;
+                let rn = self.require(node, &path, "Radius")?;
+                let radius = self.f64_of(rn, &format!("{path}.Radius"))? as f32;
+                if radius == 0.0 {
+                    return Err(self.diag(Some(rn), &format!("{path}.Radius"), "radius is zero"));
+                }
+                let world_from_object = self.transform_of(node, &path, transforms)?;
+                let r = Vec3::splat(radius.abs());
+                if !world_box_is_finite(&world_from_object, center - r, center + r) {
+                    return Err(self.diag(
+                        Some(rn),
+                        &format!("{path}.Radius"),
+                        "the sphere (placed by its transformations) reaches beyond 32-bit float range",
+                    ));
+                }
+                let motion = self.opt_vec3(node, &path, "MotionBlur", Vec3::ZERO)?;
+                Ok((SphereDesc { center, radius: radius.abs(), material, world_from_object, motion }, radius < 0.0))
+            })();
+            let Some((s, negative)) = self.keep(s) else { continue };
+            if negative {
+                let d = self.diag(
+                    node.get("Radius"),
+                    &format!("{path}.Radius"),
+                    format!("negative radius; its absolute value {} is used", s.radius),
+                );
+                self.warn(d);
+            }
+            if s.motion != Vec3::ZERO {
+                self.unsupported(node, &path, "MotionBlur", "motion blur");
+            }
+            out.spheres.push(s);
+        }
+    }
+
+    fn planes(
+        &mut self,
+        os: &Node,
+        transforms: &Transforms,
+        vertices: &[Vec3],
+        materials: &Materials,
+        out: &mut Objects,
+    ) {
+        for (node, path) in elements(os, "Objects", "Plane") {
+            self.check_keys(node, &path, &["_id", "Material", "Point", "Normal", "Transformations", "Textures"]);
+            let p = (|| {
+                let material = self.material_ref(node, &path, materials)?;
+                let point = self.vertex_ref(node, &path, "Point", vertices)?;
+                let normal = self.vec3(node, &path, "Normal")?.as_dvec3();
+                if normal.length_squared() == 0.0 {
+                    return Err(self.diag(node.get("Normal"), &format!("{path}.Normal"), "the plane normal is zero"));
+                }
+                let m = self.transform_of(node, &path, transforms)?;
+                let point = m.transform_point3(point.as_dvec3()).as_vec3();
+                let normal = m.inverse().transpose().transform_vector3(normal).normalize_or_zero().as_vec3();
+                if !point.is_finite() || normal == Vec3::ZERO || !normal.is_finite() {
+                    return Err(self.diag(
+                        Some(node),
+                        &path,
+                        "the plane (placed by its transformations) is out of 32-bit float range",
+                    ));
+                }
+                Ok(Plane { point, normal, material })
+            })();
+            if let Some(p) = self.keep(p) {
+                out.planes.push(p);
+            }
+        }
+    }
+
+    /// Loose triangles: grouped into one geometry per (material, transformation) so that a scene of
+    /// many triangles still gets a proper BVH.
+    fn triangles(
+        &mut self,
+        os: &Node,
+        transforms: &Transforms,
+        vertices: &[Vec3],
+        materials: &Materials,
+        out: &mut Objects,
+    ) {
+        let mut groups: Vec<(u32, DMat4, Vec<Vec3>, String)> = Vec::new();
+        for (node, path) in elements(os, "Objects", "Triangle") {
+            self.check_keys(node, &path, &["_id", "Material", "Indices", "Transformations", "Textures"]);
+            let t = (|| {
+                let material = self.material_ref(node, &path, materials)?;
+                let n = self.require(node, &path, "Indices")?;
+                let ipath = format!("{path}.Indices");
+                let v = self.numbers(n, &ipath, Some(3))?;
+                let mut corners = [Vec3::ZERO; 3];
+                for (k, &i) in v.iter().enumerate() {
+                    let help = || format!("VertexData has {} vertices, numbered from 1", vertices.len());
+                    if i.fract() != 0.0 {
+                        return Err(self
+                            .diag(Some(n), &ipath, format!("vertex index {i} is not a whole number"))
+                            .with_help(help()));
+                    }
+                    if i < 1.0 || i > vertices.len() as f64 {
+                        return Err(self.diag(Some(n), &ipath, format!("vertex {i} does not exist")).with_help(help()));
+                    }
+                    corners[k] = vertices[i as usize - 1];
+                }
+                let m = self.transform_of(node, &path, transforms)?;
+                Ok((material, m, corners))
+            })();
+            let Some((material, m, corners)) = self.keep(t) else { continue };
+            match groups.iter_mut().find(|g| g.0 == material && g.1 == m) {
+                Some(g) => g.2.extend(corners),
+                None => groups.push((material, m, corners.to_vec(), path.clone())),
+            }
+        }
+        for (material, world_from_object, positions, origin) in groups {
+            let triangles = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+            out.geometries.push(GeometryDesc {
+                source: GeometrySource::Inline { positions, triangles },
+                shading: Shading::Flat,
+                origin,
+            });
+            out.meshes.push(MeshObjectDesc {
+                geometry: out.geometries.len() - 1,
+                material,
+                world_from_object,
+                motion: Vec3::ZERO,
+            });
+        }
+    }
+}
+
+/// Whether the box `lo..hi`, placed by `m`, stays within f32 range.
+fn world_box_is_finite(m: &DMat4, lo: Vec3, hi: Vec3) -> bool {
+    (0..8).all(|i| {
+        let pick = |bit: u32, a: f32, b: f32| f64::from(if i & (1 << bit) == 0 { a } else { b });
+        let corner = DVec3::new(pick(0, lo.x, hi.x), pick(1, lo.y, hi.y), pick(2, lo.z, hi.z));
+        let p = m.transform_point3(corner);
+        p.is_finite() && p.abs().max_element() <= f64::from(f32::MAX)
+    })
+}
+
+/// The axis each number of a vertex goes to, from a layout like "xyz" or "xzy".
+fn axis_order(t: &str) -> Option<[usize; 3]> {
+    let t = t.trim().to_ascii_lowercase();
+    let b = t.as_bytes();
+    if b.len() != 3 {
+        return None;
+    }
+    let mut order = [0usize; 3];
+    for (k, c) in b.iter().enumerate() {
+        order[k] = match c {
+            b'x' => 0,
+            b'y' => 1,
+            b'z' => 2,
+            _ => return None,
+        };
+    }
+    let mut seen = order;
+    seen.sort_unstable();
+    (seen == [0, 1, 2]).then_some(order)
+}

@@ -1,0 +1,147 @@
+//! Tests of the loader: transformation order, instance chains, references, numbers, cameras.
+
+use super::*;
+use crate::error::Error;
+use glam::DVec3;
+
+const CAMERA: &str = r#""Cameras": {"Camera": {"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
+    "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "4 4", "ImageName": "a.png"}}"#;
+
+fn scene(body: &str) -> Result<SceneDesc> {
+    let text = format!(
+        r#"{{"Scene": {{ {CAMERA}, "Materials": {{"Material": [{{"_id": "1"}}, {{"_id": "2"}}]}}, {body} }}}}"#
+    );
+    load_tree(&json::parse(&text).expect("test JSON"), Path::new("t.json"))
+}
+
+fn errors(body: &str) -> String {
+    match scene(body) {
+        Err(Error::Scene(d)) => d.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n"),
+        Err(e) => panic!("unexpected error {e}"),
+        Ok(_) => panic!("loaded a bad scene"),
+    }
+}
+
+const TRANSFORMS: &str = r#""Transformations": {
+    "Translation": [{"_id": "1", "_data": "1 0 0"}, {"_id": "2", "_data": "0 0 5"}],
+    "Scaling": {"_id": "1", "_data": "2 2 2"},
+    "Rotation": {"_id": "1", "_data": "90 0 0 1"},
+    "Composite": {"_id": "1", "_data": "1 0 0 0  0 1 0 3  0 0 1 0  0 0 0 1"}},
+    "VertexData": {"_data": "0 0 0  1 0 0  0 1 0"}"#;
+
+fn mesh_matrices(objects: &str) -> Vec<DMat4> {
+    let d = scene(&format!("{TRANSFORMS}, \"Objects\": {{ {objects} }}")).unwrap();
+    d.meshes.iter().map(|m| m.world_from_object).collect()
+}
+
+fn apply(m: DMat4, p: [f64; 3]) -> DVec3 {
+    m.transform_point3(DVec3::from(p))
+}
+
+#[test]
+fn transformations_apply_left_to_right() {
+    // "t1 s1": translate by x then scale by 2, so the origin lands at (2, 0, 0).
+    let m = mesh_matrices(
+        r#""Mesh": {"_id": "1", "Material": "1", "Transformations": "t1 s1", "Faces": {"_data": "1 2 3"}}"#,
+    );
+    assert!((apply(m[0], [0.0; 3]) - DVec3::new(2.0, 0.0, 0.0)).length() < 1e-12);
+    // "s1 t1": scale first, then translate: (1, 0, 0).
+    let m = mesh_matrices(
+        r#""Mesh": {"_id": "1", "Material": "1", "Transformations": "s1 t1", "Faces": {"_data": "1 2 3"}}"#,
+    );
+    assert!((apply(m[0], [0.0; 3]) - DVec3::new(1.0, 0.0, 0.0)).length() < 1e-12);
+    // Rotation is counter-clockwise in degrees; composite is row-major.
+    let m = mesh_matrices(
+        r#""Mesh": {"_id": "1", "Material": "1", "Transformations": "r1 c1", "Faces": {"_data": "1 2 3"}}"#,
+    );
+    assert!((apply(m[0], [1.0, 0.0, 0.0]) - DVec3::new(0.0, 4.0, 0.0)).length() < 1e-12);
+}
+
+#[test]
+fn instance_chains_compose_or_reset() {
+    let m = mesh_matrices(
+        r#""Mesh": {"_id": "1", "Material": "2", "Transformations": "t1", "Faces": {"_data": "1 2 3"}},
+           "MeshInstance": [
+             {"_id": "4", "_baseMeshId": "3", "Transformations": "t2"},
+             {"_id": "2", "_baseMeshId": "1", "Transformations": "s1"},
+             {"_id": "3", "_baseMeshId": "2", "_resetTransform": "false", "Transformations": "t2", "Material": "1"},
+             {"_id": "5", "_baseMeshId": "3", "_resetTransform": "true", "Transformations": "t2"}]"#,
+    );
+    let d = scene(&format!(
+        "{TRANSFORMS}, \"Objects\": {{ \"Mesh\": {{\"_id\": \"1\", \"Material\": \"2\", \"Faces\": {{\"_data\": \"1 2 3\"}}}}, \"MeshInstance\": {{\"_id\": \"2\", \"_baseMeshId\": \"1\"}} }}"
+    ))
+    .unwrap();
+    // One geometry shared by the mesh and its instance; the instance inherits the material.
+    assert_eq!(d.geometries.len(), 1);
+    assert_eq!((d.meshes[0].geometry, d.meshes[1].geometry), (0, 0));
+    assert_eq!(d.meshes[1].material, 1);
+    let o = [0.0; 3];
+    assert!((apply(m[0], o) - DVec3::new(1.0, 0.0, 0.0)).length() < 1e-12); // mesh: t1
+    // Instances in file order 4, 2, 3, 5.
+    assert!((apply(m[1], o) - DVec3::new(2.0, 0.0, 10.0)).length() < 1e-12); // 4 = t2 * 3
+    assert!((apply(m[2], o) - DVec3::new(2.0, 0.0, 0.0)).length() < 1e-12); // 2 = s1 * t1
+    assert!((apply(m[3], o) - DVec3::new(2.0, 0.0, 5.0)).length() < 1e-12); // 3 = t2 * 2
+    assert!((apply(m[4], o) - DVec3::new(0.0, 0.0, 5.0)).length() < 1e-12); // 5 = t2 only
+}
+
+#[test]
+fn instance_cycles_and_missing_bases_are_reported() {
+    let e = errors(&format!(
+        "{TRANSFORMS}, \"Objects\": {{ \"MeshInstance\": [{{\"_id\": \"2\", \"_baseMeshId\": \"3\"}}, {{\"_id\": \"3\", \"_baseMeshId\": \"2\"}}, {{\"_id\": \"4\", \"_baseMeshId\": \"9\"}}] }}"
+    ));
+    assert!(e.contains("instance cycle"), "{e}");
+    assert!(e.contains("base mesh 9 does not exist"), "{e}");
+}
+
+#[test]
+fn bad_references_name_what_exists() {
+    let e = errors(&format!(
+        "{TRANSFORMS}, \"Objects\": {{ \"Mesh\": {{\"_id\": \"1\", \"Material\": \"1\", \"Transformations\": \"t7\", \"Faces\": {{\"_data\": \"1 2 4\"}}}}, \"Sphere\": {{\"_id\": \"1\", \"Material\": \"3\", \"Center\": \"1\", \"Radius\": \"1\"}} }}"
+    ));
+    assert!(e.contains("Objects.Sphere.Material: unknown material id \"3\""), "{e}");
+    assert!(e.contains("defined material ids: 1, 2"), "{e}");
+    // One error per mesh: the first problem found there (the faces), with the vertex count.
+    assert!(e.contains("face 1 uses vertex 4, which does not exist"), "{e}");
+    assert!(e.contains("VertexData has 3 vertices"), "{e}");
+    let e = errors(&format!(
+        "{TRANSFORMS}, \"Objects\": {{ \"Mesh\": {{\"_id\": \"1\", \"Material\": \"1\", \"Transformations\": \"t7\", \"Faces\": {{\"_data\": \"1 2 3\"}}}} }}"
+    ));
+    assert!(
+        e.contains("refers to Translation 7, which is not defined") && e.contains("defined Translation ids: 1, 2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn numbers_are_checked() {
+    let e = errors(r#""VertexData": {"_data": "0 0 nan 1 0 0 0 1 0"}"#);
+    assert!(e.contains("only finite numbers"), "{e}");
+    let e = errors(r#""BackgroundColor": "1 2", "VertexData": {"_data": "0 0 x"}"#);
+    assert!(e.contains("Scene.BackgroundColor: expected 3 numbers, found 2"), "{e}");
+    assert!(e.contains("\"x\" (item 3) is not a number"), "{e}");
+}
+
+#[test]
+fn look_at_camera_and_vertex_layouts() {
+    let text = r#"{"Scene": {"Cameras": {"Camera": {"_id": "1", "_type": "lookAt", "Position": "0 0 5",
+        "GazePoint": "0 0 0", "Up": "0 1 0", "FovY": "90", "NearDistance": "1", "ImageResolution": "20 10",
+        "ImageName": "a.png"}}, "VertexData": {"_data": "1 2 3", "_type": "xzy"},
+        "Materials": {"Material": {"_id": "1"}},
+        "Objects": {"Sphere": {"_id": "1", "Material": "1", "Center": "1", "Radius": "1"}}}}"#;
+    let d = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap();
+    let c = &d.cameras[0];
+    assert!((c.w - Vec3::Z).length() < 1e-6);
+    assert!((c.near_plane[3] - 1.0).abs() < 1e-6 && (c.near_plane[1] - 2.0).abs() < 1e-6);
+    assert_eq!(d.spheres[0].center, Vec3::new(1.0, 3.0, 2.0));
+    assert_eq!(d.settings.max_recursion_depth, DEFAULT_MAX_RECURSION_DEPTH);
+}
+
+#[test]
+fn unknown_keys_warn_and_missing_cameras_fail() {
+    let d = scene(r#""Fog": "1", "VertexData": {"_data": "0 0 0"}"#).unwrap();
+    assert!(d.warnings.iter().any(|w| w.path == "Scene.Fog" && w.message.contains("unknown key")));
+    let e = load_tree(&json::parse(r#"{"Scene": {}}"#).unwrap(), Path::new("t.json")).unwrap_err().to_string();
+    assert!(e.contains("no cameras"), "{e}");
+    let e = load_tree(&json::parse(r#"{"scene": {}}"#).unwrap(), Path::new("t.json")).unwrap_err().to_string();
+    assert!(e.contains("no \"Scene\" object"), "{e}");
+}

@@ -1,0 +1,218 @@
+//! Reading values out of the tree: strings, lists of numbers, whole numbers in a range, ids and
+//! flags, each failing with a [`Diagnostic`] that says what was found and what is accepted; and the
+//! bookkeeping of a load (errors kept so checking goes on, warnings, unknown and repeated keys).
+//!
+//! Every scalar of the format is a string: `"0 0 -1"` is three numbers. `{"_data": "..."}` (an
+//! element that also has attributes) is accepted wherever a plain string is. Numbers must be
+//! finite and fit a 32-bit float (glint renders in f32), so `nan`, `inf`, `1e400` and `1e39` are
+//! refused.
+
+use super::{Ctx, R};
+use crate::error::Diagnostic;
+use crate::scene::tree::{Node, Value};
+use glam::Vec3;
+
+impl Ctx {
+    pub(super) fn diag(&self, node: Option<&Node>, path: &str, message: impl Into<String>) -> Diagnostic {
+        Diagnostic::new(&self.file, node.map(|n| n.loc), path, message)
+    }
+
+    /// Records an error and yields `None`, so checking can go on.
+    pub(super) fn keep<T>(&mut self, r: R<T>) -> Option<T> {
+        r.map_err(|d| self.errors.push(d)).ok()
+    }
+
+    pub(super) fn warn(&mut self, d: Diagnostic) {
+        self.warnings.push(d);
+    }
+
+    /// Warns about keys not in `known`, and about keys given twice (the first one is read).
+    pub(super) fn check_keys(&mut self, node: &Node, path: &str, known: &[&str]) {
+        let Value::Map(entries) = &node.value else { return };
+        for (i, (k, v)) in entries.iter().enumerate() {
+            if !known.contains(&k.as_str()) {
+                let d = self.diag(Some(v), &format!("{path}.{k}"), "unknown key, ignored");
+                let d = d.with_help(format!("keys read here: {}", known.join(", ")));
+                self.warn(d);
+            } else if let Some((_, first)) = entries[..i].iter().find(|(f, _)| f == k) {
+                let d = self.diag(
+                    Some(v),
+                    &format!("{path}.{k}"),
+                    format!("key given twice; the first one (at {}) is used", first.loc),
+                );
+                self.warn(d);
+            }
+        }
+    }
+
+    /// Warns about a known key whose feature glint does not render yet.
+    pub(super) fn unsupported(&mut self, node: &Node, path: &str, key: &str, what: &str) {
+        if let Some(n) = node.get(key) {
+            let d = self.diag(Some(n), &format!("{path}.{key}"), format!("{what} is not supported yet; ignored"));
+            self.warn(d);
+        }
+    }
+
+    pub(super) fn text<'n>(&self, node: &'n Node, path: &str) -> R<&'n str> {
+        match &node.value {
+            Value::Text(s) => Ok(s),
+            // `{"_data": "..."}` is the element-with-attributes spelling of a value.
+            Value::Map(_) => match node.get("_data").and_then(Node::text) {
+                Some(s) => Ok(s),
+                None => Err(self.diag(Some(node), path, "expected a string, found an object")),
+            },
+            _ => Err(self.diag(Some(node), path, format!("expected a string, found {}", node.kind_name()))),
+        }
+    }
+
+    /// The child `key` of an element, which must be an object.
+    pub(super) fn require<'n>(&self, parent: &'n Node, path: &str, key: &str) -> R<&'n Node> {
+        if !matches!(parent.value, Value::Map(_)) {
+            return Err(self.diag(Some(parent), path, format!("expected an object, found {}", parent.kind_name())));
+        }
+        parent.get(key).ok_or_else(|| self.diag(Some(parent), path, format!("missing required key \"{key}\"")))
+    }
+
+    /// Whitespace-separated numbers, all finite and within f32 range; `count` checks how many.
+    pub(super) fn numbers(&self, node: &Node, path: &str, count: Option<usize>) -> R<Vec<f64>> {
+        let text = self.text(node, path)?;
+        let mut out = Vec::with_capacity(count.unwrap_or(0));
+        for (i, tok) in text.split_ascii_whitespace().enumerate() {
+            let item = i + 1;
+            match tok.parse::<f64>() {
+                Ok(v) if v.is_finite() && v.abs() <= f64::from(f32::MAX) => out.push(v),
+                Ok(v) if v.is_finite() => {
+                    return Err(self
+                        .diag(
+                            Some(node),
+                            path,
+                            format!("number {item} is \"{}\", too large for 32-bit floats", abbreviate(tok)),
+                        )
+                        .with_help("numbers up to about 3.4e38 in size are accepted"));
+                }
+                Ok(_) => {
+                    return Err(self.diag(
+                        Some(node),
+                        path,
+                        format!("number {item} is \"{}\"; only finite numbers are accepted", abbreviate(tok)),
+                    ));
+                }
+                Err(_) => {
+                    return Err(self.diag(
+                        Some(node),
+                        path,
+                        format!("\"{}\" (item {item}) is not a number", abbreviate(tok)),
+                    ));
+                }
+            }
+        }
+        match count {
+            Some(n) if out.len() != n => Err(self.diag(
+                Some(node),
+                path,
+                format!("expected {n} number{}, found {} in \"{}\"", plural(n), out.len(), abbreviate(text)),
+            )),
+            _ => Ok(out),
+        }
+    }
+
+    pub(super) fn vec3_of(&self, node: &Node, path: &str) -> R<Vec3> {
+        let v = self.numbers(node, path, Some(3))?;
+        Ok(Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+    }
+
+    pub(super) fn vec3(&self, parent: &Node, path: &str, key: &str) -> R<Vec3> {
+        let n = self.require(parent, path, key)?;
+        self.vec3_of(n, &format!("{path}.{key}"))
+    }
+
+    pub(super) fn opt_vec3(&self, parent: &Node, path: &str, key: &str, default: Vec3) -> R<Vec3> {
+        match parent.get(key) {
+            None => Ok(default),
+            Some(n) => self.vec3_of(n, &format!("{path}.{key}")),
+        }
+    }
+
+    pub(super) fn f64_of(&self, node: &Node, path: &str) -> R<f64> {
+        Ok(self.numbers(node, path, Some(1))?[0])
+    }
+
+    pub(super) fn opt_f32(&self, parent: &Node, path: &str, key: &str, default: f32) -> R<f32> {
+        match parent.get(key) {
+            None => Ok(default),
+            Some(n) => Ok(self.f64_of(n, &format!("{path}.{key}"))? as f32),
+        }
+    }
+
+    /// A whole number from `lo` to `hi`.
+    pub(super) fn int_of(&self, node: &Node, path: &str, lo: i64, hi: i64) -> R<i64> {
+        let text = self.text(node, path)?.trim();
+        let expected = format!("expected a whole number from {lo} to {hi}");
+        match text.parse::<i128>() {
+            Ok(v) if (i128::from(lo)..=i128::from(hi)).contains(&v) => Ok(v as i64),
+            Ok(_) => Err(self.diag(Some(node), path, format!("{expected}, found {}", abbreviate(text)))),
+            Err(_) => Err(self.diag(Some(node), path, format!("{expected}, found \"{}\"", abbreviate(text)))),
+        }
+    }
+
+    pub(super) fn opt_int(&self, parent: &Node, path: &str, key: &str, lo: i64, hi: i64) -> R<Option<i64>> {
+        match parent.get(key) {
+            None => Ok(None),
+            Some(n) => self.int_of(n, &format!("{path}.{key}"), lo, hi).map(Some),
+        }
+    }
+
+    /// `true`/`false` (also `1`/`0`; empty is false).
+    pub(super) fn flag(&self, parent: &Node, path: &str, key: &str) -> R<bool> {
+        let Some(n) = parent.get(key) else { return Ok(false) };
+        let p = format!("{path}.{key}");
+        match self.text(n, &p)?.trim().to_ascii_lowercase().as_str() {
+            "true" | "1" => Ok(true),
+            "false" | "0" | "" => Ok(false),
+            other => Err(self.diag(Some(n), &p, format!("expected true or false, found \"{}\"", abbreviate(other)))),
+        }
+    }
+
+    pub(super) fn id_of(&self, node: &Node, path: &str) -> R<String> {
+        match node.get("_id") {
+            Some(n) => Ok(self.text(n, &format!("{path}._id"))?.trim().to_string()),
+            None if matches!(node.value, Value::Map(_)) => Err(self.diag(Some(node), path, "missing \"_id\"")),
+            None => Err(self.diag(
+                Some(node),
+                path,
+                format!("expected an object with an \"_id\", found {}", node.kind_name()),
+            )),
+        }
+    }
+}
+
+/// Each element of a repeated key, with its path (`Objects.Mesh[2]`, 1-based, or `Objects.Mesh`
+/// for a single element).
+pub(super) fn elements<'n>(parent: &'n Node, path: &str, key: &str) -> Vec<(&'n Node, String)> {
+    match parent.get(key) {
+        None => Vec::new(),
+        Some(n) => match &n.value {
+            Value::List(items) => {
+                items.iter().enumerate().map(|(i, it)| (it, format!("{path}.{key}[{}]", i + 1))).collect()
+            }
+            Value::Null => Vec::new(),
+            _ => vec![(n, format!("{path}.{key}"))],
+        },
+    }
+}
+
+/// At most 60 characters of `s`, for messages.
+pub(super) fn abbreviate(s: &str) -> String {
+    if s.chars().count() <= 60 { s.to_string() } else { format!("{}...", s.chars().take(57).collect::<String>()) }
+}
+
+/// Ids for a help line: sorted as numbers would be, at most 20 of them.
+pub(super) fn id_list<'a>(ids: impl IntoIterator<Item = &'a str>) -> String {
+    let mut ids: Vec<&str> = ids.into_iter().collect();
+    ids.sort_by_key(|s| (s.len(), s.to_string()));
+    if ids.len() <= 20 { ids.join(", ") } else { format!("{}, ... ({} in all)", ids[..20].join(", "), ids.len()) }
+}
+
+pub(super) fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
