@@ -1,20 +1,30 @@
 //! The `glint` command line: renders scenes and compares images. It owns the terminal: progress
 //! bars, warnings and errors go to stderr, results to stdout. Exit codes: 0 success, 1 a scene
 //! could not be rendered (or images differ more than allowed), 2 bad command line.
+//!
+//! A scene writes its images only once every camera of it has rendered, each atomically (temporary
+//! file, then rename), so a failure never leaves a partial or truncated image; with `--strict`
+//! any warning fails the scene the same way. Should glint itself fail (a panic, i.e. a bug), the
+//! scene is reported as failed and the others still render.
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
-use glint::image::{self, read_png, write_png};
+use glint::image::{self, output_file_name, read_png, write_png};
 use glint::integrator::whitted::Options;
 use glint::render::Quantize;
 use glint::scene::desc::SceneDesc;
 use glint::scene::{GeometryCache, build, load};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::Write;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 const EXIT_HELP: &str = "Exit status: 0 success, 1 a scene could not be rendered (or compare found the images too different), 2 bad command line.";
+
+/// At most this many errors, and as many warnings, are printed per scene.
+const MAX_SHOWN: usize = 50;
 
 #[derive(Parser)]
 #[command(name = "glint", version, about = "A fast ray tracer for the CENG795 scene format (JSON)", after_help = EXIT_HELP)]
@@ -38,18 +48,23 @@ struct RenderArgs {
     /// Scene files (.json) or directories; a directory renders every .json file in it, in name order.
     #[arg(required = true, value_name = "SCENE")]
     scenes: Vec<PathBuf>,
-    /// Directory the images are written to (created if missing).
+    /// Directory the images are written to (created if missing). Only the file name of a camera's
+    /// ImageName is used, so no scene writes outside it.
     #[arg(short, long, value_name = "DIR", default_value = ".")]
     output_dir: PathBuf,
-    /// Worker threads (default: one per core).
-    #[arg(short = 'j', long, value_name = "N")]
-    threads: Option<usize>,
+    /// Worker threads, 1 to 1024 (default: one per core).
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
     /// Also print scene statistics (objects, triangles, rays by kind).
     #[arg(long)]
     stats: bool,
     /// No progress bars and no per-image lines; errors and warnings are still shown.
     #[arg(short, long)]
     quiet: bool,
+    /// Treat every warning (unknown keys, ignored features, suspicious values, NaN samples) as an
+    /// error: the scene fails (exit status 1) and writes no image.
+    #[arg(long)]
+    strict: bool,
     /// Back-face culling for camera rays (never for shadow rays or inside dielectrics): faster on
     /// closed meshes; changes the image where open geometry is seen from behind.
     #[arg(long)]
@@ -90,6 +105,9 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("error: internal error in glint (a bug; please report it with the scene): {info}");
+    }));
     let result = match cli.command {
         Command::Render(args) => render(&args),
         Command::Compare(args) => compare(&args),
@@ -128,11 +146,7 @@ fn scene_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
-        if n == 0 {
-            eprintln!("error: --threads must be at least 1");
-            return Ok(ExitCode::from(2));
-        }
-        pool = pool.num_threads(n);
+        pool = pool.num_threads(usize::from(n));
     }
     let pool = pool.build().context("cannot start the thread pool")?;
     let files = scene_files(&args.scenes)?;
@@ -155,25 +169,31 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             }
         });
         // Images are encoded and written on a third thread, off the render's critical path.
-        let (wtx, wrx) = std::sync::mpsc::sync_channel::<Finished>(2);
+        let (wtx, wrx) = std::sync::mpsc::sync_channel::<Vec<Finished>>(2);
         let ui = &ui;
         let writer = s.spawn(move || {
             let mut failed = 0;
-            for f in wrx {
-                match write_png(&f.path, &f.image) {
-                    Ok(()) => ui.result(&f.summary),
-                    Err(e) => {
-                        ui.println(&format!("error: {e:#}"));
-                        failed += 1;
+            for scene in wrx {
+                let mut ok = true;
+                for f in scene {
+                    match write_png(&f.path, &f.image) {
+                        Ok(()) => ui.result(&f.summary),
+                        Err(e) => {
+                            ui.println(&format!("error: {}", error_chain(&e)));
+                            ok = false;
+                        }
                     }
                 }
+                failed += usize::from(!ok);
             }
             failed
         });
         for loaded in rx {
             let file = loaded.file.clone();
-            if let Err(e) = pool.install(|| render_scene(loaded, args, ui, &wtx)) {
-                ui.println(&format!("error: {}: {e:#}", file.display()));
+            let r = catch_unwind(AssertUnwindSafe(|| pool.install(|| render_scene(loaded, args, ui, &wtx))));
+            let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", file.display())]));
+            if let Err(lines) = r {
+                ui.errors(&lines);
                 failed += 1;
             }
             ui.scene_done();
@@ -228,17 +248,31 @@ impl Ui {
         self.multi.suspend(|| eprintln!("{line}"));
     }
 
-    /// A result line on stdout, above the bars.
+    /// A result line on stdout, above the bars (a closed stdout is not an error).
     fn result(&self, line: &str) {
         if !self.quiet {
-            self.multi.suspend(|| println!("{line}"));
+            self.multi.suspend(|| {
+                let _ = writeln!(std::io::stdout(), "{line}");
+            });
         }
     }
 
-    fn warn_all(&self, warnings: &[glint::Diagnostic]) {
-        for w in warnings {
-            self.println(&format!("warning: {w}"));
+    /// Lines prefixed with `kind: `, at most [`MAX_SHOWN`] of them.
+    fn report(&self, kind: &str, lines: &[String]) {
+        for l in lines.iter().take(MAX_SHOWN) {
+            self.println(&format!("{kind}: {l}"));
         }
+        if lines.len() > MAX_SHOWN {
+            self.println(&format!("{kind}: ... and {} more {kind}s", lines.len() - MAX_SHOWN));
+        }
+    }
+
+    fn errors(&self, lines: &[String]) {
+        self.report("error", lines);
+    }
+
+    fn warnings(&self, warnings: &[glint::Diagnostic]) {
+        self.report("warning", &warnings.iter().map(ToString::to_string).collect::<Vec<_>>());
     }
 
     fn scene_done(&self) {
@@ -250,21 +284,97 @@ impl Ui {
     }
 }
 
-/// A scene read and built (or the reason it could not be), with the time each stage took.
+/// An error and its causes on one line.
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        s += &format!(": {c}");
+        cause = c.source();
+    }
+    s
+}
+
+/// The lines that say why `file` could not be rendered; each names the file.
+fn error_lines(file: &Path, e: &glint::Error) -> Vec<String> {
+    match e {
+        glint::Error::Scene(diagnostics) => diagnostics.iter().map(ToString::to_string).collect(),
+        glint::Error::Io { .. } => vec![e.to_string()],
+        glint::Error::Image(e) => vec![error_chain(e)],
+        glint::Error::Ply { path, context, cause } => {
+            let at = load::locate(file, context).map(|loc| format!(":{loc}")).unwrap_or_default();
+            vec![format!("{}{at}: {context}: {}: {cause}", file.display(), path.display())]
+        }
+        glint::Error::Render(message) => vec![format!("{}: {message}", file.display())],
+    }
+}
+
+/// A scene read and built (or the lines saying why it could not be), the warnings found on the
+/// way, and the time each stage took.
 struct Loaded {
     file: PathBuf,
-    scene: glint::Result<(SceneDesc, glint::scene::Scene, Vec<glint::Diagnostic>)>,
+    warnings: Vec<glint::Diagnostic>,
+    scene: Result<glint::scene::Scene, Vec<String>>,
     parse_s: f64,
     build_s: f64,
 }
 
 fn load_scene(file: &Path, cache: &GeometryCache) -> Loaded {
+    let internal = |stage: &str| vec![format!("{}: {stage} stopped by the internal error above", file.display())];
     let t0 = Instant::now();
-    let desc = load::load_file(file);
+    let desc = catch_unwind(|| load::load_file(file));
     let parse_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let scene = desc.and_then(|desc| build(&desc, cache).map(|(scene, warnings)| (desc, scene, warnings)));
-    Loaded { file: file.to_path_buf(), scene, parse_s, build_s: t1.elapsed().as_secs_f64() }
+    let mut warnings = Vec::new();
+    let scene = match desc {
+        Err(_) => Err(internal("loading")),
+        Ok(Err(e)) => Err(error_lines(file, &e)),
+        Ok(Ok(mut desc)) => {
+            warnings = std::mem::take(&mut desc.warnings);
+            match check_memory(file, &desc) {
+                Err(lines) => Err(lines),
+                Ok(()) => match catch_unwind(AssertUnwindSafe(|| build(&desc, cache))) {
+                    Err(_) => Err(internal("building")),
+                    Ok(Err(e)) => Err(error_lines(file, &e)),
+                    Ok(Ok((scene, more))) => {
+                        warnings.extend(more);
+                        Ok(scene)
+                    }
+                },
+            }
+        }
+    };
+    Loaded { file: file.to_path_buf(), warnings, scene, parse_s, build_s: t1.elapsed().as_secs_f64() }
+}
+
+/// Refuses cameras whose image buffers would take more than half of this machine's memory (the
+/// loader already refuses more than [`load::MAX_FILM_BYTES`] anywhere).
+fn check_memory(file: &Path, desc: &SceneDesc) -> Result<(), Vec<String>> {
+    let Some(total) = physical_memory() else { return Ok(()) };
+    let lines: Vec<String> = (desc.cameras.iter().enumerate())
+        .filter(|(_, c)| load::film_bytes(c.width, c.height) > total / 2)
+        .map(|(i, c)| {
+            let path = format!("Cameras.Camera[{}].ImageResolution", i + 1);
+            let at = load::locate(file, &path).map(|loc| format!(":{loc}")).unwrap_or_default();
+            format!(
+                "{}{at}: {path}: a {} x {} image needs {} of memory for its buffers, more than half of this machine's {}",
+                file.display(),
+                c.width,
+                c.height,
+                load::format_bytes(load::film_bytes(c.width, c.height)),
+                load::format_bytes(total)
+            )
+        })
+        .collect();
+    if lines.is_empty() { Ok(()) } else { Err(lines) }
+}
+
+/// Physical memory in bytes, where the system says (Linux: `/proc/meminfo`).
+fn physical_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
 }
 
 /// A rendered image on its way to the disk, and the line to print once it is there.
@@ -274,16 +384,24 @@ struct Finished {
     summary: String,
 }
 
+/// Renders every camera of a scene and hands the images to the writer, all of them or none.
 fn render_scene(
     loaded: Loaded,
     args: &RenderArgs,
     ui: &Ui,
-    writer: &std::sync::mpsc::SyncSender<Finished>,
-) -> anyhow::Result<()> {
-    let (desc, scene, warnings) = loaded.scene?;
-    ui.warn_all(&desc.warnings);
-    ui.warn_all(&warnings);
+    writer: &std::sync::mpsc::SyncSender<Vec<Finished>>,
+) -> Result<(), Vec<String>> {
     let file = &loaded.file;
+    let warnings = &loaded.warnings;
+    let scene = if args.strict && !warnings.is_empty() {
+        let mut lines: Vec<String> = warnings.iter().map(ToString::to_string).collect();
+        lines.extend(loaded.scene.err().unwrap_or_default());
+        lines.push(format!("{}: --strict: the warnings above are errors; no image written", file.display()));
+        return Err(lines);
+    } else {
+        ui.warnings(warnings);
+        loaded.scene?
+    };
     if args.stats {
         ui.result(&format!(
             "{}: {} object(s), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
@@ -295,13 +413,16 @@ fn render_scene(
             scene.cameras.len()
         ));
     }
+    let outputs = (scene.cameras.iter())
+        .map(|cam| output_path(&args.output_dir, &cam.image_name).map_err(|e| vec![format!("{}: {e}", file.display())]))
+        .collect::<Result<Vec<_>, _>>()?;
     let opts = Options { cull_backfaces: args.cull_backfaces };
     let q = match args.quantize {
         QuantizeArg::Truncate => Quantize::Truncate,
         QuantizeArg::Round => Quantize::Round,
     };
-    for (ci, cam) in scene.cameras.iter().enumerate() {
-        let out = output_path(&args.output_dir, &cam.image_name, ui)?;
+    let mut images = Vec::with_capacity(outputs.len());
+    for (ci, (cam, out)) in scene.cameras.iter().zip(outputs).enumerate() {
         let bar = ui.image_bar(&cam.image_name, cam.width as u64 * cam.height as u64);
         let t = Instant::now();
         let (film, stats) = glint::render::render(&scene, ci, &opts, &|n| bar.inc(n));
@@ -309,10 +430,16 @@ fn render_scene(
         bar.finish_and_clear();
         ui.multi.remove(&bar);
         if stats.bad_samples > 0 {
-            ui.println(&format!(
-                "warning: {}: {} sample(s) were NaN or infinite and were set to black",
-                cam.image_name, stats.bad_samples
-            ));
+            let line = format!(
+                "{}: {}: {} sample(s) were NaN or infinite and were set to black",
+                file.display(),
+                cam.image_name,
+                stats.bad_samples
+            );
+            if args.strict {
+                return Err(vec![line, format!("{}: --strict: no image written", file.display())]);
+            }
+            ui.println(&format!("warning: {line}"));
         }
         let mut summary = format!(
             "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
@@ -327,38 +454,23 @@ fn render_scene(
         if args.stats {
             summary += &format!("\n  rays: {} camera/secondary, {} shadow", stats.rays, stats.shadow_rays);
         }
-        let image = film.to_rgb8(q);
-        writer.send(Finished { path: out, image, summary }).context("the image writer stopped")?;
+        images.push(Finished { path: out, image: film.to_rgb8(q), summary });
     }
-    Ok(())
+    writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }
 
-/// Where an image goes: only the file name of `ImageName` is used, so no scene can write outside
-/// the output directory.
-fn output_path(dir: &Path, image_name: &str, ui: &Ui) -> anyhow::Result<PathBuf> {
-    let name = Path::new(image_name)
-        .file_name()
-        .filter(|n| *n != "..")
-        .with_context(|| format!("ImageName \"{image_name}\" has no file name"))?;
-    if name != image_name {
-        eprintln!(
-            "warning: ImageName \"{image_name}\" has directory parts; writing {} in the output directory",
-            name.to_string_lossy()
-        );
-    }
-    let mut path = dir.join(name);
-    if path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("png")) {
-        path.set_extension("png");
-        ui.println(&format!("warning: ImageName \"{image_name}\" is not a .png; writing {}", path.display()));
-    }
-    Ok(path)
+/// Where an image goes: only the file name of `ImageName` (as a .png) inside the output directory,
+/// so no scene can write outside it. (The loader has already warned about dropped parts.)
+fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
+    let name = output_file_name(image_name).map_err(|why| anyhow::anyhow!("ImageName \"{image_name}\" {why}"))?;
+    Ok(dir.join(name.file_name))
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let a = read_png(&args.a)?;
     let b = read_png(&args.b)?;
     let c = image::compare(&a, &b, 8)?;
-    println!("{}", c.summary());
+    let _ = writeln!(std::io::stdout(), "{}", c.summary());
     if let Some(out) = &args.diff {
         write_png(out, &image::diff_image(&a, &b)?)?;
     }
