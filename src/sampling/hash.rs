@@ -65,13 +65,20 @@ pub fn permute(i: u32, n: u32, seed: u32) -> u32 {
 /// depending on the bits above it, so stratification in every power-of-two interval survives.
 #[inline]
 pub fn owen_scramble(x: u32, seed: u32) -> u32 {
-    let mut v = x.reverse_bits();
+    owen_scramble_reversed(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// [`owen_scramble`] on a bit-reversed value, giving a bit-reversed result: in reversed order,
+/// "depending on the bits above" becomes "on the bits below", which multiplication by an even
+/// constant provides (each bit of the product depends only on lower bits).
+#[inline]
+pub fn owen_scramble_reversed(mut v: u32, seed: u32) -> u32 {
     v = v.wrapping_add(seed);
     v ^= v.wrapping_mul(0x6c50_b47c);
     v ^= v.wrapping_mul(0xb82f_1e52);
     v ^= v.wrapping_mul(0xc7af_e638);
     v ^= v.wrapping_mul(0x8d22_f6e6);
-    v.reverse_bits()
+    v
 }
 
 #[cfg(test)]

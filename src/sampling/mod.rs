@@ -10,7 +10,7 @@ pub mod filter;
 pub mod hash;
 
 use glam::Vec2;
-use hash::{hash, owen_scramble, permute, unit};
+use hash::{hash, mix32, owen_scramble, owen_scramble_reversed, permute, unit};
 
 /// The sampling patterns glint offers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -75,6 +75,8 @@ pub struct Sampler {
     /// Grid of the stratified kinds: `cols * rows >= spp`.
     cols: u32,
     rows: u32,
+    /// The seed, hashed once.
+    seed_key: u32,
 }
 
 impl Sampler {
@@ -82,13 +84,14 @@ impl Sampler {
         let spp = spp.max(1);
         let cols = (spp as f64).sqrt().floor().max(1.0) as u32;
         let rows = spp.div_ceil(cols);
-        Sampler { kind, spp, seed, cols, rows }
+        Sampler { kind, spp, seed, cols, rows, seed_key: mix32(seed ^ 0x2545_f491) }
     }
 
     /// Sample `s` (of `spp`) of `pixel` in 2D dimension `dim`.
     #[inline]
     pub fn get_2d(&self, pixel: u32, s: u32, dim: u32) -> Vec2 {
-        let key = hash(&[pixel, dim, self.seed]);
+        // One key per (pixel, dimension, seed): every permutation and scramble derives from it.
+        let key = mix32(mix32(pixel ^ self.seed_key) ^ dim.wrapping_mul(0x9e37_79b9));
         let r = |salt: u32| unit(hash(&[key, s, salt]));
         let (cols, rows) = (self.cols, self.rows);
         match self.kind {
@@ -117,9 +120,12 @@ impl Sampler {
                 Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS))
             }
             SamplerKind::Sobol => {
-                let i = owen_scramble(s, hash(&[key, 0x5a7f]));
-                let x = owen_scramble(i.reverse_bits(), hash(&[key, 1]));
-                let y = owen_scramble(sobol_dim1(i), hash(&[key, 2]));
+                // Shuffle the index (Owen-scrambling it), then scramble both coordinates; the
+                // coordinates are built and scrambled bit-reversed, which saves reversals:
+                // dimension 0 reversed is the index itself.
+                let i = owen_scramble(s, key);
+                let x = owen_scramble_reversed(i, mix32(key ^ 0x68bc_21eb)).reverse_bits();
+                let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ 0x02e5_be93)).reverse_bits();
                 Vec2::new(to_unit(x), to_unit(y))
             }
         }
@@ -140,8 +146,9 @@ fn to_unit(x: u32) -> f32 {
     ((x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)).min(ONE_MINUS_EPS)
 }
 
-/// The second dimension of the Sobol sequence (direction numbers of the polynomial x + 1).
-#[inline]
+/// The second dimension of the Sobol sequence (direction numbers of the polynomial x + 1), bit
+/// by bit: the reference the tables below are checked against.
+#[cfg(test)]
 fn sobol_dim1(mut i: u32) -> u32 {
     let mut v = 1u32 << 31;
     let mut x = 0;
@@ -153,6 +160,52 @@ fn sobol_dim1(mut i: u32) -> u32 {
         v ^= v >> 1;
     }
     x
+}
+
+/// `sobol_dim1(i).reverse_bits()`, a byte of the index at a time: the map is linear over GF(2),
+/// so it is the XOR of four table lookups.
+#[inline]
+fn sobol_dim1_reversed(i: u32) -> u32 {
+    let t = &SOBOL1_REVERSED;
+    t[0][(i & 0xff) as usize]
+        ^ t[1][((i >> 8) & 0xff) as usize]
+        ^ t[2][((i >> 16) & 0xff) as usize]
+        ^ t[3][(i >> 24) as usize]
+}
+
+/// For byte `b` of the index and its value `x`: the XOR of the bit-reversed direction numbers
+/// of the bits set in `x`.
+static SOBOL1_REVERSED: [[u32; 256]; 4] = sobol1_tables();
+
+const fn sobol1_tables() -> [[u32; 256]; 4] {
+    // Direction numbers v_k (v_0 = 2^31, v_k = v_{k-1} ^ (v_{k-1} >> 1)), bit-reversed.
+    let mut dirs = [0u32; 32];
+    let mut v = 1u32 << 31;
+    let mut k = 0;
+    while k < 32 {
+        dirs[k] = v.reverse_bits();
+        v ^= v >> 1;
+        k += 1;
+    }
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut x = 0;
+        while x < 256 {
+            let mut acc = 0;
+            let mut bit = 0;
+            while bit < 8 {
+                if x & (1 << bit) != 0 {
+                    acc ^= dirs[8 * b + bit];
+                }
+                bit += 1;
+            }
+            t[b][x] = acc;
+            x += 1;
+        }
+        b += 1;
+    }
+    t
 }
 
 #[cfg(test)]
@@ -246,6 +299,13 @@ mod tests {
             if kind != SamplerKind::Uniform {
                 assert!(same(&a, &b) < 4 && same(&a, &c) < 4, "{kind:?}");
             }
+        }
+    }
+
+    #[test]
+    fn sobol_tables_match_the_direction_numbers() {
+        for i in [0u32, 1, 2, 3, 255, 256, 1000, 0xdead_beef, u32::MAX] {
+            assert_eq!(sobol_dim1_reversed(i), sobol_dim1(i).reverse_bits(), "{i}");
         }
     }
 
