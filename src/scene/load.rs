@@ -47,7 +47,7 @@ use super::json;
 use super::tree::{Node, SourceLoc, Value};
 use crate::error::{Diagnostic, Error, Result};
 use crate::geometry::plane::Plane;
-use crate::material::Material;
+use crate::material::{Material, MaterialKind};
 use glam::{DMat4, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -59,9 +59,35 @@ pub const DEFAULT_MAX_RECURSION_DEPTH: u32 = 6;
 /// tree could take forever; deeper requests are lowered to this with a warning.
 pub const RECURSION_DEPTH_LIMIT: u32 = 32;
 
-/// Reads and loads a scene file (JSON).
+/// Above this `MaxRecursionDepth`, a scene with dielectrics gets a warning that it may be slow.
+const SLOW_DIELECTRIC_DEPTH: u32 = 10;
+
+/// Largest scene file read (the course's biggest is a few MB; meshes belong in PLY files).
+pub const MAX_SCENE_BYTES: u64 = 1 << 30;
+
+/// Reads and loads a scene file (JSON). Only regular files are read, up to [`MAX_SCENE_BYTES`].
 pub fn load_file(path: &Path) -> Result<SceneDesc> {
-    let bytes = std::fs::read(path).map_err(|cause| Error::Io { path: path.to_path_buf(), cause })?;
+    let io = |cause| Error::Io { path: path.to_path_buf(), cause };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() { "a directory" } else { "not a regular file" };
+        return Err(Diagnostic::new(path, None, "", format!("is {what}; a scene is a JSON file")).into());
+    }
+    if meta.len() > MAX_SCENE_BYTES {
+        return Err(Diagnostic::new(
+            path,
+            None,
+            "",
+            format!(
+                "the file is {}; glint reads scene files up to {}",
+                format_bytes(meta.len()),
+                format_bytes(MAX_SCENE_BYTES)
+            ),
+        )
+        .with_help("large meshes belong in PLY files (Faces._plyFile)")
+        .into());
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
     load_bytes(&bytes, path)
 }
 
@@ -169,6 +195,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
     let transforms = cx.transformations(scene);
     let vertices = cx.vertices(scene);
     let materials = cx.materials(scene);
+    cx.check_depth(scene, &settings, &materials.list);
     let cameras = cx.cameras(scene, &transforms);
     let (ambient, lights) = cx.lights(scene, &transforms);
     let objects = cx.objects(scene, &transforms, &vertices, &materials);
@@ -241,6 +268,25 @@ impl Ctx {
             shadow_epsilon: self.keep(shadow_epsilon).unwrap_or(1e-3),
             intersection_epsilon: self.keep(intersection_epsilon).unwrap_or(1e-6),
             max_recursion_depth,
+        }
+    }
+
+    /// Warns when dielectrics and a deep recursion could make the ray tree explode.
+    fn check_depth(&mut self, scene: &Node, settings: &Settings, materials: &[Material]) {
+        let depth = settings.max_recursion_depth;
+        if depth > SLOW_DIELECTRIC_DEPTH && materials.iter().any(|m| matches!(m.kind, MaterialKind::Dielectric { .. }))
+        {
+            let d = self.diag(
+                scene.get("MaxRecursionDepth"),
+                "Scene.MaxRecursionDepth",
+                format!(
+                    "MaxRecursionDepth {depth} with dielectric materials: every level can double the rays \
+                     (up to 2^{depth} per pixel), so the render may take very long"
+                ),
+            );
+            self.warn(
+                d.with_help(format!("the course scenes use 6; {SLOW_DIELECTRIC_DEPTH} or less keeps glass fast")),
+            );
         }
     }
 }

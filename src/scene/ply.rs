@@ -119,8 +119,11 @@ pub enum PlyError {
     NotFinite { at: BodyPos, vertex: u64, what: &'static str, value: f64 },
 }
 
-/// Reads and parses the PLY file at `path`.
+/// Reads and parses the PLY file at `path` (a regular file: not a directory or a device).
 pub fn read_ply(path: &Path) -> Result<PlyMesh, PlyError> {
+    if !std::fs::metadata(path)?.is_file() {
+        return Err(PlyError::Io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file")));
+    }
     let bytes = std::fs::read(path)?;
     parse_ply(&bytes)
 }

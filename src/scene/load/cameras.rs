@@ -3,14 +3,16 @@
 //! ```json
 //! "Cameras": {"Camera": [{"_id": "1", "Position": "x y z", "Gaze": "x y z", "Up": "x y z",
 //!   "NearPlane": "left right bottom top", "NearDistance": "1", "ImageResolution": "800 800",
-//!   "ImageName": "a.png", "NumSamples": "1", "_handedness": "right", "Transformations": "r1"},
+//!   "ImageName": "a.png", "NumSamples": "1", "_handedness": "right", "Transformations": "r1",
+//!   "ApertureSize": "0", "FocusDistance": "1"},                  // a square lens of that edge; 0: pinhole
 //!  {"_id": "2", "_type": "lookAt", "Position": "...", "GazePoint": "x y z", "FovY": "45", "Up": "...",
 //!   "NearDistance": "1", "ImageResolution": "...", "ImageName": "b.png"}]}
 //! ```
 //! Refused: no camera; a resolution that is not two whole numbers from 1 to [`MAX_RESOLUTION`],
 //! or whose buffers would need more than [`MAX_FILM_BYTES`]; a zero gaze, an up vector that is zero
 //! or parallel to the gaze; a near plane of zero width or height; a non-positive near distance; a
-//! sample count outside 1 to [`MAX_SAMPLES`]; an image name with no file name. Warned: an image
+//! sample count outside 1 to [`MAX_SAMPLES`]; a negative aperture or a focus distance that is not
+//! positive; an image name with no file name. Warned: an image
 //! name with directory parts (only its file name is used, inside the output directory) or without
 //! `.png`, and two cameras writing the same file.
 
@@ -18,22 +20,23 @@ use super::values::{abbreviate, elements};
 use super::{Ctx, R, Transforms};
 use crate::camera::Camera;
 use crate::image::output_file_name;
-use crate::scene::tree::Node;
+use crate::scene::tree::{Node, Value};
 use glam::DMat4;
 use std::collections::HashMap;
 
 /// Largest width or height accepted.
 pub const MAX_RESOLUTION: u32 = 65536;
 
-/// Bytes a render holds per pixel: the f32 RGB film (12), the tiles it is assembled from (12),
-/// and the 8-bit image written (3).
-pub const FILM_BYTES_PER_PIXEL: u64 = 27;
+/// Bytes a render holds per pixel at its peak (see `render::render_with`): the tiles' filtered
+/// sums (16, f32 RGB + weight), the film's sums (16), the f32 RGB film (12), and the 8-bit image
+/// written (3), rounded up for tile margins. Keep it in step with the renderer.
+pub const FILM_BYTES_PER_PIXEL: u64 = 48;
 
 /// Largest image buffers glint allocates for one camera (16 GiB); larger renders are refused.
 pub const MAX_FILM_BYTES: u64 = 16 << 30;
 
-/// Largest `NumSamples` accepted.
-pub const MAX_SAMPLES: u32 = 1 << 20;
+/// Largest `NumSamples` accepted (256 x 256; the course scenes use up to 900).
+pub const MAX_SAMPLES: u32 = 1 << 16;
 
 /// Memory the buffers of a `width` x `height` render need.
 pub fn film_bytes(width: u32, height: u32) -> u64 {
@@ -55,7 +58,10 @@ pub fn format_bytes(n: u64) -> String {
 impl Ctx {
     pub(super) fn cameras(&mut self, scene: &Node, transforms: &Transforms) -> Vec<Camera> {
         let mut out = Vec::new();
-        let Some(cs) = scene.get("Cameras") else {
+        if scene.get("Cameras").is_some_and(|c| c.value != Value::Null) {
+            let Some(_) = self.section(scene, "Cameras", "\"Camera\": {...} or a list of them") else { return out };
+        }
+        let Some(cs) = scene.get("Cameras").filter(|c| c.value != Value::Null) else {
             let d = self.diag(Some(scene), "Scene", "the scene has no cameras").with_help(
                 "add Cameras.Camera with Position, Gaze, Up, NearPlane, NearDistance, ImageResolution, ImageName",
             );
@@ -199,7 +205,22 @@ impl Ctx {
             return Err(self.diag(Some(node), path, "the camera's transformation moves it out of 32-bit float range"));
         }
         let left = match node.get("_handedness") {
-            Some(h) => self.text(h, &format!("{path}._handedness"))?.trim().eq_ignore_ascii_case("left"),
+            Some(h) => {
+                let hpath = format!("{path}._handedness");
+                match self.text(h, &hpath)?.trim().to_ascii_lowercase().as_str() {
+                    "left" => true,
+                    "right" | "" => false,
+                    other => {
+                        let d = self.diag(
+                            Some(h),
+                            &hpath,
+                            format!("unknown handedness \"{}\"; the camera is right-handed", abbreviate(other)),
+                        );
+                        self.warn(d.with_help("accepted: left, right"));
+                        false
+                    }
+                }
+            }
             None => false,
         };
         let gaze_key = if look_at { "GazePoint" } else { "Gaze" };
@@ -223,11 +244,27 @@ impl Ctx {
         if let Some(n) = self.opt_int(node, path, "NumSamples", 1, i64::from(MAX_SAMPLES))? {
             cam.samples = n as u32;
         }
-        if cam.samples > 1 {
-            self.unsupported(node, path, "NumSamples", "multisampling (NumSamples > 1)");
+        if let Some(n) = node.get("ApertureSize") {
+            let a = self.f64_of(n, &format!("{path}.ApertureSize"))? as f32;
+            if a < 0.0 {
+                return Err(self.diag(
+                    Some(n),
+                    &format!("{path}.ApertureSize"),
+                    format!("the aperture size must be 0 (a pinhole) or more, found {a}"),
+                ));
+            }
+            cam.aperture_size = a;
         }
-        for key in ["ApertureSize", "FocusDistance"] {
-            self.unsupported(node, path, key, "depth of field");
+        if let Some(n) = node.get("FocusDistance") {
+            let f = self.f64_of(n, &format!("{path}.FocusDistance"))? as f32;
+            if f <= 0.0 {
+                return Err(self.diag(
+                    Some(n),
+                    &format!("{path}.FocusDistance"),
+                    format!("the focus distance must be positive, found {f}"),
+                ));
+            }
+            cam.focus_distance = f;
         }
         self.unsupported(node, path, "Tonemap", "tone mapping");
         Ok(cam)
@@ -265,7 +302,7 @@ impl Ctx {
                     ),
                 )
                 .with_help(format!(
-                    "{FILM_BYTES_PER_PIXEL} bytes per pixel: the f32 film, its tiles and the 8-bit image"
+                    "{FILM_BYTES_PER_PIXEL} bytes per pixel: the f32 film, its filtered sums and the 8-bit image"
                 )));
         }
         Ok((w, h))

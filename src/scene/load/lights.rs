@@ -1,22 +1,27 @@
-//! `Lights`: the ambient light and point lights; the lights of later homeworks are named as not
-//! supported yet.
+//! `Lights`: the ambient light, point lights and square area lights; the lights of later homeworks
+//! are named as not supported yet.
 //!
 //! ```json
 //! "Lights": {"AmbientLight": "r g b",
-//!            "PointLight": [{"_id": "1", "Position": "x y z", "Intensity": "r g b", "Transformations": "t1"}]}
+//!            "PointLight": [{"_id": "1", "Position": "x y z", "Intensity": "r g b", "Transformations": "t1"}],
+//!            "AreaLight": {"_id": "1", "Position": "x y z", "Normal": "x y z", "Size": "edge", "Radiance": "r g b"}}
 //! ```
-//! A negative intensity is rendered as written (it darkens), with a warning.
+//! A negative intensity or radiance is rendered as written (it darkens), with a warning; an area
+//! light with a zero normal or a size that is not positive is an error.
 
 use super::values::elements;
 use super::{Ctx, Transforms};
-use crate::light::Light;
+use crate::error::Diagnostic;
+use crate::light::{AreaLight, Light};
 use crate::scene::tree::Node;
 use glam::Vec3;
 
 impl Ctx {
     pub(super) fn lights(&mut self, scene: &Node, transforms: &Transforms) -> (Vec3, Vec<Light>) {
         let mut lights = Vec::new();
-        let Some(ls) = scene.get("Lights") else { return (Vec3::ZERO, lights) };
+        let Some(ls) = self.section(scene, "Lights", "AmbientLight and PointLight") else {
+            return (Vec3::ZERO, lights);
+        };
         self.check_keys(
             ls,
             "Lights",
@@ -42,18 +47,45 @@ impl Ctx {
             })();
             let Some((position, intensity)) = self.keep(light) else { continue };
             if intensity.min_element() < 0.0 {
-                let d = self.diag(
-                    node.get("Intensity"),
-                    &format!("{path}.Intensity"),
-                    "negative intensity; the light is rendered as given and darkens what it reaches",
-                );
-                self.warn(d);
+                let d = self.diag(node.get("Intensity"), &format!("{path}.Intensity"), "negative intensity");
+                self.warn(darkens(d));
             }
             lights.push(Light::Point { position, intensity });
         }
-        for key in ["AreaLight", "DirectionalLight", "SpotLight", "SphericalDirectionalLight"] {
+        for (node, path) in elements(ls, "Lights", "AreaLight") {
+            self.check_keys(node, &path, &["_id", "Position", "Normal", "Size", "Radiance"]);
+            let light = (|| {
+                let position = self.vec3(node, &path, "Position")?;
+                let normal = self.vec3(node, &path, "Normal")?;
+                let radiance = self.vec3(node, &path, "Radiance")?;
+                let sn = self.require(node, &path, "Size")?;
+                let size = self.f64_of(sn, &format!("{path}.Size"))? as f32;
+                if size <= 0.0 {
+                    return Err(self.diag(
+                        Some(sn),
+                        &format!("{path}.Size"),
+                        format!("the size (edge of the square) must be positive, found {size}"),
+                    ));
+                }
+                AreaLight::new(position, normal, size, radiance).ok_or_else(|| {
+                    self.diag(node.get("Normal"), &format!("{path}.Normal"), "the area light's normal is zero")
+                })
+            })();
+            let Some(l) = self.keep(light) else { continue };
+            if l.radiance.min_element() < 0.0 {
+                let d = self.diag(node.get("Radiance"), &format!("{path}.Radiance"), "negative radiance");
+                self.warn(darkens(d));
+            }
+            lights.push(Light::Area(l));
+        }
+        for key in ["DirectionalLight", "SpotLight", "SphericalDirectionalLight"] {
             self.unsupported(ls, "Lights", key, key);
         }
         (ambient, lights)
     }
+}
+
+fn darkens(mut d: Diagnostic) -> Diagnostic {
+    d.message += "; the light is rendered as given and darkens what it reaches";
+    d
 }

@@ -10,7 +10,7 @@
 //! An unknown `_type` is rendered as a plain material, with a warning; a repeated id keeps the
 //! first definition, with a warning.
 
-use super::values::{elements, id_list};
+use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, R};
 use crate::material::{Material, MaterialKind};
 use crate::scene::tree::Node;
@@ -20,7 +20,7 @@ use std::collections::HashMap;
 impl Ctx {
     pub(super) fn materials(&mut self, scene: &Node) -> Materials {
         let mut out = Materials { list: Vec::new(), ids: HashMap::new() };
-        let Some(ms) = scene.get("Materials") else { return out };
+        let Some(ms) = self.section(scene, "Materials", "\"Material\": {...} or a list of them") else { return out };
         self.check_keys(ms, "Materials", &["Material", "BRDFs"]);
         self.unsupported(ms, "Materials", "BRDFs", "BRDFs");
         for (node, path) in elements(ms, "Materials", "Material") {
@@ -30,7 +30,7 @@ impl Ctx {
                 let d = self.diag(
                     node.get("_id"),
                     &format!("{path}._id"),
-                    format!("material id {id} is defined twice; the first one is used"),
+                    format!("material id {} is defined twice; the first one is used", abbreviate(&id)),
                 );
                 self.warn(d);
                 continue;
@@ -99,16 +99,16 @@ impl Ctx {
                     .diag(
                         node.get("_type"),
                         &format!("{path}._type"),
-                        format!("unknown material type \"{other}\"; rendered as a plain Blinn-Phong material"),
+                        format!(
+                            "unknown material type \"{}\"; rendered as a plain Blinn-Phong material",
+                            abbreviate(other)
+                        ),
                     )
                     .with_help("known types: mirror, conductor, dielectric (absent = plain)");
                 self.warn(d);
                 MaterialKind::Plain
             }
         };
-        if m.roughness != 0.0 {
-            self.unsupported(node, path, "Roughness", "glossy reflection (Roughness)");
-        }
         Ok((id, m))
     }
 
@@ -122,7 +122,7 @@ impl Ctx {
             } else {
                 format!("defined material ids: {}", id_list(materials.ids.keys().map(String::as_str)))
             };
-            self.diag(Some(n), &p, format!("unknown material id \"{id}\"")).with_help(help)
+            self.diag(Some(n), &p, format!("unknown material id \"{}\"", abbreviate(id))).with_help(help)
         })
     }
 }

@@ -236,9 +236,6 @@ impl Ctx {
         for (e, r) in entries.iter().zip(&resolved) {
             let Some((geometry, material, world_from_object)) = *r else { continue };
             let Some(motion) = self.keep(self.opt_vec3(e.node, &e.path, "MotionBlur", Vec3::ZERO)) else { continue };
-            if motion != Vec3::ZERO {
-                self.unsupported(e.node, &e.path, "MotionBlur", "motion blur");
-            }
             out.meshes.push(MeshObjectDesc { geometry, material, world_from_object, motion });
         }
     }

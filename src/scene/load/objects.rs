@@ -36,6 +36,11 @@ impl Ctx {
         let data = match &vd.value {
             Value::Text(_) => vd,
             Value::Null => return Vec::new(),
+            Value::List(_) => {
+                let d = self.diag(Some(vd), path, "expected an object or a string, found a list");
+                self.errors.push(d.with_help("VertexData is {\"_data\": \"x y z  x y z ...\"}"));
+                return Vec::new();
+            }
             _ => match vd.get("_data") {
                 Some(d) => d,
                 None => return Vec::new(), // PLY-only scenes leave it empty
@@ -65,7 +70,12 @@ impl Ctx {
         let n = self.require(node, path, key)?;
         let p = format!("{path}.{key}");
         let text = self.text(n, &p)?.trim();
-        let help = || format!("VertexData has {} vertices, numbered from 1", vertices.len());
+        let help = || {
+            let coordinates = text.split_ascii_whitespace().count() == 3;
+            let note =
+                if coordinates { format!("{key} is the number of a vertex, not coordinates; ") } else { String::new() };
+            format!("{note}VertexData has {} vertices, numbered from 1", vertices.len())
+        };
         match text.parse::<u64>() {
             Ok(i) if i >= 1 && i <= vertices.len() as u64 => Ok(vertices[i as usize - 1]),
             Ok(i) => Err(self.diag(Some(n), &p, format!("vertex {i} does not exist")).with_help(help())),
@@ -83,7 +93,11 @@ impl Ctx {
         materials: &Materials,
     ) -> Objects {
         let mut out = Objects::default();
-        let Some(os) = scene.get("Objects") else {
+        if scene.get("Objects").is_some_and(|o| !matches!(o.value, Value::Map(_) | Value::Null)) {
+            self.section(scene, "Objects", "Mesh, MeshInstance, Triangle, Sphere and Plane");
+            return out;
+        }
+        let Some(os) = scene.get("Objects").filter(|o| o.value != Value::Null) else {
             let d =
                 self.diag(Some(scene), "Scene", "the scene has no Objects; the image will show only the background");
             self.warn(d);
@@ -146,9 +160,6 @@ impl Ctx {
                     format!("negative radius; its absolute value {} is used", s.radius),
                 );
                 self.warn(d);
-            }
-            if s.motion != Vec3::ZERO {
-                self.unsupported(node, &path, "MotionBlur", "motion blur");
             }
             out.spheres.push(s);
         }

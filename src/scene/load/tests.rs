@@ -145,3 +145,108 @@ fn unknown_keys_warn_and_missing_cameras_fail() {
     let e = load_tree(&json::parse(r#"{"scene": {}}"#).unwrap(), Path::new("t.json")).unwrap_err().to_string();
     assert!(e.contains("no \"Scene\" object"), "{e}");
 }
+
+#[test]
+fn sections_of_the_wrong_kind_are_errors() {
+    let e = errors(r#""Objects": [], "Transformations": "t1", "VertexData": ["1 2 3"]"#);
+    assert!(e.contains("Scene.Objects: expected an object, found a list"), "{e}");
+    assert!(e.contains("Scene.Transformations: expected an object, found a string"), "{e}");
+    assert!(e.contains("Scene.VertexData: expected an object or a string, found a list"), "{e}");
+    let text = r#"{"Scene": {"Cameras": "none"}}"#;
+    let e = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap_err().to_string();
+    assert!(e.contains("Scene.Cameras: expected an object, found a string") && !e.contains("no cameras"), "{e}");
+}
+
+#[test]
+fn vertex_references_explain_coordinates_and_ranges() {
+    let e = errors(
+        r#""VertexData": "0 0 0", "Objects": {"Sphere": [{"_id": "1", "Material": "1", "Center": "0 0 -5", "Radius": "1"},
+        {"_id": "2", "Material": "1", "Center": "99999999999999999999", "Radius": "1"}]}"#,
+    );
+    assert!(e.contains("Objects.Sphere[1].Center: expected a vertex number, found \"0 0 -5\""), "{e}");
+    assert!(e.contains("Center is the number of a vertex, not coordinates; VertexData has 1 vertices"), "{e}");
+    assert!(e.contains("Objects.Sphere[2].Center: expected a vertex number"), "{e}");
+    let e = errors(
+        r#""VertexData": "0 0 0", "Objects": {"Mesh": {"_id": "1", "Material": "1", "Faces": {"_data": "9223372036854775807 1 1", "_vertexOffset": "1"}}}"#,
+    );
+    assert!(e.contains("face 1 uses vertex 9223372036854775807 (with _vertexOffset 1), which does not exist"), "{e}");
+}
+
+#[test]
+fn transformations_must_stay_invertible() {
+    let e = errors(
+        r#""Transformations": {"Scaling": [{"_id": "1", "_data": "0 1 1"}, {"_id": "2", "_data": "1e-20 1e-20 1e-20"}],
+            "Composite": {"_id": "1", "_data": "1 0 0 0  0 1 0 0  0 0 1 0  1 0 0 1"}},
+           "VertexData": "0 0 0", "Objects": {"Sphere": {"_id": "1", "Material": "1", "Center": "1", "Radius": "1", "Transformations": "s2 s2"}}"#,
+    );
+    assert!(e.contains("Scene.Transformations.Scaling[1]._data: the transformation is singular"), "{e}");
+    assert!(e.contains("= help: scaling factors must be non-zero"), "{e}");
+    assert!(e.contains("Composite._data: the transformation is projective"), "{e}");
+    assert!(e.contains("Scaling[2]._data: the transformation is singular or too close to singular"), "{e}");
+}
+
+#[test]
+fn suspicious_values_are_warned_with_what_is_done() {
+    let text = format!(
+        r#"{{"Scene": {{ {CAMERA}, "MaxRecursionDepth": "12",
+           "Materials": {{"Material": [{{"_id": "1"}}, {{"_id": "2", "_type": "dielectric"}}, {{"_id": "2"}}]}},
+           "Lights": {{"PointLight": {{"_id": "1", "Position": "0 0 0", "Intensity": "-5 1 1"}}}},
+           "Transformations": {{"Translation": [{{"_id": "1", "_data": "1 0 0"}}, {{"_id": "1", "_data": "2 0 0"}}]}},
+           "VertexData": "0 0 0", "VertexData": "1 1 1"}}}}"#
+    );
+    let d = load_tree(&json::parse(&text).unwrap(), Path::new("t.json")).unwrap();
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("Scene.MaxRecursionDepth: MaxRecursionDepth 12 with dielectric materials"), "{w}");
+    assert!(w.contains("material id 2 is defined twice; the first one is used"), "{w}");
+    assert!(w.contains("Translation id 1 is defined twice; the first one is used"), "{w}");
+    assert!(w.contains("Lights.PointLight.Intensity: negative intensity"), "{w}");
+    assert!(w.contains("Scene.VertexData: key given twice; the first one (at 6:26) is used"), "{w}");
+    assert!(w.contains("Scene: the scene has no Objects; the image will show only the background"), "{w}");
+    assert_eq!(d.settings.max_recursion_depth, 12);
+}
+
+#[test]
+fn cameras_warn_about_handedness_names_and_mirroring() {
+    let text = r#"{"Scene": {"Cameras": {"Camera": [
+        {"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0", "NearPlane": "1 -1 -1 1", "ImageResolution": "4 4", "ImageName": "a.png", "_handedness": "sideways"},
+        {"_id": "2", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0", "NearPlane": "-1 1 -1 1", "ImageResolution": "4 4", "ImageName": "x/a.png"}]}}}"#;
+    let d = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap();
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(
+        w.contains("Cameras.Camera[1]._handedness: unknown handedness \"sideways\"; the camera is right-handed"),
+        "{w}"
+    );
+    assert!(w.contains("Cameras.Camera[1].NearPlane: left is greater than right; the image is mirrored"), "{w}");
+    assert!(w.contains("Cameras.Camera[2].ImageName: a.png is also written by Cameras.Camera[1]"), "{w}");
+    assert!(w.contains("ImageName \"x/a.png\" has directory parts"), "{w}");
+}
+
+#[test]
+fn films_too_large_for_memory_are_refused_with_their_size() {
+    assert_eq!(film_bytes(1000, 1000), 48_000_000);
+    assert_eq!(format_bytes(512), "512 B");
+    assert_eq!(format_bytes(3 << 29), "1.5 GiB");
+    let text = CAMERA.replace("\"4 4\"", "\"65536 65536\"");
+    let e = load_tree(&json::parse(&format!("{{\"Scene\": {{ {text} }}}}")).unwrap(), Path::new("t.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(
+            "a 65536 x 65536 image needs 192.0 GiB of memory for its buffers; glint refuses renders over 16.0 GiB"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn locate_finds_the_place_of_a_scene_path() {
+    let dir = std::env::temp_dir().join(format!("glint-locate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("s.json");
+    std::fs::write(&file, "{\"Scene\": {\"Objects\": {\"Mesh\": [{},\n {\"Faces\": {\"_plyFile\": \"a.ply\"}}]}}}")
+        .unwrap();
+    assert_eq!(locate(&file, "Objects.Mesh[2].Faces._plyFile"), Some(SourceLoc { line: 2, col: 25 }));
+    assert_eq!(locate(&file, "Scene.Objects.Mesh[1]"), Some(SourceLoc { line: 1, col: 33 }));
+    assert_eq!(locate(&file, "Objects.Mesh[3]"), None);
+    assert_eq!(locate(&dir.join("missing.json"), "Objects"), None);
+}

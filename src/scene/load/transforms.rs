@@ -10,7 +10,7 @@
 //! every composition of them, must be invertible with finite 32-bit forms both ways, or it could
 //! not place anything; such matrices are errors, not warnings.
 
-use super::values::{elements, id_list};
+use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, R, Transforms};
 use crate::geometry::transform::{Transform, build};
 use crate::scene::tree::Node;
@@ -38,7 +38,9 @@ pub(super) fn unusable(m: &DMat4) -> Option<&'static str> {
 impl Ctx {
     pub(super) fn transformations(&mut self, scene: &Node) -> Transforms {
         let mut out = Transforms::new();
-        let Some(t) = scene.get("Transformations") else { return out };
+        let Some(t) = self.section(scene, "Transformations", "Translation, Scaling, Rotation and Composite") else {
+            return out;
+        };
         let path = "Scene.Transformations";
         self.check_keys(t, path, &["Translation", "Scaling", "Rotation", "Composite"]);
         for (key, letter, count) in
@@ -77,7 +79,7 @@ impl Ctx {
                     let d = self.diag(
                         node.get("_id"),
                         &format!("{p}._id"),
-                        format!("{key} id {id} is defined twice; the first one is used"),
+                        format!("{key} id {} is defined twice; the first one is used", abbreviate(&id)),
                     );
                     self.warn(d);
                     continue;
@@ -100,7 +102,7 @@ impl Ctx {
             let id = chars.as_str();
             if !"tsrc".contains(letter) || id.is_empty() {
                 return Err(self
-                    .diag(Some(t), &path, format!("\"{tok}\" is not a transformation reference"))
+                    .diag(Some(t), &path, format!("\"{}\" is not a transformation reference", abbreviate(tok)))
                     .with_help(
                         "references are t<id>, s<id>, r<id> or c<id> (translation, scaling, rotation, composite)",
                     ));
@@ -122,7 +124,15 @@ impl Ctx {
                         format!("defined {kind} ids: {}", id_list(defined))
                     };
                     return Err(self
-                        .diag(Some(t), &path, format!("\"{tok}\" refers to {kind} {id}, which is not defined"))
+                        .diag(
+                            Some(t),
+                            &path,
+                            format!(
+                                "\"{}\" refers to {kind} {}, which is not defined",
+                                abbreviate(tok),
+                                abbreviate(id)
+                            ),
+                        )
                         .with_help(help));
                 }
             }

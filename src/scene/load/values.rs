@@ -45,6 +45,22 @@ impl Ctx {
         }
     }
 
+    /// A section of the scene (`Cameras`, `Objects`, ...) that holds `what`: `None` when it is
+    /// absent or null, and an error (then `None`) when it is not an object.
+    pub(super) fn section<'n>(&mut self, scene: &'n Node, key: &str, what: &str) -> Option<&'n Node> {
+        let n = scene.get(key)?;
+        match &n.value {
+            Value::Map(_) => Some(n),
+            Value::Null => None,
+            _ => {
+                let d =
+                    self.diag(Some(n), &format!("Scene.{key}"), format!("expected an object, found {}", n.kind_name()));
+                self.errors.push(d.with_help(format!("{key} is an object holding {what}")));
+                None
+            }
+        }
+    }
+
     /// Warns about a known key whose feature glint does not render yet.
     pub(super) fn unsupported(&mut self, node: &Node, path: &str, key: &str, what: &str) {
         if let Some(n) = node.get(key) {
