@@ -8,7 +8,7 @@
 //! tiny render; meshes through `ply::parse_ply` and `Mesh::new`, checking what they return.
 //!
 //! Nothing may panic, and no input may take longer than [`SLOW`]. A failing input is written to
-//! `target/fuzz-crashes/` and the test fails. The run is deterministic for a given seed and
+//! `target/fuzz-crashes/` and the test fails (a round that runs past [`HANG`] ends the process). The run is deterministic for a given seed and
 //! stops after `GLINT_FUZZ_SECONDS` (default 5) per target; `GLINT_FUZZ_SEED` picks another
 //! sequence. CI runs each target for about a minute:
 //! `GLINT_FUZZ_SECONDS=60 cargo test --release --test fuzz -- --nocapture`.
@@ -26,10 +26,14 @@ use glint::scene::{GeometryCache, build, load, ply};
 use mutate::{Rng, mutate, mutate_ply_header};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Longest one input may take.
 const SLOW: Duration = Duration::from_secs(10);
+/// An input still running after this long is taken for a hang: the watchdog saves it and ends
+/// the test process, so that a CI run always finishes.
+const HANG: Duration = Duration::from_secs(120);
 /// Mutated inputs are cut to this size.
 const MAX_INPUT: usize = 4 << 20;
 
@@ -258,10 +262,10 @@ fn run_scene(input: &[u8], seed: &Path, round: u64, cache: &GeometryCache, tally
     }
     let Ok((mut scene, _)) = build(&desc, cache) else { return };
     tally.built += 1;
-    // A tiny render of each camera (at most two), with a shallow tree.
+    // A tiny render of each camera (at most two), with few samples and a shallow tree.
     scene.settings.max_recursion_depth = scene.settings.max_recursion_depth.min(4);
     for c in &mut scene.cameras {
-        (c.width, c.height) = (c.width.min(6), c.height.min(6));
+        (c.width, c.height, c.samples) = (c.width.min(6), c.height.min(6), c.samples.min(4));
     }
     for ci in 0..scene.cameras.len().min(2) {
         let (film, _) = glint::render::render(&scene, ci, &Options::default(), &|_| {});
@@ -295,10 +299,11 @@ fn run_ply(input: &[u8], tally: &mut Tally) {
 fn fuzz(target: &str, seeds: &[Seed], text: bool, mut run: impl FnMut(&[u8], &Seed, u64, &mut Tally)) {
     assert!(!seeds.is_empty());
     let (start, budget, base) = (Instant::now(), budget(), base_seed());
-    let crash_dir = repo("target/fuzz-crashes");
     let mut tally = Tally::default();
     let mut failures = Vec::new();
     let salt = target.bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b)));
+    let ext = if text { "json" } else { "ply" };
+    let current = watchdog(format!("{target}-{base}"), ext);
     while start.elapsed() < budget && failures.len() < 5 {
         let round = tally.rounds;
         tally.rounds += 1;
@@ -322,17 +327,20 @@ fn fuzz(target: &str, seeds: &[Seed], text: bool, mut run: impl FnMut(&[u8], &Se
         input.truncate(MAX_INPUT);
         let seed = if round < seeds.len() as u64 { &seeds[round as usize] } else { seed };
         let t = Instant::now();
+        if let Ok(mut c) = current.lock() {
+            *c = Some((t, round, input.clone()));
+        }
         let outcome = catch_unwind(AssertUnwindSafe(|| run(&input, seed, round, &mut tally)));
         let took = t.elapsed();
+        if let Ok(mut c) = current.lock() {
+            *c = None;
+        }
         let why = match outcome {
             Err(_) => "panicked",
             Ok(()) if took > SLOW => "was slow",
             Ok(()) => continue,
         };
-        std::fs::create_dir_all(&crash_dir).expect("create target/fuzz-crashes");
-        let ext = if text { "json" } else { "ply" };
-        let saved = crash_dir.join(format!("{target}-{base}-{round}.{ext}"));
-        std::fs::write(&saved, &input).expect("save failing input");
+        let saved = save(&format!("{target}-{base}-{round}.{ext}"), &input);
         failures.push(format!(
             "round {round} {why} ({took:.1?}); seed {}; input saved as {}",
             seed.path.display(),
@@ -349,6 +357,39 @@ fn fuzz(target: &str, seeds: &[Seed], text: bool, mut run: impl FnMut(&[u8], &Se
         tally.rendered
     );
     assert!(failures.is_empty(), "fuzz {target}:\n{}", failures.join("\n"));
+}
+
+/// Writes a failing input under `target/fuzz-crashes/`.
+fn save(name: &str, input: &[u8]) -> PathBuf {
+    let dir = repo("target/fuzz-crashes");
+    std::fs::create_dir_all(&dir).expect("create target/fuzz-crashes");
+    let path = dir.join(name);
+    std::fs::write(&path, input).expect("save failing input");
+    path
+}
+
+/// The round in progress: when it began, its number and input.
+type Current = Arc<Mutex<Option<(Instant, u64, Vec<u8>)>>>;
+
+/// Starts a thread that ends the process (saving the input) when one round runs past [`HANG`].
+fn watchdog(prefix: String, ext: &'static str) -> Current {
+    let current: Current = Arc::new(Mutex::new(None));
+    let watched = Arc::downgrade(&current);
+    std::thread::spawn(move || {
+        while let Some(c) = watched.upgrade() {
+            if let Ok(guard) = c.lock()
+                && let Some((t, round, input)) = guard.as_ref()
+                && t.elapsed() > HANG
+            {
+                let saved = save(&format!("{prefix}-{round}-hang.{ext}"), input);
+                eprintln!("fuzz: round {round} still running after {HANG:?}; input saved as {}", saved.display());
+                std::process::exit(1);
+            }
+            drop(c);
+            std::thread::sleep(Duration::from_millis(500));
+        }
+    });
+    current
 }
 
 #[test]

@@ -295,7 +295,7 @@ fn bad_resolutions_and_sample_counts() {
         &r,
         &dir,
         &[
-            &format!("huge.json:{at}: Cameras.Camera.ImageResolution: a 60000 x 60000 image needs 90.5 GiB"),
+            &format!("huge.json:{at}: Cameras.Camera.ImageResolution: a 60000 x 60000 image needs 160.9 GiB"),
             "over 16.0 GiB",
         ],
     );
@@ -307,7 +307,7 @@ fn bad_resolutions_and_sample_counts() {
         fails(
             &r,
             &dir,
-            &[&format!("s{i}.json:{at}: Cameras.Camera.NumSamples: expected a whole number from 1 to 1048576")],
+            &[&format!("s{i}.json:{at}: Cameras.Camera.NumSamples: expected a whole number from 1 to 65536")],
         );
     }
 }
@@ -585,6 +585,12 @@ fn files_that_cannot_be_read() {
     assert!(!r.stderr.contains("nope.json: nope.json"), "the file is named once:\n{}", r.stderr);
     let r = glint(&["render", "-q"], &[&dir, Path::new("-o"), &dir.join("out")]);
     fails(&r, &dir, &["the directory holds no .json scene files"]);
+    // A device would never end: refused without reading it.
+    #[cfg(unix)]
+    {
+        let r = glint(&["render", "-q"], &[Path::new("/dev/zero"), Path::new("-o"), &dir.join("out")]);
+        fails(&r, &dir, &["/dev/zero: is not a regular file"]);
+    }
     // The output directory is a file.
     let file = dir.join("file");
     std::fs::write(&file, "x").unwrap();
