@@ -190,7 +190,13 @@ fn merge(objects: &[Object]) -> Object {
                 (Some(n), Some(x)) => normals.extend(n.iter().map(|&v| x.normal_to_world(v).normalize_or_zero())),
             }
         }
-        tris.extend(m.tris.iter().map(|t| t.map(|i| i + base)));
+        // A mirroring transform reverses the winding; swap two corners so that the world-space
+        // triangle's front stays the transformed front (the geometric normal decides shading).
+        let mirrored = o.transform.as_ref().is_some_and(|x| x.world_from_object.matrix3.determinant() < 0.0);
+        tris.extend(m.tris.iter().map(|t| {
+            let [a, b, c] = t.map(|i| i + base);
+            if mirrored { [a, c, b] } else { [a, b, c] }
+        }));
         materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
     }
     let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals));
@@ -454,5 +460,33 @@ mod tests {
         unique.sort();
         unique.dedup();
         assert_eq!((meshes.len(), unique.len()), (40, 2));
+    }
+
+    #[test]
+    fn mirrored_instances_keep_their_front_when_merged() {
+        // One triangle facing +z, placed as is and mirrored in x (scale -1 1 1), far apart.
+        let mut desc = empty_desc();
+        desc.geometries.push(GeometryDesc {
+            source: GeometrySource::Inline {
+                positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+                triangles: vec![[0, 1, 2]],
+            },
+            shading: Shading::Flat,
+            origin: "Objects.Mesh".into(),
+        });
+        let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
+        for m in [DMat4::IDENTITY, mirror] {
+            desc.meshes.push(MeshObjectDesc { geometry: 0, material: 0, world_from_object: m, motion: Vec3::ZERO });
+        }
+        for budget in [0, MERGE_BUDGET] {
+            let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: budget }).unwrap();
+            for x in [0.2, -5.2] {
+                let ray = Ray::new(Vec3::new(x, 0.2, 3.0), -Vec3::Z);
+                let hit = scene.intersect(&ray, f32::INFINITY, false).unwrap();
+                let it = scene.interaction(&ray, &hit);
+                // Mirroring in x keeps a +z normal +z.
+                assert!((it.ng - Vec3::Z).length() < 1e-5, "budget {budget}, x {x}: {:?}", it.ng);
+            }
+        }
     }
 }
