@@ -8,10 +8,11 @@
 //! tiny render; meshes through `ply::parse_ply` and `Mesh::new`, checking what they return.
 //!
 //! Nothing may panic, and no input may take longer than [`SLOW`]. A failing input is written to
-//! `target/fuzz-crashes/` and the test fails (a round that runs past [`HANG`] ends the process). The run is deterministic for a given seed and
-//! stops after `GLINT_FUZZ_SECONDS` (default 5) per target; `GLINT_FUZZ_SEED` picks another
-//! sequence. CI runs each target for about a minute:
-//! `GLINT_FUZZ_SECONDS=60 cargo test --release --test fuzz -- --nocapture`.
+//! `target/fuzz-crashes/` and the test fails (a round that runs past [`HANG`] ends the process).
+//! The run is deterministic for a given seed and stops after `GLINT_FUZZ_SECONDS` (default 5) per
+//! target; `GLINT_FUZZ_SEED` picks another sequence. CI runs each target for about a minute:
+//! `GLINT_FUZZ_SECONDS=60 cargo test --locked --test fuzz -- --nocapture` (the two targets run
+//! side by side, so that takes about a minute of wall time).
 
 #[path = "fuzz/mutate.rs"]
 mod mutate;
@@ -233,6 +234,10 @@ fn check_desc(desc: &SceneDesc) {
     for c in &desc.cameras {
         assert!(c.width >= 1 && c.height >= 1 && load::film_bytes(c.width, c.height) <= load::MAX_FILM_BYTES);
         assert!(c.u.is_finite() && c.v.is_finite() && c.w.is_finite() && c.position.is_finite());
+        let (w, h) = (c.width as f32, c.height as f32);
+        for (x, y) in [(0.0, 0.0), (w, h), (w * 0.5, h * 0.5)] {
+            assert!(c.ray(x, y).d.is_normalized(), "camera ray through ({x}, {y}) is {:?}", c.ray(x, y).d);
+        }
     }
 }
 

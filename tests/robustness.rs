@@ -252,9 +252,9 @@ fn wrong_counts_non_numbers_nan_and_infinities() {
         ),
         (
             r#""AmbientLight": "50 50 50""#,
-            r#""AmbientLight": "50 1e39 50""#,
+            r#""AmbientLight": "50 1e19 50""#,
             "Lights.AmbientLight",
-            "number 2 is \"1e39\", too large for 32-bit floats",
+            "number 2 is \"1e19\", too large",
         ),
         (
             r#""NearPlane": "-1 1 -1 1""#,
@@ -332,6 +332,11 @@ fn degenerate_cameras() {
             r#""NearPlane": "-1 1 -1 1""#,
             r#""NearPlane": "1 1 -1 1""#,
             "Cameras.Camera.NearPlane: the near plane has zero width (left = right)",
+        ),
+        (
+            r#""NearDistance": "1""#,
+            r#""NearDistance": "1e-30""#,
+            "Cameras.Camera.NearDistance: the camera's rays cannot be computed in 32-bit floats: NearDistance 1e-30",
         ),
         (
             r#""ImageName": "out.png""#,

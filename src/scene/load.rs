@@ -246,8 +246,8 @@ struct Objects {
 impl Ctx {
     fn settings(&mut self, scene: &Node) -> Settings {
         let background = self.opt_vec3(scene, "Scene", "BackgroundColor", Vec3::ZERO);
-        let shadow_epsilon = self.opt_f32(scene, "Scene", "ShadowRayEpsilon", 1e-3);
-        let intersection_epsilon = self.opt_f32(scene, "Scene", "IntersectionTestEpsilon", 1e-6);
+        let shadow_epsilon = self.epsilon(scene, "ShadowRayEpsilon", 1e-3);
+        let intersection_epsilon = self.epsilon(scene, "IntersectionTestEpsilon", 1e-6);
         let depth = self.opt_int(scene, "Scene", "MaxRecursionDepth", 0, u32::MAX as i64);
         let mut max_recursion_depth = self
             .keep(depth)
@@ -269,6 +269,19 @@ impl Ctx {
             intersection_epsilon: self.keep(intersection_epsilon).unwrap_or(1e-6),
             max_recursion_depth,
         }
+    }
+
+    /// A tolerance, which cannot be negative.
+    fn epsilon(&self, scene: &Node, key: &str, default: f32) -> R<f32> {
+        let e = self.opt_f32(scene, "Scene", key, default)?;
+        if e < 0.0 {
+            return Err(self.diag(
+                scene.get(key),
+                &format!("Scene.{key}"),
+                format!("{key} must be 0 or more, found {e}"),
+            ));
+        }
+        Ok(e)
     }
 
     /// Warns when dielectrics and a deep recursion could make the ray tree explode.

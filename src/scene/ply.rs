@@ -20,8 +20,9 @@
 //!   indices counts once in [`PlyMesh::skipped_faces`], and so does each fan
 //!   triangle dropped for repeating an index. Indices outside `0..vertex_count`
 //!   are an error.
-//! - Vertex values that are read (positions, normals, uvs) must be finite and fit
-//!   an f32; NaN, infinities and overflowing doubles are an error.
+//! - Vertex values that are read (positions, normals, uvs) must be finite and at
+//!   most [`MAX_VALUE`] in size (the square of a larger one overflows an f32); NaN,
+//!   infinities and huge values are an error.
 //! - Any other element, in any order, is skipped.
 //!
 //! Header counts are never trusted for allocation: reservations are capped by
@@ -113,11 +114,14 @@ pub enum PlyError {
     )]
     IndexOutOfRange { at: BodyPos, face: u64, index: i64, vertex_count: u64 },
     #[error(
-        "PLY {at}: vertex {vertex} (0-based) has {what} {value}; only finite numbers within \
-         32-bit float range are accepted"
+        "PLY {at}: vertex {vertex} (0-based) has {what} {value}; only finite numbers up to 1e18 \
+         in size are accepted"
     )]
     NotFinite { at: BodyPos, vertex: u64, what: &'static str, value: f64 },
 }
+
+/// Largest size of a vertex value accepted.
+pub const MAX_VALUE: f64 = 1e18;
 
 /// Reads and parses the PLY file at `path` (a regular file: not a directory or a device).
 pub fn read_ply(path: &Path) -> Result<PlyMesh, PlyError> {
@@ -530,7 +534,7 @@ impl Out {
             (6..8, "texture coordinate", m.uvs.is_some()),
         ];
         for (range, what, present) in used {
-            if let Some(&value) = v[range].iter().find(|x| !(x.is_finite() && x.abs() <= f64::from(f32::MAX)))
+            if let Some(&value) = v[range].iter().find(|x| !(x.is_finite() && x.abs() <= MAX_VALUE))
                 && present
             {
                 return Err(PlyError::NotFinite { at, vertex, what, value });

@@ -43,6 +43,11 @@ pub fn film_bytes(width: u32, height: u32) -> u64 {
     u64::from(width) * u64::from(height) * FILM_BYTES_PER_PIXEL
 }
 
+/// A number for messages: plain when moderate, in exponent notation when tiny or huge.
+fn short(v: f32) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
+}
+
 /// A byte count for people: `512 B`, `3.2 MiB`, `22.6 GiB`.
 pub fn format_bytes(n: u64) -> String {
     const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
@@ -241,6 +246,24 @@ impl Ctx {
                     .with_help("give an Up that is not along the gaze, e.g. 0 1 0 for a camera looking along -z")
                 }
             })?;
+        // Tiny or huge near planes make directions whose length underflows or overflows f32.
+        let (w, h) = (size.0 as f32, size.1 as f32);
+        let corners = [(0.0, 0.0), (w, 0.0), (0.0, h), (w, h), (w * 0.5, h * 0.5)];
+        if corners.iter().any(|&(x, y)| !cam.ray(x, y).d.is_normalized()) {
+            let key = if node.get("NearDistance").is_some() { "NearDistance" } else { "NearPlane" };
+            let [l, r, b, t] = cam.near_plane.map(short);
+            return Err(self
+                .diag(
+                    node.get(key).or(Some(node)),
+                    &format!("{path}.{key}"),
+                    format!(
+                        "the camera's rays cannot be computed in 32-bit floats: NearDistance {} with a near plane \
+                         of {l} {r} {b} {t} is too small or too large",
+                        short(cam.near_distance)
+                    ),
+                )
+                .with_help("both are in scene units; a NearDistance of 1 with NearPlane -1 1 -1 1 is typical"));
+        }
         if let Some(n) = self.opt_int(node, path, "NumSamples", 1, i64::from(MAX_SAMPLES))? {
             cam.samples = n as u32;
         }

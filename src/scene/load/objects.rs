@@ -10,7 +10,7 @@
 //! Vertex references (`Center`, `Point`, `Indices`) are 1-based. A zero radius or plane normal is
 //! an error; a negative radius is warned about and its absolute value used.
 
-use super::values::{abbreviate, elements};
+use super::values::{NUMBER_LIMIT, abbreviate, elements};
 use super::{Ctx, Materials, Objects, R, Transforms};
 use crate::geometry::mesh::Shading;
 use crate::geometry::plane::Plane;
@@ -146,7 +146,7 @@ impl Ctx {
                     return Err(self.diag(
                         Some(rn),
                         &format!("{path}.Radius"),
-                        "the sphere (placed by its transformations) reaches beyond 32-bit float range",
+                        "the sphere (placed by its transformations) reaches beyond the accepted range (1e18)",
                     ));
                 }
                 let motion = self.opt_vec3(node, &path, "MotionBlur", Vec3::ZERO)?;
@@ -263,7 +263,7 @@ fn world_box_is_finite(m: &DMat4, lo: Vec3, hi: Vec3) -> bool {
         let pick = |bit: u32, a: f32, b: f32| f64::from(if i & (1 << bit) == 0 { a } else { b });
         let corner = DVec3::new(pick(0, lo.x, hi.x), pick(1, lo.y, hi.y), pick(2, lo.z, hi.z));
         let p = m.transform_point3(corner);
-        p.is_finite() && p.abs().max_element() <= f64::from(f32::MAX)
+        p.is_finite() && p.abs().max_element() <= NUMBER_LIMIT
     })
 }
 

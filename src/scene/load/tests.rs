@@ -250,3 +250,12 @@ fn locate_finds_the_place_of_a_scene_path() {
     assert_eq!(locate(&file, "Objects.Mesh[3]"), None);
     assert_eq!(locate(&dir.join("missing.json"), "Objects"), None);
 }
+
+#[test]
+fn tolerances_and_magnitudes_are_bounded() {
+    let e = errors(r#""ShadowRayEpsilon": "-1", "IntersectionTestEpsilon": "-0.5", "BackgroundColor": "0 2e18 0""#);
+    assert!(e.contains("Scene.ShadowRayEpsilon: ShadowRayEpsilon must be 0 or more, found -1"), "{e}");
+    assert!(e.contains("Scene.IntersectionTestEpsilon: IntersectionTestEpsilon must be 0 or more"), "{e}");
+    assert!(e.contains("Scene.BackgroundColor: number 2 is \"2e18\", too large"), "{e}");
+    assert!(e.contains("= help: numbers up to 1e18 in size are accepted"), "{e}");
+}

@@ -4,13 +4,16 @@
 //!
 //! Every scalar of the format is a string: `"0 0 -1"` is three numbers. `{"_data": "..."}` (an
 //! element that also has attributes) is accepted wherever a plain string is. Numbers must be
-//! finite and fit a 32-bit float (glint renders in f32), so `nan`, `inf`, `1e400` and `1e39` are
-//! refused.
+//! finite and at most [`NUMBER_LIMIT`] in size, so `nan`, `inf`, `1e400` and `1e39` are refused:
+//! glint renders in f32, where the square of a larger number (a dot product, a length) overflows.
 
 use super::{Ctx, R};
 use crate::error::Diagnostic;
 use crate::scene::tree::{Node, Value};
 use glam::Vec3;
+
+/// Largest size of a number in a scene (and of a PLY coordinate): its square still fits an f32.
+pub const NUMBER_LIMIT: f64 = 1e18;
 
 impl Ctx {
     pub(super) fn diag(&self, node: Option<&Node>, path: &str, message: impl Into<String>) -> Diagnostic {
@@ -96,15 +99,11 @@ impl Ctx {
         for (i, tok) in text.split_ascii_whitespace().enumerate() {
             let item = i + 1;
             match tok.parse::<f64>() {
-                Ok(v) if v.is_finite() && v.abs() <= f64::from(f32::MAX) => out.push(v),
+                Ok(v) if v.is_finite() && v.abs() <= NUMBER_LIMIT => out.push(v),
                 Ok(v) if v.is_finite() => {
                     return Err(self
-                        .diag(
-                            Some(node),
-                            path,
-                            format!("number {item} is \"{}\", too large for 32-bit floats", abbreviate(tok)),
-                        )
-                        .with_help("numbers up to about 3.4e38 in size are accepted"));
+                        .diag(Some(node), path, format!("number {item} is \"{}\", too large", abbreviate(tok)))
+                        .with_help("numbers up to 1e18 in size are accepted (glint computes in 32-bit floats)"));
                 }
                 Ok(_) => {
                     return Err(self.diag(
