@@ -92,6 +92,10 @@ pub fn render_with(
     let filter = opts.filter;
     // How far beyond its own pixel a sample can reach.
     let margin = (filter.radius() - 0.5).max(0.0).ceil() as i64;
+    // The default box filter adds each sample, with weight 1, to its own pixel only.
+    let own_pixel_box = matches!(filter, Filter::Box { radius } if radius == 0.5);
+    let thin_lens = cam.aperture_size > 0.0;
+    let moving = scene.objects.iter().any(|o| o.motion != Vec3::ZERO);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     let tiles: Vec<(TileBuffer, RayStats)> = (0..tx * ty)
         .into_par_iter()
@@ -114,8 +118,10 @@ pub fn render_with(
                             (Vec2::new(x as f32 + 0.5, y as f32 + 0.5), Vec2::splat(0.5), 0.0)
                         } else {
                             let p = sampler.get_2d(pixel, s, Dim::PIXEL);
-                            let lens = sampler.get_2d(pixel, s, Dim::LENS);
-                            (Vec2::new(x as f32, y as f32) + p, lens, sampler.get_1d(pixel, s, Dim::TIME))
+                            // Only draw the dimensions the scene uses (each draw costs ~15 ns).
+                            let lens = if thin_lens { sampler.get_2d(pixel, s, Dim::LENS) } else { Vec2::splat(0.5) };
+                            let time = if moving { sampler.get_1d(pixel, s, Dim::TIME) } else { 0.0 };
+                            (Vec2::new(x as f32, y as f32) + p, lens, time)
                         };
                         let ray = cam.ray_sample(film_pos, lens, time);
                         let mut c = whitted::camera_ray(scene, &ray, &opts.integrator, &ctx, &mut stats);
@@ -123,7 +129,11 @@ pub fn render_with(
                             stats.bad_samples += 1;
                             c = Vec3::ZERO;
                         }
-                        buf.splat(film_pos, c, &filter, margin);
+                        if own_pixel_box {
+                            buf.add(x, y, c);
+                        } else {
+                            buf.splat(film_pos, c, &filter, margin);
+                        }
                     }
                 }
             }
@@ -153,6 +163,13 @@ struct TileBuffer {
 impl TileBuffer {
     fn new(x0: i64, y0: i64, width: u32, height: u32) -> Self {
         TileBuffer { x0, y0, width, height, sums: vec![Vec4::ZERO; (width * height) as usize] }
+    }
+
+    /// Adds a sample of weight 1 to image pixel `(x, y)`, which must lie in the window.
+    #[inline]
+    fn add(&mut self, x: u32, y: u32, c: Vec3) {
+        let (bx, by) = ((x as i64 - self.x0) as u32, (y as i64 - self.y0) as u32);
+        self.sums[(by * self.width + bx) as usize] += c.extend(1.0);
     }
 
     /// Adds a sample at image position `p` to every pixel whose centre is within the filter.
