@@ -142,6 +142,8 @@ fn empty_file_and_binary_garbage() {
     fails(&r, &dir, &["nul.json:1:11: malformed JSON", "looks like a binary file"]);
     let r = render(&dir, "mesh.json", b"ply\nformat ascii 1.0\nend_header\n", &[]);
     fails(&r, &dir, &["mesh.json:1:1", "this is a PLY mesh, not a scene"]);
+    let r = render(&dir, "utf16.json", b"\xff\xfe{\0\"\0", &[]);
+    fails(&r, &dir, &["utf16.json:1:1: the file is not UTF-8 text", "this file is UTF-16 text; save it as UTF-8"]);
     let r = render(&dir, "old.json", b"<Scene><Cameras/></Scene>", &[]);
     fails(&r, &dir, &["old.json:1:1", "XML scene"]);
 }

@@ -8,7 +8,7 @@
 //! homeworks), and so are features read but not rendered yet and suspicious values that glint
 //! renders anyway (each warning says what glint did instead).
 //!
-//! The work is split by part of the scene: [`values`](self) reads strings, numbers and ids;
+//! The work is split by part of the scene: `values` reads strings, numbers and ids;
 //! `transforms`, `materials`, `cameras`, `lights`, `objects` (vertices, spheres, planes,
 //! triangles) and `meshes` (meshes and instances) read their sections.
 //!
@@ -138,7 +138,11 @@ fn loc_of_offset(bytes: &[u8], at: usize) -> SourceLoc {
 /// What a file that is not a JSON scene looks like, when that is recognisable.
 fn sniff(bytes: &[u8]) -> Option<&'static str> {
     let start = bytes.trim_ascii_start();
-    if start.starts_with(b"ply") {
+    if bytes.starts_with(b"\xff\xfe") || bytes.starts_with(b"\xfe\xff") {
+        Some("this file is UTF-16 text; save it as UTF-8")
+    } else if bytes.starts_with(b"\x1f\x8b") || bytes.starts_with(b"PK\x03\x04") {
+        Some("this is a compressed archive (gzip or zip); unpack it first")
+    } else if start.starts_with(b"ply") {
         Some("this is a PLY mesh, not a scene; a scene names it in Objects.Mesh.Faces._plyFile")
     } else if start.starts_with(b"\x89PNG") {
         Some("this is a PNG image, not a scene file")
@@ -191,6 +195,9 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
             "Objects",
         ],
     );
+    if scene.get("TexCoordData").is_some_and(|t| t.value != Value::Null) {
+        cx.unsupported(scene, "Scene", "TexCoordData", "texture coordinates (TexCoordData)");
+    }
     let settings = cx.settings(scene);
     let transforms = cx.transformations(scene);
     let vertices = cx.vertices(scene);

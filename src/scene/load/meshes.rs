@@ -251,7 +251,7 @@ impl Ctx {
                 &["_id", "_baseMeshId", "_resetTransform", "Material", "Transformations", "MotionBlur", "Textures"]
             };
             for (node, path) in elements(os, "Objects", key) {
-                self.check_keys(node, &path, known);
+                self.check_object_keys(node, &path, known);
                 let Some(id) = self.keep(self.id_of(node, &path)) else { continue };
                 let base = if key == "MeshInstance" {
                     let b = self

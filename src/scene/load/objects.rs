@@ -127,7 +127,7 @@ impl Ctx {
         out: &mut Objects,
     ) {
         for (node, path) in elements(os, "Objects", "Sphere") {
-            self.check_keys(
+            self.check_object_keys(
                 node,
                 &path,
                 &["_id", "Material", "Center", "Radius", "Transformations", "MotionBlur", "Textures"],
@@ -174,7 +174,7 @@ impl Ctx {
         out: &mut Objects,
     ) {
         for (node, path) in elements(os, "Objects", "Plane") {
-            self.check_keys(node, &path, &["_id", "Material", "Point", "Normal", "Transformations", "Textures"]);
+            self.check_object_keys(node, &path, &["_id", "Material", "Point", "Normal", "Transformations", "Textures"]);
             let p = (|| {
                 let material = self.material_ref(node, &path, materials)?;
                 let point = self.vertex_ref(node, &path, "Point", vertices)?;
@@ -212,7 +212,7 @@ impl Ctx {
     ) {
         let mut groups: Vec<(u32, DMat4, Vec<Vec3>, String)> = Vec::new();
         for (node, path) in elements(os, "Objects", "Triangle") {
-            self.check_keys(node, &path, &["_id", "Material", "Indices", "Transformations", "Textures"]);
+            self.check_object_keys(node, &path, &["_id", "Material", "Indices", "Transformations", "Textures"]);
             let t = (|| {
                 let material = self.material_ref(node, &path, materials)?;
                 let n = self.require(node, &path, "Indices")?;

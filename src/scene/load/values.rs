@@ -64,6 +64,12 @@ impl Ctx {
         }
     }
 
+    /// [`Ctx::check_keys`] for an object, whose `Textures` are read but not rendered yet.
+    pub(super) fn check_object_keys(&mut self, node: &Node, path: &str, known: &[&str]) {
+        self.check_keys(node, path, known);
+        self.unsupported(node, path, "Textures", "textures");
+    }
+
     /// Warns about a known key whose feature glint does not render yet.
     pub(super) fn unsupported(&mut self, node: &Node, path: &str, key: &str, what: &str) {
         if let Some(n) = node.get(key) {
