@@ -18,7 +18,9 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod render;
+pub mod report;
 pub mod sampling;
 pub mod scene;
+pub mod video;
 
 pub use error::{Diagnostic, Error, Result};

@@ -1,0 +1,145 @@
+//! Report entries for a list of scene files: each scene is loaded (for its cameras and
+//! features), each camera's image is taken from an earlier run (`--images DIR`: `DIR/<ImageName>`
+//! when it exists) or rendered now (the scene is built only if some image needs rendering) and
+//! written to the output folder, and its reference is looked up under the scenes root.
+//!
+//! A scene that fails gives an entry with its error and the others go on; a panic inside the
+//! renderer (a bug) is caught and reported the same way.
+
+use super::records::Timings;
+use super::reference::find_reference;
+use super::{ReportEntry, error_chain, scene_features};
+use crate::image::{output_file_name, write_png};
+use crate::integrator::whitted::Options;
+use crate::render::{Quantize, render};
+use crate::scene::desc::SceneDesc;
+use crate::scene::{GeometryCache, Scene, build, load};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Where images come from and go to.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CollectOptions {
+    /// Where references are looked up ([`find_reference`]); `None`: no references.
+    pub scenes_root: Option<PathBuf>,
+    /// Images already rendered: `DIR/<ImageName>` is used instead of rendering when it exists.
+    pub images_dir: Option<PathBuf>,
+    /// Where rendered images are written (created when needed).
+    pub out_dir: PathBuf,
+    pub integrator: Options,
+    pub quantize: Quantize,
+}
+
+/// The entries of `scenes`, in order (one per camera, or one for a scene that failed to load).
+/// `on_entry` is called as each is made, e.g. for a progress line.
+pub fn collect_entries(
+    scenes: &[PathBuf],
+    opts: &CollectOptions,
+    cache: &GeometryCache,
+    on_entry: &mut dyn FnMut(&ReportEntry),
+) -> Vec<ReportEntry> {
+    let mut entries = Vec::new();
+    for scene in scenes {
+        let made = catch_unwind(AssertUnwindSafe(|| scene_entries(scene, opts, cache, on_entry)));
+        entries.extend(made.unwrap_or_else(|_| {
+            let e = failed(scene, "internal error in glint while rendering this scene (a bug)".into());
+            on_entry(&e);
+            vec![e]
+        }));
+    }
+    entries
+}
+
+fn failed(scene: &Path, error: String) -> ReportEntry {
+    let name = scene.file_name().map_or_else(|| scene.to_string_lossy(), |n| n.to_string_lossy());
+    ReportEntry { scene: scene.to_path_buf(), image_name: name.into_owned(), error: Some(error), ..Default::default() }
+}
+
+/// The scene built on first use, with its build time.
+struct Built<'a> {
+    desc: &'a SceneDesc,
+    cache: &'a GeometryCache,
+    scene: Option<Result<(Scene, f64), String>>,
+}
+
+impl Built<'_> {
+    fn get(&mut self) -> Result<&(Scene, f64), String> {
+        let (desc, cache) = (self.desc, self.cache);
+        let built = self.scene.get_or_insert_with(|| {
+            let t = Instant::now();
+            build(desc, cache).map(|(s, _)| (s, t.elapsed().as_secs_f64())).map_err(|e| error_chain(&e))
+        });
+        built.as_ref().map_err(Clone::clone)
+    }
+}
+
+fn scene_entries(
+    scene_path: &Path,
+    opts: &CollectOptions,
+    cache: &GeometryCache,
+    on_entry: &mut dyn FnMut(&ReportEntry),
+) -> Vec<ReportEntry> {
+    let t = Instant::now();
+    let desc = match load::load_file(scene_path) {
+        Ok(d) => d,
+        Err(e) => {
+            let e = failed(scene_path, error_chain(&e));
+            on_entry(&e);
+            return vec![e];
+        }
+    };
+    let parse_s = t.elapsed().as_secs_f64();
+    let features = scene_features(&desc);
+    let mut built = Built { desc: &desc, cache, scene: None };
+    let mut entries = Vec::new();
+    for (index, cam) in desc.cameras.iter().enumerate() {
+        let mut entry = ReportEntry {
+            scene: scene_path.to_path_buf(),
+            image_name: cam.image_name.clone(),
+            reference: opts.scenes_root.as_deref().and_then(|r| find_reference(scene_path, &cam.image_name, r)),
+            features: features.clone(),
+            ..Default::default()
+        };
+        match output_file_name(&cam.image_name) {
+            Err(why) => entry.error = Some(format!("ImageName \"{}\" {why}", cam.image_name)),
+            Ok(name) => {
+                let earlier = opts.images_dir.as_ref().map(|d| d.join(&name.file_name)).filter(|p| p.is_file());
+                match earlier {
+                    Some(p) => entry.ours = Some(p),
+                    None => match render_one(&mut built, index, &opts.out_dir.join(&name.file_name), opts) {
+                        Ok((path, timings)) => {
+                            entry.ours = Some(path);
+                            entry.timings = Some(Timings { parse_s, ..timings });
+                        }
+                        Err(why) => entry.error = Some(why),
+                    },
+                }
+            }
+        }
+        on_entry(&entry);
+        entries.push(entry);
+    }
+    if entries.is_empty() {
+        let e = failed(scene_path, "the scene has no cameras".into());
+        on_entry(&e);
+        entries.push(e);
+    }
+    entries
+}
+
+/// Renders camera `index` into `out`; the timings lack the parse time.
+fn render_one(
+    built: &mut Built,
+    index: usize,
+    out: &Path,
+    opts: &CollectOptions,
+) -> Result<(PathBuf, Timings), String> {
+    let (scene, build_s) = built.get()?;
+    let t = Instant::now();
+    let (film, _) = render(scene, index, &opts.integrator, &|_| {});
+    let render_s = t.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&opts.out_dir).map_err(|e| format!("{}: {e}", opts.out_dir.display()))?;
+    write_png(out, &film.to_rgb8(opts.quantize)).map_err(|e| error_chain(&e))?;
+    Ok((out.to_path_buf(), Timings { parse_s: 0.0, build_s: *build_s, render_s }))
+}

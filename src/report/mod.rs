@@ -1,0 +1,100 @@
+//! Reports on a batch of renders: per-image records for `--report FILE.json|.csv`
+//! ([`records`]) and a visual HTML report against the course's references ([`build_report`]).
+//!
+//! The HTML report takes [`ReportEntry`]s (scene, image name, our image, the reference if any,
+//! times, features), compares each pair ([`row`]), and writes one self-contained page
+//! ([`html`]): ours | reference | difference map per image, sortable, worst PSNR first. It returns
+//! a [`Summary`] with a text table for the caller to print. [`collect_entries`] makes the entries
+//! for a list of scene files, rendering them or taking images rendered before.
+
+pub(crate) mod atomic;
+pub mod collect;
+pub mod features;
+pub mod html;
+pub mod records;
+pub mod reference;
+pub mod row;
+pub mod summary;
+pub mod thumbnail;
+
+pub use collect::{CollectOptions, collect_entries};
+pub use features::scene_features;
+pub use records::{ImageRecord, Measured, RecordFormat, Timings, peak_memory_mib, write_records};
+pub use reference::find_reference;
+pub use summary::Summary;
+
+use crate::error::{Error, Result};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// One image of the report.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReportEntry {
+    pub scene: PathBuf,
+    /// The camera's `ImageName` (or the scene's file name when the scene failed to load).
+    pub image_name: String,
+    /// Our rendered image (`None` when it could not be rendered).
+    pub ours: Option<PathBuf>,
+    /// The course's reference image, if there is one.
+    pub reference: Option<PathBuf>,
+    /// `None` for images rendered earlier and only read now.
+    pub timings: Option<Timings>,
+    /// A few words on what the scene uses ([`scene_features`]).
+    pub features: Vec<String>,
+    /// Why there is no image.
+    pub error: Option<String>,
+}
+
+/// Page title and path shortening for [`build_report_with`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ReportOptions {
+    /// Page title (default `glint report`).
+    pub title: Option<String>,
+    /// Scene paths are shown relative to this folder when they lie under it.
+    pub scenes_root: Option<PathBuf>,
+}
+
+/// Writes the HTML report of `entries` to `out_html` (atomically) and summarises it.
+pub fn build_report(entries: &[ReportEntry], out_html: &Path) -> Result<Summary> {
+    build_report_with(entries, out_html, &ReportOptions::default())
+}
+
+/// [`build_report`] with a title and a root for shorter scene paths.
+pub fn build_report_with(entries: &[ReportEntry], out_html: &Path, opts: &ReportOptions) -> Result<Summary> {
+    let mut rows: Vec<row::Row> = entries.par_iter().map(row::analyse).collect();
+    rows.sort_by(|a, b| {
+        let (ka, kb) = (a.order_key(), b.order_key());
+        (ka.0.cmp(&kb.0)).then(ka.1.total_cmp(&kb.1)).then_with(|| a.entry.image_name.cmp(&b.entry.image_name))
+    });
+    let root = opts.scenes_root.as_ref().and_then(|r| std::fs::canonicalize(r).ok());
+    let label = |r: &row::Row| scene_label(&r.entry.scene, root.as_deref());
+    let summary = summary::summarise(&rows, &label);
+    let title = opts.title.as_deref().unwrap_or("glint report");
+    let page = html::page(title, &rows, &summary, &label);
+    atomic::write_atomic(out_html, page.as_bytes())
+        .map_err(|cause| Error::Io { path: out_html.to_path_buf(), cause })?;
+    Ok(summary)
+}
+
+/// `scene` relative to `root` when it lies under it, else as given.
+fn scene_label(scene: &Path, root: Option<&Path>) -> String {
+    let relative = root.and_then(|root| {
+        let scene = std::fs::canonicalize(scene).ok()?;
+        scene.strip_prefix(root).ok().map(Path::to_path_buf)
+    });
+    relative.as_deref().unwrap_or(scene).to_string_lossy().into_owned()
+}
+
+/// An error and its causes on one line (`a: b: c`).
+pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let c_text = c.to_string();
+        if !s.contains(&c_text) {
+            s += &format!(": {c_text}");
+        }
+        cause = c.source();
+    }
+    s
+}
