@@ -337,7 +337,13 @@ fn load_scene(file: &Path, cache: &GeometryCache) -> Loaded {
                     Err(_) => Err(internal("building")),
                     Ok(Err(e)) => Err(error_lines(file, &e)),
                     Ok(Ok((scene, more))) => {
-                        warnings.extend(more);
+                        // Build's warnings name a scene path; point them at their line too.
+                        warnings.extend(more.into_iter().map(|mut w| {
+                            if w.loc.is_none() && !w.path.is_empty() {
+                                w.loc = load::locate(file, &w.path);
+                            }
+                            w
+                        }));
                         Ok(scene)
                     }
                 },

@@ -451,7 +451,10 @@ fn suspicious_input_warns_renders_and_fails_under_strict() {
             "warning: odd.json:{}: Materials.Material[2].Sheen: unknown key, ignored",
             loc(&odd, "\"Sheen\": ", "\"1\"")
         ),
-        "warning: odd.json: Objects.Mesh: 1 zero-area triangle(s) skipped".into(),
+        format!(
+            "warning: odd.json:{}: Objects.Mesh.Faces._data: 1 zero-area face(s) skipped (the first is face 2, vertices 1 1 2)",
+            loc(&odd, "\"Faces\": ", "\"1 2 3  1 1 2\"")
+        ),
         "Scene.MaxRecursionDepth: MaxRecursionDepth 1000000 is above glint's limit; 32 is used".into(),
     ] {
         assert!(r.stderr.contains(&needle), "stderr lacks {needle:?}:\n{}", r.stderr);

@@ -13,6 +13,7 @@
 //! transformations times its base's (only its own with `_resetTransform`). Bases that do not
 //! exist and cycles of instances are errors.
 
+use super::objects::zero_area;
 use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, Objects, R, Transforms};
 use crate::geometry::mesh::Shading;
@@ -51,8 +52,8 @@ impl Ctx {
         }
     }
 
-    /// Reads a Mesh's faces into a geometry.
-    fn mesh_geometry(&self, node: &Node, path: &str, vertices: &[Vec3]) -> R<GeometryDesc> {
+    /// Reads a Mesh's faces into a geometry; zero-area faces are dropped with a warning.
+    fn mesh_geometry(&mut self, node: &Node, path: &str, vertices: &[Vec3]) -> R<GeometryDesc> {
         let faces = self.require(node, path, "Faces")?;
         let fpath = format!("{path}.Faces");
         let shading = self.shading_of(node, path)?;
@@ -119,10 +120,31 @@ impl Ctx {
                 format!("{} indices is not a whole number of triangles", idx.len()),
             ));
         }
+        let (mut kept, mut skipped, mut first) = (Vec::with_capacity(idx.len()), 0, None);
+        for (f, c) in idx.chunks_exact(3).enumerate() {
+            let [a, b, d] = [c[0], c[1], c[2]].map(|i| vertices.get(i as usize).copied().unwrap_or(Vec3::ZERO));
+            if zero_area(a, b, d) {
+                skipped += 1;
+                first.get_or_insert((f + 1, [c[0] + 1, c[1] + 1, c[2] + 1]));
+            } else {
+                kept.extend_from_slice(c);
+            }
+        }
+        if let Some((f, [a, b, c])) = first {
+            let d = self.diag(
+                Some(data),
+                &dpath,
+                format!("{skipped} zero-area face(s) skipped (the first is face {f}, vertices {a} {b} {c})"),
+            );
+            self.warn(d);
+        } else if idx.is_empty() {
+            let d = self.diag(Some(data), &dpath, "the mesh has no faces; it shows nothing");
+            self.warn(d);
+        }
         // Compact to the vertices this mesh uses, so meshes own only their geometry.
         let mut remap = HashMap::new();
         let mut positions = Vec::new();
-        let triangles = idx
+        let triangles = kept
             .chunks_exact(3)
             .map(|c| {
                 [c[0], c[1], c[2]].map(|g| {
@@ -283,7 +305,7 @@ impl Ctx {
     }
 
     fn mesh(
-        &self,
+        &mut self,
         node: &Node,
         path: &str,
         transforms: &Transforms,

@@ -235,6 +235,11 @@ impl Ctx {
                 Ok((material, m, corners))
             })();
             let Some((material, m, corners)) = self.keep(t) else { continue };
+            if zero_area(corners[0], corners[1], corners[2]) {
+                let d = self.diag(node.get("Indices"), &format!("{path}.Indices"), "zero-area triangle skipped");
+                self.warn(d);
+                continue;
+            }
             match groups.iter_mut().find(|g| g.0 == material && g.1 == m) {
                 Some(g) => g.2.extend(corners),
                 None => groups.push((material, m, corners.to_vec(), path.clone())),
@@ -255,6 +260,12 @@ impl Ctx {
             });
         }
     }
+}
+
+/// Whether a triangle has no area (or one that overflows), as the mesh builder judges it.
+pub(super) fn zero_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
+    let cross = (b - a).cross(c - a);
+    !(cross.length_squared() > 0.0 && cross.is_finite())
 }
 
 /// Whether the box `lo..hi`, placed by `m`, stays within f32 range.

@@ -259,3 +259,27 @@ fn tolerances_and_magnitudes_are_bounded() {
     assert!(e.contains("Scene.BackgroundColor: number 2 is \"2e18\", too large"), "{e}");
     assert!(e.contains("= help: numbers up to 1e18 in size are accepted"), "{e}");
 }
+
+#[test]
+fn empty_and_degenerate_geometry_is_warned_and_skipped() {
+    let d = scene(
+        r#""VertexData": "0 0 0  1 0 0  0 1 0  2 0 0", "Objects": {
+            "Mesh": [{"_id": "1", "Material": "1", "Faces": {"_data": "1 2 3  1 2 4  3 3 3"}}, {"_id": "2", "Material": "1", "Faces": {"_data": ""}}],
+            "Triangle": [{"_id": "1", "Material": "1", "Indices": "1 2 4"}, {"_id": "2", "Material": "1", "Indices": "1 2 3"}]}"#,
+    )
+    .unwrap();
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(
+        w.contains("Objects.Mesh[1].Faces._data: 2 zero-area face(s) skipped (the first is face 2, vertices 1 2 4)"),
+        "{w}"
+    );
+    assert!(w.contains("Objects.Mesh[2].Faces._data: the mesh has no faces; it shows nothing"), "{w}");
+    assert!(w.contains("Objects.Triangle[1].Indices: zero-area triangle skipped"), "{w}");
+    let triangles: Vec<usize> = (d.geometries.iter())
+        .map(|g| match &g.source {
+            GeometrySource::Inline { triangles, .. } => triangles.len(),
+            GeometrySource::Ply(_) => 0,
+        })
+        .collect();
+    assert_eq!(triangles, [1, 0, 1]);
+}

@@ -107,6 +107,11 @@ impl Ctx {
                         "references are t<id>, s<id>, r<id> or c<id> (translation, scaling, rotation, composite)",
                     ));
             }
+            if id.contains([',', ';']) {
+                return Err(self
+                    .diag(Some(t), &path, format!("\"{}\" is not a transformation reference", abbreviate(tok)))
+                    .with_help("separate references with spaces: \"t1 s2 r3\""));
+            }
             match table.get(&(letter, id.to_string())) {
                 Some(x) => m = *x * m,
                 None => {
