@@ -7,7 +7,7 @@
 
 use glint::image::{compare, diff_image, read_png, write_png};
 use glint::integrator::whitted::Options;
-use glint::render::{Quantize, render};
+use glint::render::{Quantize, RenderOptions, render_with};
 use glint::scene::{GeometryCache, build, load};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -19,6 +19,8 @@ struct Row {
     min_psnr: f64,
     max_share_percent: f64,
     cull: bool,
+    /// Samples per pixel instead of the file's (`spp=N`), to keep the sampled scenes quick.
+    spp: Option<u32>,
 }
 
 fn table() -> Vec<Row> {
@@ -28,15 +30,19 @@ fn table() -> Vec<Row> {
         .map(|l| {
             let f: Vec<&str> = l.split('\t').collect();
             assert!(f.len() == 5 || f.len() == 6, "corpus.tsv: bad row {l:?}");
-            let flags = f.get(5).copied().unwrap_or("");
-            assert!(flags.is_empty() || flags == "cull", "corpus.tsv: unknown flag {flags:?}");
+            let flags: Vec<&str> = f.get(5).copied().unwrap_or("").split(',').filter(|s| !s.is_empty()).collect();
+            let spp = flags.iter().find_map(|f| f.strip_prefix("spp=")).map(|n| n.parse().expect("spp=N"));
+            for flag in &flags {
+                assert!(*flag == "cull" || flag.starts_with("spp="), "corpus.tsv: unknown flag {flag:?}");
+            }
             Row {
                 scene: f[0].into(),
                 image: f[1].into(),
                 reference: f[2].into(),
                 min_psnr: f[3].parse().expect("min PSNR"),
                 max_share_percent: f[4].parse().expect("max share"),
-                cull: flags == "cull",
+                cull: flags.contains(&"cull"),
+                spp,
             }
         })
         .collect()
@@ -69,8 +75,12 @@ fn course_scenes_match_their_references() {
             let (scene, _) = build(&desc, &cache).unwrap_or_else(|e| panic!("{}: {e}", row.scene));
             let mut by_name = HashMap::new();
             for (i, cam) in scene.cameras.iter().enumerate() {
-                let opts = Options { cull_backfaces: row.cull };
-                let (film, _) = render(&scene, i, &opts, &|_| {});
+                let opts = RenderOptions {
+                    integrator: Options { cull_backfaces: row.cull },
+                    spp: row.spp,
+                    ..Default::default()
+                };
+                let (film, _) = render_with(&scene, i, &opts, &|_| {});
                 by_name.insert(cam.image_name.clone(), film.to_rgb8(Quantize::default()));
             }
             images.insert(row.scene.clone(), by_name);
