@@ -91,6 +91,16 @@ const SCRIPT: &str = r#"
       }
     });
   });
+  // file:///.../report.html#selftest: sort by image name, flip the first flippable image, and
+  // say what came out in the body's data-selftest (for the browser test).
+  if (location.hash === '#selftest') {
+    heads[0].click();
+    const flip = document.querySelector('img.ours');
+    if (flip) flip.click();
+    const names = Array.from(body.rows).map(function (r) { return key(r, 0); });
+    const ref = flip ? flip.closest('tr').querySelector('img.ref') : null;
+    document.body.dataset.selftest = 'order=' + names.join(',') + ' flipped=' + (flip && ref && flip.src === ref.src);
+  }
   document.title += ': ok';
 })();
 "#;
@@ -157,12 +167,13 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         }
         (_, uri) => image_cell(uri, "diff", "difference map", "difference"),
     };
-    let (psnr, share, max) = match row.outcome {
-        Outcome::Compared { psnr_db, differing_share, max_diff } => {
-            (format!("{} dB", db(psnr_db)), format!("{:.3}%", differing_share * 100.0), max_diff.to_string())
-        }
-        Outcome::NoReference => ("no reference".into(), "-".into(), "-".into()),
-        Outcome::Failed(_) => ("failed".into(), "-".into(), "-".into()),
+    let (psnr, share) = match row.outcome {
+        Outcome::Compared { psnr_db, differing_share, max_diff } => (
+            format!("{} dB", db(psnr_db)),
+            format!("{:.3}%<div class=\"cap\">max {max_diff}</div>", differing_share * 100.0),
+        ),
+        Outcome::NoReference => ("no reference".into(), "-".into()),
+        Outcome::Failed(_) => ("failed".into(), "-".into()),
     };
     let share_v = match row.outcome {
         Outcome::Compared { differing_share, .. } => format!("{differing_share:.6}"),
@@ -170,7 +181,7 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         Outcome::NoReference => "-1".into(),
     };
     let _ = write!(h, "<td class=\"num psnr\" data-v=\"{}\">{psnr}</td>", psnr_sort_value(row));
-    let _ = write!(h, "<td class=\"num\" data-v=\"{share_v}\">{share}<div class=\"cap\">max {max}</div></td>");
+    let _ = write!(h, "<td class=\"num\" data-v=\"{share_v}\">{share}</td>");
     match e.timings {
         Some(t) => {
             let _ = write!(
