@@ -9,9 +9,12 @@
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
+use glint::camera::Aperture;
 use glint::image::{self, output_file_name, read_png, write_png};
 use glint::integrator::whitted::Options;
-use glint::render::Quantize;
+use glint::render::{Quantize, RenderOptions};
+use glint::sampling::SamplerKind;
+use glint::sampling::filter::Filter;
 use glint::scene::desc::SceneDesc;
 use glint::scene::{GeometryCache, build, load};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -41,6 +44,22 @@ enum Command {
     /// Compare two PNG images: PSNR over 8-bit RGB and the share of pixels that differ by more than 8 levels.
     #[command(after_help = EXIT_HELP)]
     Compare(CompareArgs),
+    /// Trace a ray dump (../shared/bench/README.md) through glint's BVH and print JSON lines:
+    /// the build time, then Mrays/s per ray set (best of the repetitions).
+    #[command(name = "bench-rays", after_help = EXIT_HELP)]
+    BenchRays(BenchRaysArgs),
+}
+
+#[derive(Args)]
+struct BenchRaysArgs {
+    /// A dump directory: mesh.ply and one <set>.bin per ray set.
+    dump: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    threads: Option<u16>,
+    /// Repetitions of each ray set; the best time is reported.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    reps: u32,
 }
 
 #[derive(Args)]
@@ -74,6 +93,78 @@ struct RenderArgs {
     /// texts say).
     #[arg(long, value_enum, default_value_t = QuantizeArg::Truncate)]
     quantize: QuantizeArg,
+    /// Samples per pixel, instead of each camera's NumSamples. One sample goes through the
+    /// pixel centre; more are placed by the sampler.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    spp: Option<u32>,
+    /// Sampling pattern for pixel, lens, time, light and glossy samples. The default, sobol
+    /// (Owen-scrambled, shuffled Sobol), has the lowest error at equal sample counts of the six.
+    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol)]
+    sampler: SamplerArg,
+    /// Seed of every random choice; the same scene, seed and flags give the same bytes whatever
+    /// the thread count.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    seed: u32,
+    /// Pixel reconstruction filter: box (radius 0.5: a sample counts only in its own pixel),
+    /// gaussian (sigma 0.5, radius 1.5), tent (radius 1) or mitchell (B = C = 1/3, radius 2).
+    #[arg(long, value_enum, default_value_t = FilterArg::Box)]
+    filter: FilterArg,
+    /// Shape of the lens of cameras with an ApertureSize: square (edge ApertureSize, as the
+    /// course describes) or disk (diameter ApertureSize).
+    #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
+    aperture: ApertureArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SamplerArg {
+    Uniform,
+    Random,
+    Jittered,
+    #[value(name = "n-rooks")]
+    NRooks,
+    #[value(name = "multi-jittered")]
+    MultiJittered,
+    Sobol,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FilterArg {
+    Box,
+    Gaussian,
+    Tent,
+    Mitchell,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ApertureArg {
+    Square,
+    Disk,
+}
+
+impl RenderArgs {
+    fn render_options(&self) -> RenderOptions {
+        let sampler = match self.sampler {
+            SamplerArg::Uniform => SamplerKind::Uniform,
+            SamplerArg::Random => SamplerKind::Random,
+            SamplerArg::Jittered => SamplerKind::Jittered,
+            SamplerArg::NRooks => SamplerKind::NRooks,
+            SamplerArg::MultiJittered => SamplerKind::MultiJittered,
+            SamplerArg::Sobol => SamplerKind::Sobol,
+        };
+        let name = match self.filter {
+            FilterArg::Box => "box",
+            FilterArg::Gaussian => "gaussian",
+            FilterArg::Tent => "tent",
+            FilterArg::Mitchell => "mitchell",
+        };
+        RenderOptions {
+            integrator: Options { cull_backfaces: self.cull_backfaces },
+            sampler,
+            spp: self.spp,
+            seed: self.seed,
+            filter: Filter::by_name(name).unwrap_or_default(),
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -111,6 +202,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(&args),
         Command::Compare(args) => compare(&args),
+        Command::BenchRays(args) => bench_rays(&args),
     };
     match result {
         Ok(code) => code,
@@ -422,7 +514,13 @@ fn render_scene(
     let outputs = (scene.cameras.iter())
         .map(|cam| output_path(&args.output_dir, &cam.image_name).map_err(|e| vec![format!("{}: {e}", file.display())]))
         .collect::<Result<Vec<_>, _>>()?;
-    let opts = Options { cull_backfaces: args.cull_backfaces };
+    let opts = args.render_options();
+    let mut scene = scene;
+    if let ApertureArg::Disk = args.aperture {
+        for cam in &mut scene.cameras {
+            cam.aperture = Aperture::Disk;
+        }
+    }
     let q = match args.quantize {
         QuantizeArg::Truncate => Quantize::Truncate,
         QuantizeArg::Round => Quantize::Round,
@@ -431,7 +529,7 @@ fn render_scene(
     for (ci, (cam, out)) in scene.cameras.iter().zip(outputs).enumerate() {
         let bar = ui.image_bar(&cam.image_name, cam.width as u64 * cam.height as u64);
         let t = Instant::now();
-        let (film, stats) = glint::render::render(&scene, ci, &opts, &|n| bar.inc(n));
+        let (film, stats) = glint::render::render_with(&scene, ci, &opts, &|n| bar.inc(n));
         let render_s = t.elapsed().as_secs_f64();
         bar.finish_and_clear();
         ui.multi.remove(&bar);
@@ -485,6 +583,15 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     {
         eprintln!("error: PSNR {:.2} dB is below the required {min} dB", c.psnr_db);
         return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn bench_rays(args: &BenchRaysArgs) -> anyhow::Result<ExitCode> {
+    let threads = args.threads.map_or(0, usize::from);
+    let lines = glint::bench::run_dump(&args.dump, threads, args.reps as usize)?;
+    for line in lines {
+        println!("{line}");
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -104,7 +104,8 @@ impl Bvh {
     where
         F: FnMut(usize, usize, &mut f32) -> bool,
     {
-        if self.nodes.is_empty() {
+        // A NaN direction would enter every box (NaN compares false both ways); it meets nothing.
+        if self.nodes.is_empty() || !dir.is_finite() || !org.is_finite() {
             return;
         }
         let inv = safe_recip(dir);
