@@ -11,7 +11,7 @@ use super::reference::find_reference;
 use super::{ReportEntry, error_chain, scene_features};
 use crate::image::{output_file_name, write_png};
 use crate::integrator::whitted::Options;
-use crate::render::{Quantize, render};
+use crate::render::{Quantize, RenderOptions, render_with};
 use crate::scene::desc::SceneDesc;
 use crate::scene::{GeometryCache, Scene, build, load};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -28,6 +28,8 @@ pub struct CollectOptions {
     /// Where rendered images are written (created when needed).
     pub out_dir: PathBuf,
     pub integrator: Options,
+    /// Samples per pixel instead of each camera's own (`None`: the camera's).
+    pub spp: Option<u32>,
     pub quantize: Quantize,
 }
 
@@ -137,7 +139,8 @@ fn render_one(
 ) -> Result<(PathBuf, Timings), String> {
     let (scene, build_s) = built.get()?;
     let t = Instant::now();
-    let (film, _) = render(scene, index, &opts.integrator, &|_| {});
+    let render_opts = RenderOptions { integrator: opts.integrator, spp: opts.spp, ..Default::default() };
+    let (film, _) = render_with(scene, index, &render_opts, &|_| {});
     let render_s = t.elapsed().as_secs_f64();
     std::fs::create_dir_all(&opts.out_dir).map_err(|e| format!("{}: {e}", opts.out_dir.display()))?;
     write_png(out, &film.to_rgb8(opts.quantize)).map_err(|e| error_chain(&e))?;

@@ -15,11 +15,17 @@ pub fn scene_features(desc: &SceneDesc) -> Vec<String> {
             f.push(name.to_string());
         }
     };
-    let kinds = || desc.materials.iter().map(|m| m.kind);
+    // Only the materials that something uses (objects' material fields index `materials`).
+    let used: Vec<&crate::material::Material> = (desc.meshes.iter().map(|m| m.material))
+        .chain(desc.spheres.iter().map(|s| s.material))
+        .chain(desc.planes.iter().map(|p| p.material))
+        .filter_map(|i| desc.materials.get(i as usize))
+        .collect();
+    let kinds = || used.iter().map(|m| m.kind);
     add(kinds().any(|k| matches!(k, MaterialKind::Mirror)), "mirror");
     add(kinds().any(|k| matches!(k, MaterialKind::Conductor { .. })), "conductor");
     add(kinds().any(|k| matches!(k, MaterialKind::Dielectric { .. })), "dielectric");
-    add(desc.materials.iter().any(|m| m.roughness > 0.0), "glossy");
+    add(used.iter().any(|m| m.roughness > 0.0), "glossy");
     add(!desc.spheres.is_empty(), "spheres");
     add(!desc.planes.is_empty(), "planes");
     let ply = desc.geometries.iter().filter(|g| matches!(g.source, GeometrySource::Ply(_))).count();
@@ -40,7 +46,7 @@ pub fn scene_features(desc: &SceneDesc) -> Vec<String> {
     if let Some(spp) = desc.cameras.iter().map(|c| c.samples).max().filter(|&s| s > 1) {
         f.push(format!("{spp} spp"));
     }
-    if desc.settings.max_recursion_depth > 0 && desc.materials.iter().any(|m| m.kind != MaterialKind::Plain) {
+    if desc.settings.max_recursion_depth > 0 && kinds().any(|k| k != MaterialKind::Plain) {
         f.push(format!("depth {}", desc.settings.max_recursion_depth));
     }
     f
@@ -60,13 +66,14 @@ mod tests {
             "Cameras": {"Camera": {"_id": "1", "Position": "0 0 1", "Gaze": "0 0 -1", "Up": "0 1 0",
                 "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "4 4", "ImageName": "s.png"}},
             "Lights": {"PointLight": {"_id": "1", "Position": "0 0 5", "Intensity": "100 100 100"}},
-            "Materials": {"Material": [{"_id": "1", "DiffuseReflectance": "1 1 1"},
+            "Materials": {"Material": [{"_id": "1", "_type": "dielectric", "RefractionIndex": "1.5"},
                 {"_id": "2", "_type": "mirror", "MirrorReflectance": "1 1 1"}]},
             "VertexData": "0 0 0 1 0 0 0 1 0",
             "Objects": {"Sphere": {"_id": "1", "Material": "2", "Center": "1", "Radius": "0.5"}}
         }}"#;
         std::fs::write(&file, scene).unwrap();
         let desc = crate::scene::load::load_file(&file).unwrap();
+        // The unused dielectric is not a feature.
         assert_eq!(scene_features(&desc), ["mirror", "spheres", "point lights", "depth 4"]);
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -37,16 +37,17 @@ th.sortable { cursor: pointer; user-select: none; }
 th[data-dir="asc"]::after { content: " \25B2"; }
 th[data-dir="desc"]::after { content: " \25BC"; }
 td.num { text-align: right; white-space: nowrap; font-variant-numeric: tabular-nums; }
-img { display: block; max-width: 480px; image-rendering: pixelated; }
+img { display: block; max-width: 240px; max-height: 240px; }
+td:first-child { min-width: 9em; max-width: 13em; }
 img.ours { cursor: pointer; }
 .cap { color: #666; font-size: .85em; }
-.name { font-weight: 600; }
+.name { font-weight: 600; overflow-wrap: anywhere; }
 .scene, .size, .note { color: #666; font-size: .85em; word-break: break-all; }
-.error { color: #b00; font-weight: 600; white-space: pre-wrap; max-width: 480px; }
+.error { color: #b00; font-weight: 600; white-space: pre-wrap; max-width: 240px; }
 .bad td.psnr { background: #fdd; }
 .warn td.psnr { background: #ffd; }
 .good td.psnr { background: #dfd; }
-ul.features { margin: 0; padding-left: 1.1em; }
+td.features { font-size: .85em; max-width: 11em; }
 "#;
 
 const SCRIPT: &str = r#"
@@ -192,11 +193,8 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         }
         None => h.push_str("<td class=\"num\" data-v=\"-1\">-</td>"),
     }
-    h.push_str("<td><ul class=\"features\">");
-    for f in &e.features {
-        let _ = write!(h, "<li>{}</li>", escape(f));
-    }
-    h.push_str("</ul></td></tr>\n");
+    let features: Vec<String> = e.features.iter().map(|f| escape(f)).collect();
+    let _ = writeln!(h, "<td class=\"features\">{}</td></tr>", features.join(", "));
     h
 }
 

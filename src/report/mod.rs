@@ -54,7 +54,8 @@ pub struct ReportOptions {
     pub scenes_root: Option<PathBuf>,
 }
 
-/// Writes the HTML report of `entries` to `out_html` (atomically) and summarises it.
+/// Writes the HTML report of `entries` to `out_html` (atomically, creating its folder) and
+/// summarises it.
 pub fn build_report(entries: &[ReportEntry], out_html: &Path) -> Result<Summary> {
     build_report_with(entries, out_html, &ReportOptions::default())
 }
@@ -71,8 +72,11 @@ pub fn build_report_with(entries: &[ReportEntry], out_html: &Path, opts: &Report
     let summary = summary::summarise(&rows, &label);
     let title = opts.title.as_deref().unwrap_or("glint report");
     let page = html::page(title, &rows, &summary, &label);
-    atomic::write_atomic(out_html, page.as_bytes())
-        .map_err(|cause| Error::Io { path: out_html.to_path_buf(), cause })?;
+    let io_err = |cause| Error::Io { path: out_html.to_path_buf(), cause };
+    if let Some(dir) = out_html.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io_err)?;
+    }
+    atomic::write_atomic(out_html, page.as_bytes()).map_err(io_err)?;
     Ok(summary)
 }
 
