@@ -244,7 +244,9 @@ fn entries_rendered_then_taken_from_an_images_folder() {
     let images = dir.0.join("images");
     std::fs::create_dir_all(&images).unwrap();
     write_png(&images.join("small.png"), &gradient(64, 64)).unwrap();
-    let opts = CollectOptions { images_dir: Some(images.clone()), out_dir: dir.0.join("out2"), ..opts };
+    // No scenes root given: it is inferred from the course layout (ROOT/hwN/inputs/...).
+    let opts =
+        CollectOptions { images_dir: Some(images.clone()), out_dir: dir.0.join("out2"), scenes_root: None, ..opts };
     let entries = collect_entries(&scenes[..1], &opts, &cache, &mut |_| {});
     assert_eq!(entries[0].ours.as_deref(), Some(images.join("small.png").as_path()));
     assert_eq!(entries[0].timings, None);

@@ -7,7 +7,7 @@
 //! renderer (a bug) is caught and reported the same way.
 
 use super::records::Timings;
-use super::reference::find_reference;
+use super::reference::{find_reference, infer_scenes_root};
 use super::{ReportEntry, error_chain, scene_features};
 use crate::image::{output_file_name, write_png};
 use crate::integrator::whitted::Options;
@@ -21,7 +21,8 @@ use std::time::Instant;
 /// Where images come from and go to.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CollectOptions {
-    /// Where references are looked up ([`find_reference`]); `None`: no references.
+    /// Where references are looked up ([`find_reference`]); `None`: inferred per scene from the
+    /// course's layout ([`infer_scenes_root`]), no references for scenes outside it.
     pub scenes_root: Option<PathBuf>,
     /// Images already rendered: `DIR/<ImageName>` is used instead of rendering when it exists.
     pub images_dir: Option<PathBuf>,
@@ -93,13 +94,14 @@ fn scene_entries(
     };
     let parse_s = t.elapsed().as_secs_f64();
     let features = scene_features(&desc);
+    let root = opts.scenes_root.clone().or_else(|| infer_scenes_root(scene_path));
     let mut built = Built { desc: &desc, cache, scene: None };
     let mut entries = Vec::new();
     for (index, cam) in desc.cameras.iter().enumerate() {
         let mut entry = ReportEntry {
             scene: scene_path.to_path_buf(),
             image_name: cam.image_name.clone(),
-            reference: opts.scenes_root.as_deref().and_then(|r| find_reference(scene_path, &cam.image_name, r)),
+            reference: root.as_deref().and_then(|r| find_reference(scene_path, &cam.image_name, r)),
             features: features.clone(),
             ..Default::default()
         };

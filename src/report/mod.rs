@@ -20,7 +20,7 @@ pub mod thumbnail;
 pub use collect::{CollectOptions, collect_entries};
 pub use features::scene_features;
 pub use records::{ImageRecord, Measured, RecordFormat, Timings, peak_memory_mib, write_records};
-pub use reference::find_reference;
+pub use reference::{find_reference, infer_scenes_root};
 pub use summary::Summary;
 
 use crate::error::{Error, Result};

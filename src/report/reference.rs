@@ -45,6 +45,21 @@ pub fn find_reference(scene_path: &Path, image_name: &str, scenes_root: &Path) -
     found.into_iter().next()
 }
 
+/// The scenes root of a scene that lies in the course's layout (`ROOT/hwN/inputs/.../file`):
+/// the nearest ancestor folder named `inputs` whose parent is named `hw...`, two levels up.
+pub fn infer_scenes_root(scene_path: &Path) -> Option<PathBuf> {
+    let scene = std::fs::canonicalize(scene_path).ok()?;
+    let mut dir = scene.parent()?;
+    loop {
+        let parent = dir.parent()?;
+        let is_hw = parent.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("hw"));
+        if dir.file_name() == Some("inputs".as_ref()) && is_hw {
+            return parent.parent().map(Path::to_path_buf);
+        }
+        dir = parent;
+    }
+}
+
 /// `(scenes_root/hwN, <sub>)` for a scene at `scenes_root/hwN/inputs/<sub>/file`.
 fn locate_scene(scene_path: &Path, scenes_root: &Path) -> Option<(PathBuf, PathBuf)> {
     let root = std::fs::canonicalize(scenes_root).ok()?;
@@ -148,6 +163,8 @@ mod tests {
         );
         assert_eq!(find_reference(&s, "absent.png", &root), None);
         assert_eq!(find_reference(&s, "", &root), None);
+        assert_eq!(infer_scenes_root(&s), Some(fs::canonicalize(&root).unwrap()));
+        assert_eq!(infer_scenes_root(&root.join("hw1/reference/top.png")), None);
         // Outside the root, or not under inputs/.
         assert_eq!(find_reference(&s, "same.png", &root.join("hw3")), None);
         assert_eq!(find_reference(&root.join("hw1/reference/top.png"), "top.png", &root), None);
