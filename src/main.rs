@@ -13,6 +13,7 @@ use glint::camera::Aperture;
 use glint::image::{self, output_file_name, read_png, write_png};
 use glint::integrator::whitted::Options;
 use glint::render::{Quantize, RenderOptions};
+use glint::report::records::{ImageRecord, Measured, Timings};
 use glint::sampling::SamplerKind;
 use glint::sampling::filter::Filter;
 use glint::scene::desc::SceneDesc;
@@ -48,6 +49,54 @@ enum Command {
     /// the build time, then Mrays/s per ray set (best of the repetitions).
     #[command(name = "bench-rays", after_help = EXIT_HELP)]
     BenchRays(BenchRaysArgs),
+    /// Assemble frames (PNG files, or directories of them, in name order) into a video: MP4 with
+    /// ffmpeg, else an animated PNG or GIF.
+    #[command(after_help = EXIT_HELP)]
+    Video(VideoArgs),
+    /// Render scenes (or take already rendered images) and write one HTML page comparing each
+    /// image with the course reference: ours | reference | difference, PSNR, times, features.
+    #[command(after_help = EXIT_HELP)]
+    Report(ReportArgs),
+}
+
+#[derive(Args)]
+struct VideoArgs {
+    /// Frame images, or directories of them.
+    #[arg(required = true, value_name = "FRAMES")]
+    frames: Vec<PathBuf>,
+    /// The video to write: .mp4 (needs ffmpeg; otherwise an animated PNG is written next to it),
+    /// .png/.apng (animated PNG) or .gif.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
+    /// Frames per second.
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    fps: u32,
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// Scene files or directories of them.
+    #[arg(required = true, value_name = "SCENE")]
+    scenes: Vec<PathBuf>,
+    /// The page to write.
+    #[arg(short = 'o', long, value_name = "OUT.html", default_value = "report.html")]
+    output: PathBuf,
+    /// Where the rendered images go.
+    #[arg(long, value_name = "DIR", default_value = "report-images")]
+    images_out: PathBuf,
+    /// Take images from DIR (DIR/<ImageName>) instead of rendering, where they exist.
+    #[arg(long, value_name = "DIR")]
+    images: Option<PathBuf>,
+    /// The course corpus (with hwN/reference folders) to find references in; default: inferred
+    /// from the scene paths (.../hwN/inputs/...).
+    #[arg(long, value_name = "DIR")]
+    scenes_root: Option<PathBuf>,
+    /// Samples per pixel instead of each camera's own.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    spp: Option<u32>,
+    /// Back-face culling for camera rays.
+    #[arg(long)]
+    cull_backfaces: bool,
 }
 
 #[derive(Args)]
@@ -113,6 +162,17 @@ struct RenderArgs {
     /// course describes) or disk (diameter ApertureSize).
     #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
     aperture: ApertureArg,
+    /// Also assemble the rendered images, in name order, into a video: MP4 when the name ends in
+    /// .mp4 and ffmpeg is installed, else an animated PNG (.png/.apng) or a GIF (.gif).
+    #[arg(long, value_name = "OUT")]
+    video: Option<PathBuf>,
+    /// Frames per second of --video.
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    fps: u32,
+    /// Write one record per image (scene, camera, resolution, spp, parse/build/render seconds,
+    /// rays, Mrays/s, peak memory; or the error) to FILE: JSON if it ends in .json, CSV if .csv.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -203,6 +263,8 @@ fn main() -> ExitCode {
         Command::Render(args) => render(&args),
         Command::Compare(args) => compare(&args),
         Command::BenchRays(args) => bench_rays(&args),
+        Command::Video(args) => video(&args),
+        Command::Report(args) => report(&args),
     };
     match result {
         Ok(code) => code,
@@ -247,6 +309,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let cache = GeometryCache::new();
     let ui = Ui::new(args.quiet, files.len());
     let mut failed = 0;
+    let records = std::sync::Mutex::new(Vec::<ImageRecord>::new());
     // Scenes are loaded and built one ahead on a second thread (its parallel parts join the same
     // pool), so the cores never wait between frames of an animation.
     std::thread::scope(|s| {
@@ -263,18 +326,25 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         // Images are encoded and written on a third thread, off the render's critical path.
         let (wtx, wrx) = std::sync::mpsc::sync_channel::<Vec<Finished>>(2);
         let ui = &ui;
+        let records = &records;
         let writer = s.spawn(move || {
             let mut failed = 0;
             for scene in wrx {
                 let mut ok = true;
                 for f in scene {
-                    match write_png(&f.path, &f.image) {
-                        Ok(()) => ui.result(&f.summary),
-                        Err(e) => {
-                            ui.println(&format!("error: {}", error_chain(&e)));
-                            ok = false;
+                    let record = match write_png(&f.path, &f.image) {
+                        Ok(()) => {
+                            ui.result(&f.summary);
+                            f.record
                         }
-                    }
+                        Err(e) => {
+                            let message = error_chain(&e);
+                            ui.println(&format!("error: {message}"));
+                            ok = false;
+                            ImageRecord::failed(&f.record.scene, f.record.image.as_deref(), message)
+                        }
+                    };
+                    records.lock().unwrap_or_else(|p| p.into_inner()).push(record);
                 }
                 failed += usize::from(!ok);
             }
@@ -286,6 +356,11 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", file.display())]));
             if let Err(lines) = r {
                 ui.errors(&lines);
+                records.lock().unwrap_or_else(|p| p.into_inner()).push(ImageRecord::failed(
+                    &file,
+                    None,
+                    lines.join("; "),
+                ));
                 failed += 1;
             }
             ui.scene_done();
@@ -294,6 +369,22 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         failed += writer.join().unwrap_or(1);
     });
     ui.finish();
+    let records = records.into_inner().unwrap_or_else(|p| p.into_inner());
+    if let Some(report) = &args.report {
+        glint::report::records::write_records(report, &records)?;
+        eprintln!("report: {} record(s) written to {}", records.len(), report.display());
+    }
+    if let Some(video) = &args.video {
+        let mut frames: Vec<PathBuf> =
+            records.iter().filter(|r| r.error.is_none()).filter_map(|r| r.output.clone()).collect();
+        glint::video::sort_frames(&mut frames);
+        if frames.is_empty() {
+            eprintln!("error: no frame was rendered, so there is no video");
+            return Ok(ExitCode::from(1));
+        }
+        let made = glint::video::assemble(&frames, video, args.fps)?;
+        eprintln!("video: {}", made.summary());
+    }
     if failed > 0 {
         if files.len() > 1 {
             eprintln!("error: {failed} of {} scene(s) failed", files.len());
@@ -480,6 +571,7 @@ struct Finished {
     path: PathBuf,
     image: glint::image::RgbImage,
     summary: String,
+    record: ImageRecord,
 }
 
 /// Renders every camera of a scene and hands the images to the writer, all of them or none.
@@ -558,7 +650,15 @@ fn render_scene(
         if args.stats {
             summary += &format!("\n  rays: {} camera/secondary, {} shadow", stats.rays, stats.shadow_rays);
         }
-        images.push(Finished { path: out, image: film.to_rgb8(q), summary });
+        let measured = Measured {
+            width: cam.width,
+            height: cam.height,
+            spp: args.spp.unwrap_or(cam.samples),
+            timings: Timings { parse_s: loaded.parse_s, build_s: loaded.build_s, render_s },
+            rays: stats.total(),
+        };
+        let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
+        images.push(Finished { path: out, image: film.to_rgb8(q), summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }
@@ -594,4 +694,47 @@ fn bench_rays(args: &BenchRaysArgs) -> anyhow::Result<ExitCode> {
         println!("{line}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn video(args: &VideoArgs) -> anyhow::Result<ExitCode> {
+    let mut frames = Vec::new();
+    for p in &args.frames {
+        if p.is_dir() {
+            let dir = std::fs::read_dir(p).with_context(|| format!("{}: cannot list the directory", p.display()))?;
+            frames.extend(
+                dir.filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))),
+            );
+        } else {
+            frames.push(p.clone());
+        }
+    }
+    glint::video::sort_frames(&mut frames);
+    if frames.is_empty() {
+        bail!("no PNG frames given");
+    }
+    let made = glint::video::assemble(&frames, &args.output, args.fps)?;
+    println!("{}", made.summary());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
+    use glint::report::{ReportOptions, build_report_with, collect::CollectOptions, collect::collect_entries};
+    let scenes = scene_files(&args.scenes)?;
+    let opts = CollectOptions {
+        scenes_root: args.scenes_root.clone(),
+        images_dir: args.images.clone(),
+        out_dir: args.images_out.clone(),
+        integrator: Options { cull_backfaces: args.cull_backfaces },
+        spp: args.spp,
+        quantize: Quantize::default(),
+    };
+    let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |e| {
+        eprintln!("{}: {}", e.image_name, e.error.as_deref().unwrap_or("ok"));
+    });
+    let page_opts = ReportOptions { title: None, scenes_root: args.scenes_root.clone() };
+    let summary = build_report_with(&entries, &args.output, &page_opts)?;
+    println!("{}", summary.table);
+    println!("report: {}", args.output.display());
+    Ok(ExitCode::from(u8::from(summary.failed > 0)))
 }
