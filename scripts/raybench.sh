@@ -4,7 +4,8 @@
 # other in one run, and prints the JSON lines of both plus a Markdown table of the ratios.
 # Usage: scripts/raybench.sh [THREADS] [REPS] [DUMP...]   (defaults: 2, 5, david icosphere david16)
 # WORKDIR (default target/raybench) holds the venv, the Embree bench and the dumps; setup.sh makes
-# them when missing. BENCH (default ../shared/bench) is where setup.sh and embree3_bench.cpp are. Hit counts: Embree's bench sums its hits but does not print them, so a copy
+# them when missing. GLINT_ALT=/path/to/another/bench_rays adds a second glint build (say, a
+# prototype) to the same run and the table. BENCH (default ../shared/bench) is where setup.sh and embree3_bench.cpp are. Hit counts: Embree's bench sums its hits but does not print them, so a copy
 # patched to print them (embree3_hits, same loop) is built beside it and run once per dump.
 set -eu
 cd "$(dirname "$0")/.."
@@ -33,6 +34,7 @@ for m in $DUMPS; do
   "$W/embree3_hits" "$d" "$THREADS" 1 medium | sed 's/^{/{"side": "embree_hits", /'
   "$W/embree3_bench" "$d" "$THREADS" "$REPS" medium | sed 's/^{/{"side": "embree", /'
   "$GLINT" "$d" "$THREADS" "$REPS" | sed 's/^{/{"side": "glint", /'
+  [ -z "${GLINT_ALT:-}" ] || "$GLINT_ALT" "$d" "$THREADS" "$REPS" | sed 's/^{/{"side": "glint_alt", /'
   echo "{\"dump\": \"$m\", \"uptime_after\": \"$(uptime | sed 's/.*load average: //')\"}"
 done | tee "$OUT"
 python3 "$(dirname "$0")/raybench_table.py" "$OUT"
