@@ -340,3 +340,24 @@ fn report_page_in_headless_chromium() {
         std::fs::copy(&shot, keep).unwrap();
     }
 }
+
+#[test]
+fn scenes_with_the_same_image_name_do_not_overwrite_each_other() {
+    let dir = TempDir::new("collide");
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/two_spheres_small.json");
+    let text = std::fs::read_to_string(source).unwrap();
+    let mut scenes = Vec::new();
+    for (hw, background) in [("hw1", "10 20 30"), ("hw2", "200 100 0")] {
+        let inputs = dir.0.join(hw).join("inputs");
+        std::fs::create_dir_all(&inputs).unwrap();
+        let scene = inputs.join("small.json");
+        std::fs::write(&scene, text.replace("10 20 30", background)).unwrap();
+        scenes.push(scene);
+    }
+    let opts = CollectOptions { out_dir: dir.0.join("out"), ..Default::default() };
+    let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |_| {});
+    let outs: Vec<&Path> = entries.iter().map(|e| e.ours.as_deref().unwrap()).collect();
+    assert_eq!(outs, [dir.0.join("out/small.png"), dir.0.join("out/small-2.png")]);
+    assert_eq!(read_png(outs[0]).unwrap().get(0, 0), [10, 20, 30]);
+    assert_eq!(read_png(outs[1]).unwrap().get(0, 0), [200, 100, 0]);
+}

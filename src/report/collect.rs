@@ -1,7 +1,8 @@
 //! Report entries for a list of scene files: each scene is loaded (for its cameras and
 //! features), each camera's image is taken from an earlier run (`--images DIR`: `DIR/<ImageName>`
 //! when it exists) or rendered now (the scene is built only if some image needs rendering) and
-//! written to the output folder, and its reference is looked up under the scenes root.
+//! written to the output folder (as `<stem>-2.png`, ... when an earlier scene of the same run
+//! wrote that name), and its reference is looked up under the scenes root.
 //!
 //! A scene that fails gives an entry with its error and the others go on; a panic inside the
 //! renderer (a bug) is caught and reported the same way.
@@ -14,6 +15,7 @@ use crate::integrator::whitted::Options;
 use crate::render::{Quantize, RenderOptions, render_with};
 use crate::scene::desc::SceneDesc;
 use crate::scene::{GeometryCache, Scene, build, load};
+use std::collections::HashSet;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -43,8 +45,9 @@ pub fn collect_entries(
     on_entry: &mut dyn FnMut(&ReportEntry),
 ) -> Vec<ReportEntry> {
     let mut entries = Vec::new();
+    let mut written = HashSet::new();
     for scene in scenes {
-        let made = catch_unwind(AssertUnwindSafe(|| scene_entries(scene, opts, cache, on_entry)));
+        let made = catch_unwind(AssertUnwindSafe(|| scene_entries(scene, opts, cache, &mut written, on_entry)));
         entries.extend(made.unwrap_or_else(|_| {
             let e = failed(scene, "internal error in glint while rendering this scene (a bug)".into());
             on_entry(&e);
@@ -77,10 +80,25 @@ impl Built<'_> {
     }
 }
 
+/// `dir/name`, or `dir/<stem>-2.png`, `-3`, ... when an earlier scene of this run wrote that
+/// name (hw1 and hw2 both have a `spheres.png`); the path is added to `written`.
+fn unique_output(dir: &Path, name: &str, written: &mut HashSet<PathBuf>) -> PathBuf {
+    let mut path = dir.join(name);
+    let stem = Path::new(name).file_stem().map_or_else(|| name.into(), |s| s.to_string_lossy());
+    let mut n = 2;
+    while written.contains(&path) {
+        path = dir.join(format!("{stem}-{n}.png"));
+        n += 1;
+    }
+    written.insert(path.clone());
+    path
+}
+
 fn scene_entries(
     scene_path: &Path,
     opts: &CollectOptions,
     cache: &GeometryCache,
+    written: &mut HashSet<PathBuf>,
     on_entry: &mut dyn FnMut(&ReportEntry),
 ) -> Vec<ReportEntry> {
     let t = Instant::now();
@@ -111,7 +129,12 @@ fn scene_entries(
                 let earlier = opts.images_dir.as_ref().map(|d| d.join(&name.file_name)).filter(|p| p.is_file());
                 match earlier {
                     Some(p) => entry.ours = Some(p),
-                    None => match render_one(&mut built, index, &opts.out_dir.join(&name.file_name), opts) {
+                    None => match render_one(
+                        &mut built,
+                        index,
+                        &unique_output(&opts.out_dir, &name.file_name, written),
+                        opts,
+                    ) {
                         Ok((path, timings)) => {
                             entry.ours = Some(path);
                             entry.timings = Some(Timings { parse_s, ..timings });

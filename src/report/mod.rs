@@ -50,7 +50,8 @@ pub struct ReportEntry {
 pub struct ReportOptions {
     /// Page title (default `glint report`).
     pub title: Option<String>,
-    /// Scene paths are shown relative to this folder when they lie under it.
+    /// Scene paths are shown relative to this folder when they lie under it (default: the root
+    /// inferred from the course layout, [`infer_scenes_root`]).
     pub scenes_root: Option<PathBuf>,
 }
 
@@ -80,9 +81,10 @@ pub fn build_report_with(entries: &[ReportEntry], out_html: &Path, opts: &Report
     Ok(summary)
 }
 
-/// `scene` relative to `root` when it lies under it, else as given.
+/// `scene` relative to `root` (or, without one, to the root inferred from the course layout)
+/// when it lies under it, else as given.
 fn scene_label(scene: &Path, root: Option<&Path>) -> String {
-    let relative = root.and_then(|root| {
+    let relative = (root.map(Path::to_path_buf).or_else(|| infer_scenes_root(scene))).and_then(|root| {
         let scene = std::fs::canonicalize(scene).ok()?;
         scene.strip_prefix(root).ok().map(Path::to_path_buf)
     });
