@@ -104,3 +104,32 @@ fn compare_reports_psnr_and_enforces_min_psnr() {
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("size"));
 }
+
+#[test]
+fn render_writes_a_report_and_a_video_of_its_frames() {
+    let out = temp_dir("video");
+    let scene = repo("tests/scenes/two_spheres_small.json");
+    let r = glint()
+        .arg("render")
+        .arg("-q")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .arg("--report")
+        .arg(out.join("run.json"))
+        .arg("--video")
+        .arg(out.join("anim.png"))
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let json = std::fs::read_to_string(out.join("run.json")).unwrap();
+    assert!(json.contains("\"small.png\""), "{json}");
+    assert!(json.contains("\"width\": 64") || json.contains("\"width\":64"), "{json}");
+    // An animated PNG of the one frame: readable as a PNG of the frame's size.
+    let video = glint::image::read_png(&out.join("anim.png")).unwrap();
+    assert_eq!((video.width, video.height), (64, 64));
+    // `glint video` on the output directory takes its PNG frames in name order.
+    let r = glint().arg("video").arg(out.join("small.png")).arg("-o").arg(out.join("again.gif")).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("1 frame(s)"));
+}
