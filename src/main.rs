@@ -59,6 +59,20 @@ enum Command {
     Report(ReportArgs),
 }
 
+/// A video name glint can write, checked before anything renders.
+fn video_path(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    glint::video::format_of(&p).map(|_| p).map_err(|e| e.to_string())
+}
+
+/// A records file name glint can write, checked before anything renders.
+fn report_path(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    glint::report::RecordFormat::from_path(&p)
+        .map(|_| p)
+        .ok_or_else(|| format!("{s}: the name must end in .json or .csv"))
+}
+
 #[derive(Args)]
 struct VideoArgs {
     /// Frame images, or directories of them.
@@ -66,7 +80,7 @@ struct VideoArgs {
     frames: Vec<PathBuf>,
     /// The video to write: .mp4 (needs ffmpeg; otherwise an animated PNG is written next to it),
     /// .png/.apng (animated PNG) or .gif.
-    #[arg(short, long, value_name = "OUT")]
+    #[arg(short, long, value_name = "OUT", value_parser = video_path)]
     output: PathBuf,
     /// Frames per second.
     #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
@@ -113,7 +127,8 @@ struct BenchRaysArgs {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// Scene files (.json) or directories; a directory renders every .json file in it, in name order.
+    /// Scene files (.json), directories (every .json file in it, in name order) or quoted globs
+    /// ('dir/frame_*.json', in name order).
     #[arg(required = true, value_name = "SCENE")]
     scenes: Vec<PathBuf>,
     /// Directory the images are written to (created if missing). Only the file name of a camera's
@@ -164,14 +179,14 @@ struct RenderArgs {
     aperture: ApertureArg,
     /// Also assemble the rendered images, in name order, into a video: MP4 when the name ends in
     /// .mp4 and ffmpeg is installed, else an animated PNG (.png/.apng) or a GIF (.gif).
-    #[arg(long, value_name = "OUT")]
+    #[arg(long, value_name = "OUT", value_parser = video_path)]
     video: Option<PathBuf>,
     /// Frames per second of --video.
     #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
     fps: u32,
     /// Write one record per image (scene, camera, resolution, spp, parse/build/render seconds,
     /// rays, Mrays/s, peak memory; or the error) to FILE: JSON if it ends in .json, CSV if .csv.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", value_parser = report_path)]
     report: Option<PathBuf>,
 }
 
@@ -290,11 +305,49 @@ fn scene_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
                 bail!("{}: the directory holds no .json scene files", p.display());
             }
             out.extend(files);
+        } else if !p.exists() && p.file_name().is_some_and(|n| n.to_string_lossy().contains(['*', '?'])) {
+            // A quoted glob such as 'frames/windmill_*.json': expanded here, in name order.
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            let pattern = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+                .with_context(|| format!("{}: cannot list the directory", dir.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.file_name().is_some_and(|n| glob_match(&pattern, &n.to_string_lossy())))
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                bail!("{}: no file matches", p.display());
+            }
+            out.extend(files);
         } else {
             out.push(p.clone());
         }
     }
     Ok(out)
+}
+
+/// `*` (any run of characters) and `?` (one character) against a file name.
+fn glob_match(pattern: &str, name: &str) -> bool {
+    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
+    // Classic two-pointer match with backtracking to the last `*`.
+    let (mut i, mut j, mut star, mut mark) = (0, 0, None, 0);
+    while j < n.len() {
+        if i < p.len() && (p[i] == '?' || p[i] == n[j]) {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some(i);
+            mark = j;
+            i += 1;
+        } else if let Some(s) = star {
+            i = s + 1;
+            mark += 1;
+            j = mark;
+        } else {
+            return false;
+        }
+    }
+    p[i..].iter().all(|&c| c == '*')
 }
 
 fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
@@ -308,6 +361,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("{}: cannot create the output directory", args.output_dir.display()))?;
     let cache = GeometryCache::new();
     let ui = Ui::new(args.quiet, files.len());
+    let started = Instant::now();
     let mut failed = 0;
     let records = std::sync::Mutex::new(Vec::<ImageRecord>::new());
     // Scenes are loaded and built one ahead on a second thread (its parallel parts join the same
@@ -369,7 +423,9 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         failed += writer.join().unwrap_or(1);
     });
     ui.finish();
-    let records = records.into_inner().unwrap_or_else(|p| p.into_inner());
+    let mut records = records.into_inner().unwrap_or_else(|p| p.into_inner());
+    // In scene order (the writer thread lags the renders); a scene's cameras keep their order.
+    records.sort_by_key(|r| files.iter().position(|f| *f == r.scene));
     if let Some(report) = &args.report {
         glint::report::records::write_records(report, &records)?;
         eprintln!("report: {} record(s) written to {}", records.len(), report.display());
@@ -378,12 +434,13 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         let mut frames: Vec<PathBuf> =
             records.iter().filter(|r| r.error.is_none()).filter_map(|r| r.output.clone()).collect();
         glint::video::sort_frames(&mut frames);
+        frames.dedup(); // two scenes may write the same ImageName
         if frames.is_empty() {
             eprintln!("error: no frame was rendered, so there is no video");
             return Ok(ExitCode::from(1));
         }
         let made = glint::video::assemble(&frames, video, args.fps)?;
-        eprintln!("video: {}", made.summary());
+        eprintln!("video: {} ({:.1} s in all)", made.summary(), started.elapsed().as_secs_f64());
     }
     if failed > 0 {
         if files.len() > 1 {
@@ -653,7 +710,7 @@ fn render_scene(
         let measured = Measured {
             width: cam.width,
             height: cam.height,
-            spp: args.spp.unwrap_or(cam.samples),
+            spp: args.spp.unwrap_or(cam.samples).max(1),
             timings: Timings { parse_s: loaded.parse_s, build_s: loaded.build_s, render_s },
             rays: stats.total(),
         };
@@ -737,4 +794,19 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     println!("{}", summary.table);
     println!("report: {}", args.output.display());
     Ok(ExitCode::from(u8::from(summary.failed > 0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::glob_match;
+
+    #[test]
+    fn globs_match_names() {
+        assert!(glob_match("windmill_*.json", "windmill_000.json"));
+        assert!(glob_match("*", "a"));
+        assert!(glob_match("a?c*", "abcdef"));
+        assert!(!glob_match("windmill_*.json", "windmill_000.png"));
+        assert!(!glob_match("a?c", "ac"));
+        assert!(glob_match("*.json", ".json"));
+    }
 }
