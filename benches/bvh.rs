@@ -161,7 +161,7 @@ fn build(c: &mut Criterion) {
     g.sample_size(10).warm_up_time(Duration::from_millis(500));
     for (label, rig) in rigs() {
         g.throughput(Throughput::Elements(rig.tris as u64));
-        g.measurement_time(Duration::from_secs(if rig.tris > 500_000 { 8 } else { 3 }));
+        g.measurement_time(Duration::from_secs(if rig.tris > 500_000 { 12 } else { 3 }));
         g.bench_function(BenchmarkId::from_parameter(label), |b| {
             b.iter_batched(
                 || (rig.positions.clone(), rig.triangles.clone()),
