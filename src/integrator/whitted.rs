@@ -161,9 +161,9 @@ fn direct(
 ) -> Vec3 {
     let mut l = Vec3::ZERO;
     for (i, light) in scene.lights.iter().enumerate() {
-        let (target, scale) = match light {
-            Light::Point { position, intensity } => (*position, Some(*intensity)),
-            Light::Area(a) => (a.point(ctx.get(depth, FIRST_LIGHT + i as u32)), None),
+        let target = match light {
+            Light::Point { position, .. } => *position,
+            Light::Area(a) => a.point(ctx.get(depth, FIRST_LIGHT + i as u32)),
         };
         let to = target - origin;
         let d2 = to.length_squared();
@@ -176,10 +176,9 @@ fn direct(
         if scene.occluded(&ray.spawn(origin, wi), dist) {
             continue;
         }
-        let e = match (light, scale) {
-            (_, Some(intensity)) => intensity / d2,
-            (Light::Area(a), None) => a.contribution(wi, d2),
-            (Light::Point { .. }, None) => Vec3::ZERO,
+        let e = match light {
+            Light::Point { intensity, .. } => *intensity / d2,
+            Light::Area(a) => a.contribution(wi, d2),
         };
         l += m.blinn_phong(n, wo, wi, e);
     }
