@@ -1,4 +1,5 @@
-//! Axis-aligned bounding boxes and the ray-box slab test used by every BVH level.
+//! Axis-aligned bounding boxes, and a scalar ray-box slab test: the plain reference that the
+//! wide BVH's four-box SIMD test (accel/bvh.rs) is checked against in its tests.
 
 use glam::Vec3;
 
