@@ -69,17 +69,36 @@ pub struct Bvh {
 const STACK: usize = 3 * MAX_DEPTH + 8;
 
 impl Bvh {
-    /// Builds a BVH over primitives with the given boxes. Primitives with empty boxes are kept
-    /// (they simply never get hit); an empty input gives an empty BVH.
+    /// Builds a BVH over primitives with the given boxes, tested one at a time in leaves.
+    /// Primitives with empty boxes are kept (they simply never get hit); an empty input gives an
+    /// empty BVH.
     pub fn build(boxes: &[Aabb]) -> Bvh {
+        Bvh::build_blocks(boxes, 1)
+    }
+
+    /// [`Bvh::build`] for primitives that leaves test `block` at a time (SIMD packets): the SAH
+    /// then counts a leaf's cost in whole blocks.
+    pub fn build_blocks(boxes: &[Aabb], block: usize) -> Bvh {
         if boxes.is_empty() {
             return Bvh::default();
         }
         let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-        let root = build_tree(boxes, &mut order);
+        let root = build_tree(boxes, block, &mut order);
         let mut nodes = Vec::with_capacity(boxes.len() / 4 + 1);
         collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
+    }
+
+    /// Rewrites every leaf's `(first, count)` through `f`, in node order (the mesh turns slot
+    /// ranges into ranges of triangle packets).
+    pub fn map_leaves(&mut self, mut f: impl FnMut(u32, u32) -> (u32, u32)) {
+        for n in &mut self.nodes {
+            for i in 0..4 {
+                if n.slot(i).is_some() && n.count[i] > 0 {
+                    (n.child[i], n.count[i]) = f(n.child[i], n.count[i]);
+                }
+            }
+        }
     }
 
     /// The box around everything; empty for an empty BVH.

@@ -1,18 +1,27 @@
 //! The binned SAH (surface area heuristic) builder: a binary hierarchy over primitive boxes,
 //! subtrees built in parallel with rayon for large inputs. [`super::bvh`] collapses it into the
 //! wide nodes that traversal reads.
+//!
+//! Primitive references (box + index, 32 bytes) are partitioned in place, so every pass over a
+//! node's primitives is sequential; all three axes are binned in one pass (SIMD on the centroid),
+//! a node's bounds and centroid bounds come from its parent's partition, and the top levels bin
+//! in parallel. The SAH counts a leaf's cost in blocks of `block` primitives: meshes test their
+//! triangles four at a time (one packet), the top level tests its objects one by one.
 
 use super::aabb::Aabb;
-use glam::Vec3;
+use glam::{Vec3, Vec4};
+use rayon::prelude::*;
 
 /// Bins per axis of the SAH sweep.
 const BINS: usize = 16;
 /// Largest leaf the SAH may choose (larger leaves happen only when no split separates anything).
 pub const MAX_LEAF: usize = 8;
-/// Cost of a traversal step relative to one primitive test.
+/// Cost of a traversal step relative to one primitive-packet test.
 const TRAVERSAL_COST: f32 = 1.0;
 /// Subtrees with at least this many primitives are built in parallel.
 const PARALLEL_THRESHOLD: usize = 16 * 1024;
+/// Nodes with at least this many primitives are binned in parallel.
+const PARALLEL_BINNING: usize = 256 * 1024;
 /// Depth limit of the binary tree (the wide tree is no deeper).
 pub const MAX_DEPTH: usize = 60;
 
@@ -30,102 +39,281 @@ impl BuildNode {
     }
 }
 
-/// Builds the binary tree over `boxes`; `order` receives the permutation leaves refer to.
-pub fn build_tree(boxes: &[Aabb], order: &mut [u32]) -> BuildNode {
-    let centroids: Vec<Vec3> = boxes.iter().map(|b| if b.is_empty() { Vec3::ZERO } else { b.centroid() }).collect();
-    let ctx = Ctx { boxes, centroids: &centroids };
-    ctx.build(order, 0, 0)
+/// A primitive reference: its box, the primitive's index in the `w` lane of `lo`.
+#[derive(Clone, Copy)]
+struct PrimRef {
+    lo: Vec4,
+    hi: Vec4,
 }
 
-struct Ctx<'a> {
-    boxes: &'a [Aabb],
-    centroids: &'a [Vec3],
-}
-
-impl Ctx<'_> {
-    /// Builds the subtree over `prims` (a window of the order array starting at `offset`).
-    fn build(&self, prims: &mut [u32], offset: usize, depth: usize) -> BuildNode {
-        let bounds = prims.iter().fold(Aabb::EMPTY, |b, &i| b.union(self.boxes[i as usize]));
-        let n = prims.len();
-        let leaf = BuildNode::Leaf { bounds, start: offset, count: n };
-        if n <= 2 || depth >= MAX_DEPTH {
-            return leaf;
-        }
-        let cbounds = prims.iter().fold(Aabb::EMPTY, |b, &i| b.grow(self.centroids[i as usize]));
-        let mid = match self.sah_split(prims, &bounds, &cbounds) {
-            Some(mid) => mid,
-            None if n <= MAX_LEAF => return leaf,
-            // All centroids coincide (or no split helps) but the leaf would be too big:
-            // split in the middle of the order, which at least bounds leaf size.
-            None => n / 2,
-        };
-        let (left, right) = prims.split_at_mut(mid);
-        let (a, b) = if n >= PARALLEL_THRESHOLD {
-            rayon::join(|| self.build(left, offset, depth + 1), || self.build(right, offset + mid, depth + 1))
-        } else {
-            (self.build(left, offset, depth + 1), self.build(right, offset + mid, depth + 1))
-        };
-        BuildNode::Inner { bounds, children: Box::new([a, b]) }
+impl PrimRef {
+    #[inline]
+    fn index(&self) -> u32 {
+        self.lo.w.to_bits()
     }
+    /// Twice the centroid (x, y, z; `w` is junk).
+    #[inline]
+    fn c2(&self) -> Vec4 {
+        self.lo + self.hi
+    }
+}
 
-    /// Finds the best binned SAH split and partitions `prims` by it; returns the split point, or
-    /// `None` when a leaf is cheaper (and small enough) or no axis has extent.
-    fn sah_split(&self, prims: &mut [u32], bounds: &Aabb, cbounds: &Aabb) -> Option<usize> {
-        let n = prims.len();
-        let extent = cbounds.extent();
-        let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin)
-        for axis in 0..3 {
-            if extent[axis] <= 0.0 {
+/// A box in four lanes (`w` ignored).
+#[derive(Clone, Copy)]
+struct Box4 {
+    lo: Vec4,
+    hi: Vec4,
+}
+
+impl Box4 {
+    const EMPTY: Box4 = Box4 { lo: Vec4::splat(f32::INFINITY), hi: Vec4::splat(f32::NEG_INFINITY) };
+    #[inline]
+    fn grow(&mut self, lo: Vec4, hi: Vec4) {
+        self.lo = self.lo.min(lo);
+        self.hi = self.hi.max(hi);
+    }
+    #[inline]
+    fn union(self, o: Box4) -> Box4 {
+        Box4 { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
+    }
+    #[inline]
+    fn half_area(&self) -> f32 {
+        let e = (self.hi - self.lo).max(Vec4::ZERO);
+        if self.lo.x > self.hi.x {
+            return 0.0;
+        }
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+    fn aabb(&self) -> Aabb {
+        Aabb::new(self.lo.truncate(), self.hi.truncate())
+    }
+}
+
+/// Bounds and (twice-)centroid bounds of a range of references.
+#[derive(Clone, Copy)]
+struct Info {
+    bounds: Box4,
+    cbounds: Box4,
+}
+
+impl Info {
+    const EMPTY: Info = Info { bounds: Box4::EMPTY, cbounds: Box4::EMPTY };
+    #[inline]
+    fn add(&mut self, r: &PrimRef) {
+        self.bounds.grow(r.lo, r.hi);
+        let c = r.c2();
+        self.cbounds.grow(c, c);
+    }
+    fn merge(self, o: Info) -> Info {
+        Info { bounds: self.bounds.union(o.bounds), cbounds: self.cbounds.union(o.cbounds) }
+    }
+    fn of(refs: &[PrimRef]) -> Info {
+        let fold = |refs: &[PrimRef]| {
+            let mut i = Info::EMPTY;
+            refs.iter().for_each(|r| i.add(r));
+            i
+        };
+        if refs.len() >= PARALLEL_BINNING {
+            refs.par_chunks(32 * 1024).map(fold).reduce(|| Info::EMPTY, Info::merge)
+        } else {
+            fold(refs)
+        }
+    }
+}
+
+/// Per-axis bins: boxes and counts.
+#[derive(Clone, Copy)]
+struct Bins {
+    boxes: [[Box4; BINS]; 3],
+    counts: [[u32; BINS]; 3],
+}
+
+impl Bins {
+    fn empty() -> Bins {
+        Bins { boxes: [[Box4::EMPTY; BINS]; 3], counts: [[0; BINS]; 3] }
+    }
+    fn merge(mut self, o: Bins) -> Bins {
+        for a in 0..3 {
+            for b in 0..BINS {
+                self.boxes[a][b] = self.boxes[a][b].union(o.boxes[a][b]);
+                self.counts[a][b] += o.counts[a][b];
+            }
+        }
+        self
+    }
+}
+
+/// Maps a twice-centroid to its bin on each axis.
+#[derive(Clone, Copy)]
+struct Binner {
+    lo: Vec4,
+    scale: Vec4,
+}
+
+impl Binner {
+    #[inline]
+    fn bins(&self, c2: Vec4) -> [usize; 3] {
+        let b = ((c2 - self.lo) * self.scale).min(Vec4::splat((BINS - 1) as f32)).max(Vec4::ZERO);
+        // In [0, BINS - 1] by the clamp: truncate all lanes at once (`as usize` checks each).
+        #[cfg(target_arch = "x86_64")]
+        let i: [i32; 4] = unsafe {
+            use std::arch::x86_64::{__m128, _mm_cvttps_epi32};
+            std::mem::transmute(_mm_cvttps_epi32(__m128::from(b)))
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let i = [b.x as i32, b.y as i32, b.z as i32, 0];
+        // A NaN lane truncates to i32::MIN: clamp again so it can only pick a wrong bin, never
+        // index out of range.
+        let clamp = |v: i32| (v.max(0) as usize).min(BINS - 1);
+        [clamp(i[0]), clamp(i[1]), clamp(i[2])]
+    }
+    fn bin(&self, refs: &[PrimRef]) -> Bins {
+        let run = |refs: &[PrimRef]| {
+            let mut bins = Bins::empty();
+            for r in refs {
+                let b = self.bins(r.c2());
+                for (a, &b) in b.iter().enumerate() {
+                    bins.boxes[a][b].grow(r.lo, r.hi);
+                    bins.counts[a][b] += 1;
+                }
+            }
+            bins
+        };
+        if refs.len() >= PARALLEL_BINNING {
+            refs.par_chunks(32 * 1024).map(run).reduce(Bins::empty, Bins::merge)
+        } else {
+            run(refs)
+        }
+    }
+}
+
+/// How leaves are costed: primitives are tested `block` at a time, so a leaf of `n` costs
+/// `ceil(n / block)` tests, and nodes of at most `block` primitives (at least 2) stay leaves.
+#[derive(Clone, Copy)]
+struct LeafCost {
+    block: usize,
+}
+
+impl LeafCost {
+    #[inline]
+    fn blocks(self, n: usize) -> f32 {
+        n.div_ceil(self.block) as f32
+    }
+    #[inline]
+    fn min_split(self) -> usize {
+        self.block.max(2)
+    }
+}
+
+/// Builds the binary tree over `boxes`, costing leaves in blocks of `block` primitives (tested
+/// together); `order` receives the permutation leaves refer to.
+pub fn build_tree(boxes: &[Aabb], block: usize, order: &mut [u32]) -> BuildNode {
+    let cost = LeafCost { block: block.clamp(1, MAX_LEAF) };
+    let mut refs: Vec<PrimRef> = boxes
+        .par_iter()
+        .enumerate()
+        .map(|(i, b)| {
+            // An empty box becomes a point at the origin (its centroid in the old builder).
+            let (lo, hi) = if b.is_empty() { (Vec3::ZERO, Vec3::ZERO) } else { (b.min, b.max) };
+            PrimRef { lo: lo.extend(f32::from_bits(i as u32)), hi: hi.extend(0.0) }
+        })
+        .collect();
+    let info = Info::of(&refs);
+    let root = build(&mut refs, info, cost, 0, 0);
+    order.par_iter_mut().zip(refs.par_iter()).for_each(|(o, r)| *o = r.index());
+    root
+}
+
+fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth: usize) -> BuildNode {
+    let n = refs.len();
+    let bounds = info.bounds.aabb();
+    let leaf = BuildNode::Leaf { bounds, start: offset, count: n };
+    if n <= cost.min_split() || depth >= MAX_DEPTH {
+        return leaf;
+    }
+    let (mid, left, right) = match split(refs, &info, cost) {
+        Some(s) => s,
+        None if n <= MAX_LEAF => return leaf,
+        // All centroids coincide (or no split helps) but the leaf would be too big:
+        // split in the middle of the order, which at least bounds leaf size.
+        None => {
+            let mid = n / 2;
+            (mid, Info::of(&refs[..mid]), Info::of(&refs[mid..]))
+        }
+    };
+    let (l, r) = refs.split_at_mut(mid);
+    let (a, b) = if n >= PARALLEL_THRESHOLD {
+        rayon::join(|| build(l, left, cost, offset, depth + 1), || build(r, right, cost, offset + mid, depth + 1))
+    } else {
+        (build(l, left, cost, offset, depth + 1), build(r, right, cost, offset + mid, depth + 1))
+    };
+    BuildNode::Inner { bounds, children: Box::new([a, b]) }
+}
+
+/// Finds the best binned SAH split and partitions `refs` by it; returns the split point and the
+/// two sides' infos, or `None` when a leaf is cheaper (and small enough) or nothing separates.
+fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, Info, Info)> {
+    let n = refs.len();
+    let extent = (info.cbounds.hi - info.cbounds.lo).max(Vec4::ZERO);
+    let scale = Vec4::new(
+        if extent.x > 0.0 { BINS as f32 / extent.x } else { 0.0 },
+        if extent.y > 0.0 { BINS as f32 / extent.y } else { 0.0 },
+        if extent.z > 0.0 { BINS as f32 / extent.z } else { 0.0 },
+        0.0,
+    );
+    let binner = Binner { lo: info.cbounds.lo, scale };
+    let bins = binner.bin(refs);
+    let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin)
+    for axis in 0..3 {
+        if extent[axis] <= 0.0 {
+            continue;
+        }
+        let (boxes, counts) = (&bins.boxes[axis], &bins.counts[axis]);
+        let mut right_area = [0.0f32; BINS];
+        let mut right_count = [0usize; BINS];
+        let (mut acc, mut cnt) = (Box4::EMPTY, 0);
+        for b in (1..BINS).rev() {
+            acc = acc.union(boxes[b]);
+            cnt += counts[b] as usize;
+            right_area[b] = acc.half_area();
+            right_count[b] = cnt;
+        }
+        let (mut acc, mut cnt) = (Box4::EMPTY, 0);
+        for b in 0..BINS - 1 {
+            acc = acc.union(boxes[b]);
+            cnt += counts[b] as usize;
+            if cnt == 0 || right_count[b + 1] == 0 {
                 continue;
             }
-            let scale = BINS as f32 / extent[axis];
-            let lo = cbounds.min[axis];
-            let mut bin_boxes = [Aabb::EMPTY; BINS];
-            let mut bin_counts = [0usize; BINS];
-            for &i in prims.iter() {
-                let b = (((self.centroids[i as usize][axis] - lo) * scale) as usize).min(BINS - 1);
-                bin_counts[b] += 1;
-                bin_boxes[b] = bin_boxes[b].union(self.boxes[i as usize]);
-            }
-            // Sweep from the right to get the cost of each right side, then from the left.
-            let mut right_area = [0.0f32; BINS];
-            let mut right_count = [0usize; BINS];
-            let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
-            for b in (1..BINS).rev() {
-                acc = acc.union(bin_boxes[b]);
-                cnt += bin_counts[b];
-                right_area[b] = acc.half_area();
-                right_count[b] = cnt;
-            }
-            let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
-            for b in 0..BINS - 1 {
-                acc = acc.union(bin_boxes[b]);
-                cnt += bin_counts[b];
-                if cnt == 0 || right_count[b + 1] == 0 {
-                    continue;
-                }
-                let cost = acc.half_area() * cnt as f32 + right_area[b + 1] * right_count[b + 1] as f32;
-                if best.is_none_or(|(c, _, _)| cost < c) {
-                    best = Some((cost, axis, b));
-                }
+            let cost = acc.half_area() * leaf.blocks(cnt) + right_area[b + 1] * leaf.blocks(right_count[b + 1]);
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, b));
             }
         }
-        let (cost, axis, bin) = best?;
-        let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
-        let split_cost = TRAVERSAL_COST + cost / parent_area;
-        if n <= MAX_LEAF && split_cost >= n as f32 {
-            return None;
-        }
-        let scale = BINS as f32 / extent[axis];
-        let lo = cbounds.min[axis];
-        let goes_left = |i: u32| (((self.centroids[i as usize][axis] - lo) * scale) as usize).min(BINS - 1) <= bin;
-        let mut mid = 0;
-        for k in 0..n {
-            if goes_left(prims[k]) {
-                prims.swap(k, mid);
-                mid += 1;
-            }
-        }
-        (mid > 0 && mid < n).then_some(mid)
     }
+    let (cost, axis, bin) = best?;
+    let parent_area = info.bounds.half_area().max(f32::MIN_POSITIVE);
+    let split_cost = TRAVERSAL_COST + cost / parent_area;
+    if n <= MAX_LEAF && split_cost >= leaf.blocks(n) {
+        return None;
+    }
+    // Hoare partition, gathering each side's info on the way.
+    let goes_left = |r: &PrimRef| binner.bins(r.c2())[axis] <= bin;
+    let (mut left, mut right) = (Info::EMPTY, Info::EMPTY);
+    let (mut i, mut j) = (0usize, n);
+    loop {
+        while i < j && goes_left(&refs[i]) {
+            left.add(&refs[i]);
+            i += 1;
+        }
+        while i < j && !goes_left(&refs[j - 1]) {
+            right.add(&refs[j - 1]);
+            j -= 1;
+        }
+        if i >= j {
+            break;
+        }
+        refs.swap(i, j - 1);
+    }
+    (i > 0 && i < n).then_some((i, left, right))
 }

@@ -6,7 +6,7 @@
 //! and every `MeshInstance` of them hold an `Arc<Mesh>`: instancing never copies triangles.
 
 use super::Tolerance;
-use super::triangle::TriAccel;
+use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
 use glam::Vec3;
@@ -27,7 +27,7 @@ pub struct Mesh {
     pub tris: Vec<[u32; 3]>,
     /// Per-triangle material, in slot order, for meshes merged from several objects.
     materials: Option<Vec<u32>>,
-    accel: Vec<TriAccel>,
+    accel: Vec<Tri4>,
     pub bvh: Bvh,
 }
 
@@ -81,16 +81,25 @@ impl Mesh {
         normals: Option<Vec<Vec3>>,
     ) -> Mesh {
         let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
-        let bvh = Bvh::build(&boxes);
+        let mut bvh = Bvh::build_blocks(&boxes, 4);
         let tris: Vec<[u32; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
         let materials = materials.map(|m| bvh.order.iter().map(|&i| m[i as usize]).collect());
-        let accel = tris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| positions[i as usize]);
-                TriAccel::new(a, b, c)
-            })
-            .collect();
+        // Each leaf's triangles become packets of four; the leaf then addresses its packets.
+        let mut accel: Vec<Tri4> = Vec::with_capacity(tris.len() / 3 + 1);
+        bvh.map_leaves(|first, count| {
+            let start = accel.len() as u32;
+            for lo in (first..first + count).step_by(4) {
+                let mut lanes = [(0, TriAccel::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)); 4];
+                let n = (first + count - lo).min(4) as usize;
+                for (k, lane) in lanes[..n].iter_mut().enumerate() {
+                    let slot = lo + k as u32;
+                    let [a, b, c] = tris[slot as usize].map(|i| positions[i as usize]);
+                    *lane = (slot, TriAccel::new(a, b, c));
+                }
+                accel.push(Tri4::new(&lanes[..n]));
+            }
+            (start, accel.len() as u32 - start)
+        });
         Mesh { positions, normals, tris, materials, accel, bvh }
     }
 
@@ -112,11 +121,12 @@ impl Mesh {
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<MeshHit> {
         let mut best = None;
+        let r = Ray4::new(o, d);
         self.bvh.traverse(o, d, tmax, |first, count, tmax| {
-            for slot in first..first + count {
-                if let Some((t, u, v)) = self.accel[slot].intersect(o, d, *tmax, tol) {
+            for p in &self.accel[first..first + count] {
+                if let Some((lane, t, u, v)) = p.intersect(&r, *tmax, tol) {
                     *tmax = t;
-                    best = Some(MeshHit { t, slot: slot as u32, u, v });
+                    best = Some(MeshHit { t, slot: p.slot[lane], u, v });
                 }
             }
             false
@@ -128,8 +138,9 @@ impl Mesh {
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
         let mut hit = false;
+        let r = Ray4::new(o, d);
         self.bvh.traverse(o, d, tmax, |first, count, tmax| {
-            hit = (first..first + count).any(|slot| self.accel[slot].intersect(o, d, *tmax, tol).is_some());
+            hit = self.accel[first..first + count].iter().any(|p| p.occludes(&r, *tmax, tol));
             hit
         });
         hit
@@ -139,7 +150,8 @@ impl Mesh {
     #[inline]
     pub fn normals_at(&self, hit: &MeshHit) -> (Vec3, Vec3) {
         let slot = hit.slot as usize;
-        let ng = self.accel[slot].normal().normalize();
+        let [a, b, c] = self.tris[slot].map(|i| self.positions[i as usize]);
+        let ng = TriAccel::new(a, b, c).normal().normalize();
         let ns = match &self.normals {
             Some(vn) => {
                 let [a, b, c] = self.tris[slot].map(|i| vn[i as usize]);

@@ -1,7 +1,7 @@
 //! Ray-triangle intersection (Möller-Trumbore on a precomputed vertex and two edges).
 
 use super::Tolerance;
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// A triangle laid out for intersection: one vertex and the two edges from it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,6 +45,117 @@ impl TriAccel {
         }
         let t = self.e2.dot(q) * inv;
         (t > tol.t_min && t < tmax).then_some((t, u, v))
+    }
+}
+
+/// A ray broadcast to four lanes, for [`Tri4::intersect`].
+#[derive(Debug, Clone, Copy)]
+pub struct Ray4 {
+    o: [Vec4; 3],
+    d: [Vec4; 3],
+}
+
+impl Ray4 {
+    #[inline]
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        Ray4 {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
+        }
+    }
+}
+
+/// Four triangles, structure of arrays (vertex and two edges per lane), tested at once with
+/// SIMD; unused lanes are degenerate (zero edges) and never hit. `slot[lane]` is the triangle's
+/// slot in the mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
+pub struct Tri4 {
+    v0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+    pub slot: [u32; 4],
+}
+
+#[inline(always)]
+fn cross4(a: &[Vec4; 3], b: &[Vec4; 3]) -> [Vec4; 3] {
+    // The same operations, in the same order, as glam's scalar `Vec3::cross`.
+    [a[1] * b[2] - b[1] * a[2], a[2] * b[0] - b[2] * a[0], a[0] * b[1] - b[0] * a[1]]
+}
+
+#[inline(always)]
+fn dot4(a: &[Vec4; 3], b: &[Vec4; 3]) -> Vec4 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl Tri4 {
+    /// Packs up to four triangles `(slot, tri)`.
+    pub fn new(tris: &[(u32, TriAccel)]) -> Self {
+        assert!(!tris.is_empty() && tris.len() <= 4);
+        let mut t = Tri4 { v0: [Vec4::ZERO; 3], e1: [Vec4::ZERO; 3], e2: [Vec4::ZERO; 3], slot: [u32::MAX; 4] };
+        for (lane, (slot, tri)) in tris.iter().enumerate() {
+            for axis in 0..3 {
+                t.v0[axis][lane] = tri.v0[axis];
+                t.e1[axis][lane] = tri.e1[axis];
+                t.e2[axis][lane] = tri.e2[axis];
+            }
+            t.slot[lane] = *slot;
+        }
+        t
+    }
+
+    /// The mask of lanes hit with `tol.t_min < t < tmax`, and t, u, v per lane; exactly the
+    /// arithmetic of [`TriAccel::intersect`] lane by lane.
+    #[inline(always)]
+    pub fn hits(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> (u32, Vec4, Vec4, Vec4) {
+        let p = cross4(&r.d, &self.e2);
+        let det = dot4(&self.e1, &p);
+        let inv = Vec4::ONE / det;
+        let s = [r.o[0] - self.v0[0], r.o[1] - self.v0[1], r.o[2] - self.v0[2]];
+        let u = dot4(&s, &p) * inv;
+        let q = cross4(&s, &self.e1);
+        let v = dot4(&r.d, &q) * inv;
+        let t = dot4(&self.e2, &q) * inv;
+        let lo = Vec4::splat(-tol.edge);
+        let hi = Vec4::splat(1.0 + tol.edge);
+        let mut ok = det.cmpne(Vec4::ZERO)
+            & det.abs().cmplt(Vec4::INFINITY)
+            & u.cmpge(lo)
+            & u.cmple(hi)
+            & v.cmpge(lo)
+            & (u + v).cmple(hi)
+            & t.cmpgt(Vec4::splat(tol.t_min))
+            & t.cmplt(Vec4::splat(tmax));
+        if tol.cull_backfaces {
+            ok &= det.cmpge(Vec4::ZERO);
+        }
+        (ok.bitmask(), t, u, v)
+    }
+
+    /// The nearest hit among the four: (lane, t, u, v).
+    #[inline(always)]
+    pub fn intersect(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> Option<(usize, f32, f32, f32)> {
+        let (mut mask, t, u, v) = self.hits(r, tmax, tol);
+        if mask == 0 {
+            return None;
+        }
+        let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
+        let mut best = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if t[i] < t[best] {
+                best = i;
+            }
+        }
+        Some((best, t[best], u[best], v[best]))
+    }
+
+    /// Whether any of the four is hit.
+    #[inline(always)]
+    pub fn occludes(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> bool {
+        self.hits(r, tmax, tol).0 != 0
     }
 }
 
@@ -98,5 +209,39 @@ mod tests {
     fn degenerate_triangle_is_never_hit() {
         let flat = TriAccel::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0);
         assert!(flat.intersect(Vec3::new(0.5, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0), 10.0, TOL).is_none());
+    }
+
+    #[test]
+    fn packets_of_four_agree_with_the_scalar_test_bit_for_bit() {
+        let mut seed = 7u64;
+        let mut f = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32) / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        for round in 0..2000 {
+            let n = round % 4 + 1;
+            let tris: Vec<(u32, TriAccel)> = (0..n)
+                .map(|k| {
+                    let v = [(); 3].map(|_| Vec3::new(f(), f(), f()));
+                    (k as u32 * 3, TriAccel::new(v[0], v[1], v[2]))
+                })
+                .collect();
+            let packet = Tri4::new(&tris);
+            let (o, d) = (Vec3::new(f(), f(), 3.0), Vec3::new(f() * 0.3, f() * 0.3, -1.0));
+            let tmax = if round % 3 == 0 { 3.0 } else { f32::INFINITY };
+            for tol in [TOL, TOL.culling(true)] {
+                let scalar = tris
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(lane, (_, t))| t.intersect(o, d, tmax, tol).map(|h| (lane, h)))
+                    .fold(None, |best: Option<(usize, (f32, f32, f32))>, h| match best {
+                        Some(b) if b.1.0 <= h.1.0 => Some(b),
+                        _ => Some(h),
+                    });
+                let simd = packet.intersect(&Ray4::new(o, d), tmax, tol);
+                assert_eq!(simd, scalar.map(|(lane, (t, u, v))| (lane, t, u, v)));
+                assert_eq!(packet.occludes(&Ray4::new(o, d), tmax, tol), scalar.is_some());
+            }
+        }
     }
 }
