@@ -111,16 +111,20 @@ pub fn render_with(
             let mut stats = RayStats::default();
             for y in y0..y1 {
                 for x in x0..x1 {
-                    let pixel = y * w + x;
+                    let pixel_key = sampler.pixel_key(y * w + x);
                     for s in 0..spp {
-                        let ctx = SampleCtx { sampler: &sampler, pixel, index: s };
+                        let ctx = SampleCtx { sampler: &sampler, pixel_key, index: s };
                         let (film_pos, lens, time) = if spp == 1 {
                             (Vec2::new(x as f32 + 0.5, y as f32 + 0.5), Vec2::splat(0.5), 0.0)
                         } else {
-                            let p = sampler.get_2d(pixel, s, Dim::PIXEL);
+                            let p = sampler.get_2d_keyed(pixel_key, s, Dim::PIXEL);
                             // Only draw the dimensions the scene uses (each draw costs ~15 ns).
-                            let lens = if thin_lens { sampler.get_2d(pixel, s, Dim::LENS) } else { Vec2::splat(0.5) };
-                            let time = if moving { sampler.get_1d(pixel, s, Dim::TIME) } else { 0.0 };
+                            let lens = if thin_lens {
+                                sampler.get_2d_keyed(pixel_key, s, Dim::LENS)
+                            } else {
+                                Vec2::splat(0.5)
+                            };
+                            let time = if moving { sampler.get_1d_keyed(pixel_key, s, Dim::TIME) } else { 0.0 };
                             (Vec2::new(x as f32, y as f32) + p, lens, time)
                         };
                         let ray = cam.ray_sample(film_pos, lens, time);

@@ -30,7 +30,8 @@ pub struct Options {
 #[derive(Debug, Clone, Copy)]
 pub struct SampleCtx<'a> {
     pub sampler: &'a Sampler,
-    pub pixel: u32,
+    /// The pixel's [`Sampler::pixel_key`].
+    pub pixel_key: u32,
     pub index: u32,
 }
 
@@ -42,7 +43,7 @@ impl SampleCtx<'_> {
         if self.sampler.spp == 1 {
             Vec2::splat(0.5)
         } else {
-            self.sampler.get_2d(self.pixel, self.index, Dim::bounce(depth, event))
+            self.sampler.get_2d_keyed(self.pixel_key, self.index, Dim::bounce(depth, event))
         }
     }
 }

@@ -90,8 +90,21 @@ impl Sampler {
     /// Sample `s` (of `spp`) of `pixel` in 2D dimension `dim`.
     #[inline]
     pub fn get_2d(&self, pixel: u32, s: u32, dim: u32) -> Vec2 {
+        self.get_2d_keyed(self.pixel_key(pixel), s, dim)
+    }
+
+    /// The hash of `pixel` and the seed that every sample of the pixel derives from: callers that
+    /// draw many samples of one pixel compute it once and use [`Sampler::get_2d_keyed`].
+    #[inline]
+    pub fn pixel_key(&self, pixel: u32) -> u32 {
+        mix32(pixel ^ self.seed_key)
+    }
+
+    /// [`Sampler::get_2d`] for the pixel whose [`Sampler::pixel_key`] is `pixel_key`.
+    #[inline]
+    pub fn get_2d_keyed(&self, pixel_key: u32, s: u32, dim: u32) -> Vec2 {
         // One key per (pixel, dimension, seed): every permutation and scramble derives from it.
-        let key = mix32(mix32(pixel ^ self.seed_key) ^ dim.wrapping_mul(0x9e37_79b9));
+        let key = mix32(pixel_key ^ dim.wrapping_mul(0x9e37_79b9));
         let r = |salt: u32| unit(hash(&[key, s, salt]));
         let (cols, rows) = (self.cols, self.rows);
         match self.kind {
@@ -124,9 +137,12 @@ impl Sampler {
                 // coordinates are built and scrambled bit-reversed, which saves reversals:
                 // dimension 0 reversed is the index itself.
                 let i = owen_scramble(s, key);
-                let x = owen_scramble_reversed(i, mix32(key ^ 0x68bc_21eb)).reverse_bits();
-                let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ 0x02e5_be93)).reverse_bits();
-                Vec2::new(to_unit(x), to_unit(y))
+                let x = owen_scramble_reversed(i, mix32(key ^ 0x68bc_21eb));
+                let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ 0x02e5_be93));
+                // Both coordinates back to normal bit order in one 64-bit reversal (x86 has no
+                // bit-reverse instruction: each reversal is some fifteen operations).
+                let both = (((y as u64) << 32) | x as u64).reverse_bits();
+                Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
             }
         }
     }
@@ -135,6 +151,12 @@ impl Sampler {
     #[inline]
     pub fn get_1d(&self, pixel: u32, s: u32, dim: u32) -> f32 {
         self.get_2d(pixel, s, dim).x
+    }
+
+    /// [`Sampler::get_1d`] for a pixel given by its [`Sampler::pixel_key`].
+    #[inline]
+    pub fn get_1d_keyed(&self, pixel_key: u32, s: u32, dim: u32) -> f32 {
+        self.get_2d_keyed(pixel_key, s, dim).x
     }
 }
 
