@@ -56,15 +56,32 @@ impl Material {
         if self.specular != Vec3::ZERO {
             let h = (wi + wo).normalize_or_zero();
             let nh = n.dot(h).max(0.0);
-            f += self.specular * nh.powf(self.phong_exponent);
+            f += self.specular * phong_lobe(nh, self.phong_exponent);
         }
         f * e
     }
 }
 
+/// `nh^p`. The course's exponents are whole numbers, for which repeated squaring is several
+/// times cheaper than `powf` (and as accurate to a few ulps).
+#[inline]
+fn phong_lobe(nh: f32, p: f32) -> f32 {
+    if p == p.trunc() && (0.0..=65536.0).contains(&p) { nh.powi(p as i32) } else { nh.powf(p) }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn whole_exponents_take_the_fast_path_and_agree_with_powf() {
+        for p in [0.0f32, 1.0, 2.0, 50.0, 300.0, 1000.0, 2.5, 0.3] {
+            for nh in [0.0f32, 0.1, 0.5, 0.9, 0.999, 1.0] {
+                let (fast, slow) = (phong_lobe(nh, p), nh.powf(p));
+                assert!((fast - slow).abs() <= 1e-5 * slow.max(1e-30), "{nh}^{p}: {fast} vs {slow}");
+            }
+        }
+    }
 
     #[test]
     fn blinn_phong_terms() {
