@@ -138,7 +138,7 @@ fn rig(k: usize) -> Rig {
         .iter()
         .filter_map(|&(o, d)| {
             let h = mesh.intersect(o, d, f32::INFINITY, tol)?;
-            let ng = mesh.normals_at(&h).0;
+            let ng = mesh.normals_at(&h, o, d).0;
             let ng = if ng.dot(d) > 0.0 { -ng } else { ng };
             let p = o + d * h.t + ng * 1e-4;
             Some((p, (light - p).normalize()))

@@ -73,17 +73,18 @@ impl Bvh {
     /// Primitives with empty boxes are kept (they simply never get hit); an empty input gives an
     /// empty BVH.
     pub fn build(boxes: &[Aabb]) -> Bvh {
-        Bvh::build_blocks(boxes, 1)
+        Bvh::build_blocks(boxes, 1, |_| false)
     }
 
-    /// [`Bvh::build`] for primitives that leaves test `block` at a time (SIMD packets): the SAH
-    /// then counts a leaf's cost in whole blocks.
-    pub fn build_blocks(boxes: &[Aabb], block: usize) -> Bvh {
+    /// [`Bvh::build`] for primitives that leaves test `block` at a time (SIMD packets), except
+    /// those for which `alone(i)` holds (tested one by one): the SAH then counts a leaf's cost
+    /// in whole blocks.
+    pub fn build_blocks(boxes: &[Aabb], block: usize, alone: impl Fn(usize) -> bool + Sync) -> Bvh {
         if boxes.is_empty() {
             return Bvh::default();
         }
         let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-        let root = build_tree(boxes, block, &mut order);
+        let root = build_tree(boxes, block, alone, &mut order);
         let mut nodes = Vec::with_capacity(boxes.len() / 4 + 1);
         collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
@@ -124,14 +125,19 @@ impl Bvh {
         F: FnMut(usize, usize, &mut f32) -> bool,
     {
         // A NaN direction would enter every box (NaN compares false both ways); it meets nothing.
-        if self.nodes.is_empty() || !dir.is_finite() || !org.is_finite() {
+        // (One SIMD test for both vectors: this runs once per ray and per instance.)
+        let finite =
+            Vec4::from((org, 0.0)).abs().cmplt(Vec4::INFINITY) & Vec4::from((dir, 0.0)).abs().cmplt(Vec4::INFINITY);
+        if self.nodes.is_empty() || !finite.all() {
             return;
         }
         let inv = safe_recip(dir);
-        // Which row of a node holds the near plane on each axis.
-        let near_row =
-            [if inv.x >= 0.0 { 0 } else { 3 }, if inv.y >= 0.0 { 1 } else { 4 }, if inv.z >= 0.0 { 2 } else { 5 }];
-        let far_row = [(near_row[0] + 3) % 6, (near_row[1] + 3) % 6, (near_row[2] + 3) % 6];
+        // Which row of a node holds the near and the far plane on each axis: written as choices
+        // between constants so that the row indices need no bounds checks.
+        let (nx, fx) = if inv.x >= 0.0 { (0, 3) } else { (3, 0) };
+        let (ny, fy) = if inv.y >= 0.0 { (1, 4) } else { (4, 1) };
+        let (nz, fz) = if inv.z >= 0.0 { (2, 5) } else { (5, 2) };
+        let (near_row, far_row) = ([nx, ny, nz], [fx, fy, fz]);
         let (ox, oy, oz) = (Vec4::splat(org.x), Vec4::splat(org.y), Vec4::splat(org.z));
         let (ix, iy, iz) = (Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z));
         let nodes = &self.nodes[..];

@@ -39,7 +39,8 @@ impl BuildNode {
     }
 }
 
-/// A primitive reference: its box, the primitive's index in the `w` lane of `lo`.
+/// A primitive reference: its box, the primitive's index in the `w` lane of `lo` (as bits) and
+/// its weight in the `w` lane of `hi` (as a value).
 #[derive(Clone, Copy)]
 struct PrimRef {
     lo: Vec4,
@@ -50,6 +51,11 @@ impl PrimRef {
     #[inline]
     fn index(&self) -> u32 {
         self.lo.w.to_bits()
+    }
+    /// What testing the primitive costs, in units of a block's share (see [`LeafCost`]).
+    #[inline]
+    fn weight(&self) -> u32 {
+        self.hi.w as u32
     }
     /// Twice the centroid (x, y, z; `w` is junk).
     #[inline]
@@ -94,18 +100,25 @@ impl Box4 {
 struct Info {
     bounds: Box4,
     cbounds: Box4,
+    /// Sum of the references' weights.
+    weight: usize,
 }
 
 impl Info {
-    const EMPTY: Info = Info { bounds: Box4::EMPTY, cbounds: Box4::EMPTY };
+    const EMPTY: Info = Info { bounds: Box4::EMPTY, cbounds: Box4::EMPTY, weight: 0 };
     #[inline]
     fn add(&mut self, r: &PrimRef) {
         self.bounds.grow(r.lo, r.hi);
         let c = r.c2();
         self.cbounds.grow(c, c);
+        self.weight += r.weight() as usize;
     }
     fn merge(self, o: Info) -> Info {
-        Info { bounds: self.bounds.union(o.bounds), cbounds: self.cbounds.union(o.cbounds) }
+        Info {
+            bounds: self.bounds.union(o.bounds),
+            cbounds: self.cbounds.union(o.cbounds),
+            weight: self.weight + o.weight,
+        }
     }
     fn of(refs: &[PrimRef]) -> Info {
         let fold = |refs: &[PrimRef]| {
@@ -121,7 +134,7 @@ impl Info {
     }
 }
 
-/// Per-axis bins: boxes and counts.
+/// Per-axis bins: boxes and summed weights.
 #[derive(Clone, Copy)]
 struct Bins {
     boxes: [[Box4; BINS]; 3],
@@ -174,7 +187,7 @@ impl Binner {
                 let b = self.bins(r.c2());
                 for (a, &b) in b.iter().enumerate() {
                     bins.boxes[a][b].grow(r.lo, r.hi);
-                    bins.counts[a][b] += 1;
+                    bins.counts[a][b] += r.weight();
                 }
             }
             bins
@@ -187,8 +200,10 @@ impl Binner {
     }
 }
 
-/// How leaves are costed: primitives are tested `block` at a time, so a leaf of `n` costs
-/// `ceil(n / block)` tests, and nodes of at most `block` primitives (at least 2) stay leaves.
+/// How leaves are costed: primitives of weight 1 are tested `block` at a time (a packet), so a
+/// leaf of total weight `w` costs `ceil(w / block)` tests; a primitive tested alone in a
+/// packeted leaf (a sphere among triangles) has weight `block`. Nodes of weight at most `block`
+/// (at least 2) stay leaves.
 #[derive(Clone, Copy)]
 struct LeafCost {
     block: usize,
@@ -206,8 +221,9 @@ impl LeafCost {
 }
 
 /// Builds the binary tree over `boxes`, costing leaves in blocks of `block` primitives (tested
-/// together); `order` receives the permutation leaves refer to.
-pub fn build_tree(boxes: &[Aabb], block: usize, order: &mut [u32]) -> BuildNode {
+/// together), except those for which `alone(i)` holds, which cost a block each; `order`
+/// receives the permutation leaves refer to.
+pub fn build_tree(boxes: &[Aabb], block: usize, alone: impl Fn(usize) -> bool + Sync, order: &mut [u32]) -> BuildNode {
     let cost = LeafCost { block: block.clamp(1, MAX_LEAF) };
     let mut refs: Vec<PrimRef> = boxes
         .par_iter()
@@ -215,7 +231,8 @@ pub fn build_tree(boxes: &[Aabb], block: usize, order: &mut [u32]) -> BuildNode 
         .map(|(i, b)| {
             // An empty box becomes a point at the origin (its centroid in the old builder).
             let (lo, hi) = if b.is_empty() { (Vec3::ZERO, Vec3::ZERO) } else { (b.min, b.max) };
-            PrimRef { lo: lo.extend(f32::from_bits(i as u32)), hi: hi.extend(0.0) }
+            let weight = if alone(i) { cost.block } else { 1 };
+            PrimRef { lo: lo.extend(f32::from_bits(i as u32)), hi: hi.extend(weight as f32) }
         })
         .collect();
     let info = Info::of(&refs);
@@ -228,7 +245,7 @@ fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth:
     let n = refs.len();
     let bounds = info.bounds.aabb();
     let leaf = BuildNode::Leaf { bounds, start: offset, count: n };
-    if n <= cost.min_split() || depth >= MAX_DEPTH {
+    if info.weight <= cost.min_split() || n < 2 || depth >= MAX_DEPTH {
         return leaf;
     }
     let (mid, left, right) = match split(refs, &info, cost) {
@@ -294,7 +311,7 @@ fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, In
     let (cost, axis, bin) = best?;
     let parent_area = info.bounds.half_area().max(f32::MIN_POSITIVE);
     let split_cost = TRAVERSAL_COST + cost / parent_area;
-    if n <= MAX_LEAF && split_cost >= leaf.blocks(n) {
+    if n <= MAX_LEAF && split_cost >= leaf.blocks(info.weight) {
         return None;
     }
     // Hoare partition, gathering each side's info on the way.

@@ -4,8 +4,13 @@
 //! area-weighted average of the faces around each vertex, or the normals a PLY file carries), and
 //! its triangles stored in BVH leaf order next to a precomputed intersection layout. Mesh objects
 //! and every `MeshInstance` of them hold an `Arc<Mesh>`: instancing never copies triangles.
+//!
+//! A mesh merged from a small scene's objects may also hold that scene's untransformed spheres
+//! among its triangles, so that one BVH (one traversal per ray) covers the whole scene. Spheres
+//! take the slots after the triangles.
 
 use super::Tolerance;
+use super::sphere::intersect_sphere;
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
@@ -25,10 +30,31 @@ pub struct Mesh {
     pub normals: Option<Vec<Vec3>>,
     /// Vertex indices, in BVH slot order.
     pub tris: Vec<[u32; 3]>,
-    /// Per-triangle material, in slot order, for meshes merged from several objects.
+    /// Per-slot material (triangles, then spheres), for meshes merged from several objects.
     materials: Option<Vec<u32>>,
-    accel: Vec<Tri4>,
+    /// Spheres held among the triangles; sphere `k` has slot `tris.len() + k`.
+    pub spheres: Vec<SpherePrim>,
+    /// What the BVH leaves address: packets of triangles and single spheres.
+    items: Vec<Item>,
     pub bvh: Bvh,
+}
+
+/// Meshes with fewer triangles cost their leaves per triangle rather than per packet of four.
+const PACKET_MIN_TRIANGLES: usize = 64;
+
+/// A sphere stored in a merged mesh (in the mesh's space, which is the world's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpherePrim {
+    pub center: Vec3,
+    pub radius: f32,
+    pub material: u32,
+}
+
+/// One entry of a leaf.
+#[derive(Debug, Clone, Copy)]
+enum Item {
+    Triangles(Tri4),
+    Sphere { center: Vec3, radius: f32, slot: u32 },
 }
 
 /// A hit on a mesh: distance, triangle slot and barycentrics.
@@ -58,49 +84,77 @@ impl Mesh {
             (Shading::Smooth, _) => Some(area_weighted_normals(&positions, &tris)),
             (Shading::Flat, _) => None,
         };
-        (Mesh::assemble(positions, tris, None, normals), dropped)
+        (Mesh::assemble(positions, tris, None, normals, Vec::new()), dropped)
     }
 
-    /// A mesh whose triangles carry their own materials (several objects merged into one).
-    /// `normals`, when given, has one entry per vertex; a zero normal means "flat here".
+    /// A mesh whose triangles carry their own materials (several objects merged into one), with
+    /// `spheres` among them. `normals`, when given, has one entry per vertex; a zero normal
+    /// means "flat here".
     pub fn with_materials(
         positions: Vec<Vec3>,
         tris: Vec<[u32; 3]>,
         materials: Vec<u32>,
         normals: Option<Vec<Vec3>>,
+        spheres: Vec<SpherePrim>,
     ) -> Mesh {
         let (tris, materials, _) = keep_valid(&positions, tris, Some(materials));
-        Mesh::assemble(positions, tris, materials, normals)
+        Mesh::assemble(positions, tris, materials, normals, spheres)
     }
 
-    /// Builds the BVH and stores triangles (and materials) in its slot order.
+    /// Builds the BVH over triangles and spheres and stores both in leaf order: within each
+    /// leaf, its triangles become packets of four and its spheres single entries.
     fn assemble(
         positions: Vec<Vec3>,
         tris: Vec<[u32; 3]>,
         materials: Option<Vec<u32>>,
         normals: Option<Vec<Vec3>>,
+        spheres: Vec<SpherePrim>,
     ) -> Mesh {
-        let boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
-        let mut bvh = Bvh::build_blocks(&boxes, 4);
-        let tris: Vec<[u32; 3]> = bvh.order.iter().map(|&i| tris[i as usize]).collect();
-        let materials = materials.map(|m| bvh.order.iter().map(|&i| m[i as usize]).collect());
-        // Each leaf's triangles become packets of four; the leaf then addresses its packets.
-        let mut accel: Vec<Tri4> = Vec::with_capacity(tris.len() / 3 + 1);
+        let nt = tris.len();
+        let mut boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
+        boxes.extend(spheres.iter().map(|s| Aabb::new(s.center - s.radius, s.center + s.radius)));
+        // Leaves of big meshes hold packets of four triangles; a mesh of a few dozen triangles (a
+        // Cornell box) has a BVH of one or two nodes, and there tight leaves save more than
+        // packets do (cornellbox_area: 5% faster with leaves costed per triangle).
+        let block = if nt < PACKET_MIN_TRIANGLES { 1 } else { 4 };
+        let mut bvh = Bvh::build_blocks(&boxes, block, |i| i >= nt);
+        let order = std::mem::take(&mut bvh.order);
+        let mut slot_tris = Vec::with_capacity(nt);
+        let mut slot_spheres = Vec::with_capacity(spheres.len());
+        let mut items: Vec<Item> = Vec::with_capacity(nt / 3 + spheres.len() + 1);
         bvh.map_leaves(|first, count| {
-            let start = accel.len() as u32;
-            for lo in (first..first + count).step_by(4) {
-                let mut lanes = [(0, TriAccel::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)); 4];
-                let n = (first + count - lo).min(4) as usize;
-                for (k, lane) in lanes[..n].iter_mut().enumerate() {
-                    let slot = lo + k as u32;
-                    let [a, b, c] = tris[slot as usize].map(|i| positions[i as usize]);
-                    *lane = (slot, TriAccel::new(a, b, c));
+            let start = items.len() as u32;
+            let mut lanes = Vec::with_capacity(4);
+            for &prim in &order[first as usize..(first + count) as usize] {
+                let prim = prim as usize;
+                if prim < nt {
+                    let [a, b, c] = tris[prim].map(|i| positions[i as usize]);
+                    lanes.push((slot_tris.len() as u32, TriAccel::new(a, b, c)));
+                    slot_tris.push(prim);
+                    if lanes.len() == 4 {
+                        items.push(Item::Triangles(Tri4::new(&lanes)));
+                        lanes.clear();
+                    }
+                } else {
+                    let s = spheres[prim - nt];
+                    let slot = (nt + slot_spheres.len()) as u32;
+                    items.push(Item::Sphere { center: s.center, radius: s.radius, slot });
+                    slot_spheres.push(prim - nt);
                 }
-                accel.push(Tri4::new(&lanes[..n]));
             }
-            (start, accel.len() as u32 - start)
+            if !lanes.is_empty() {
+                items.push(Item::Triangles(Tri4::new(&lanes)));
+            }
+            (start, items.len() as u32 - start)
         });
-        Mesh { positions, normals, tris, materials, accel, bvh }
+        // Slots in leaf order: triangles first, then spheres.
+        bvh.order = slot_tris.iter().map(|&i| i as u32).chain(slot_spheres.iter().map(|&k| (nt + k) as u32)).collect();
+        let materials = materials.map(|m| {
+            slot_tris.iter().map(|&i| m[i]).chain(slot_spheres.iter().map(|&k| spheres[k].material)).collect()
+        });
+        let tris = slot_tris.iter().map(|&i| tris[i]).collect();
+        let spheres = slot_spheres.iter().map(|&k| spheres[k]).collect();
+        Mesh { positions, normals, tris, materials, spheres, items, bvh }
     }
 
     /// The material of the triangle in `slot`, when the mesh carries per-triangle materials.
@@ -123,10 +177,20 @@ impl Mesh {
         let mut best = None;
         let r = Ray4::new(o, d);
         self.bvh.traverse(o, d, tmax, |first, count, tmax| {
-            for p in &self.accel[first..first + count] {
-                if let Some((lane, t, u, v)) = p.intersect(&r, *tmax, tol) {
-                    *tmax = t;
-                    best = Some(MeshHit { t, slot: p.slot[lane], u, v });
+            for item in &self.items[first..first + count] {
+                match item {
+                    Item::Triangles(p) => {
+                        if let Some((lane, t, u, v)) = p.intersect(&r, *tmax, tol) {
+                            *tmax = t;
+                            best = Some(MeshHit { t, slot: p.slot[lane], u, v });
+                        }
+                    }
+                    Item::Sphere { center, radius, slot } => {
+                        if let Some(t) = intersect_sphere(*center, *radius, o, d, *tmax, tol) {
+                            *tmax = t;
+                            best = Some(MeshHit { t, slot: *slot, u: 0.0, v: 0.0 });
+                        }
+                    }
                 }
             }
             false
@@ -140,16 +204,25 @@ impl Mesh {
         let mut hit = false;
         let r = Ray4::new(o, d);
         self.bvh.traverse(o, d, tmax, |first, count, tmax| {
-            hit = self.accel[first..first + count].iter().any(|p| p.occludes(&r, *tmax, tol));
+            hit = self.items[first..first + count].iter().any(|item| match item {
+                Item::Triangles(p) => p.occludes(&r, *tmax, tol),
+                Item::Sphere { center, radius, .. } => intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some(),
+            });
             hit
         });
         hit
     }
 
-    /// Object-space geometric normal (unit, counter-clockwise front) and shading normal at a hit.
+    /// Object-space geometric normal (unit, counter-clockwise front; outwards on a sphere) and
+    /// shading normal at a hit of the ray `o + t*d`.
     #[inline]
-    pub fn normals_at(&self, hit: &MeshHit) -> (Vec3, Vec3) {
+    pub fn normals_at(&self, hit: &MeshHit, o: Vec3, d: Vec3) -> (Vec3, Vec3) {
         let slot = hit.slot as usize;
+        if slot >= self.tris.len() {
+            let s = &self.spheres[slot - self.tris.len()];
+            let n = (o + d * hit.t - s.center).normalize_or_zero();
+            return (n, n);
+        }
         let [a, b, c] = self.tris[slot].map(|i| self.positions[i as usize]);
         let ng = TriAccel::new(a, b, c).normal().normalize();
         let ns = match &self.normals {
@@ -231,14 +304,24 @@ mod tests {
         let p: Vec<Vec3> = tri.iter().copied().chain(tri.iter().map(|v| *v + Vec3::new(5.0, 0.0, 0.0))).collect();
         let tilted = Vec3::new(0.0, 1.0, 1.0).normalize();
         let normals = vec![tilted, tilted, tilted, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO];
-        let mesh = Mesh::with_materials(p, vec![[0, 1, 2], [3, 3, 4], [3, 4, 5]], vec![7, 8, 9], Some(normals));
+        let ball = SpherePrim { center: Vec3::new(10.0, 0.0, 0.0), radius: 1.0, material: 11 };
+        let mesh =
+            Mesh::with_materials(p, vec![[0, 1, 2], [3, 3, 4], [3, 4, 5]], vec![7, 8, 9], Some(normals), vec![ball]);
         assert_eq!(mesh.triangle_count(), 2);
         let tol = Tolerance::new(1e-6);
         let a = mesh.intersect(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, f32::INFINITY, tol).unwrap();
         let b = mesh.intersect(Vec3::new(5.2, 0.2, 1.0), -Vec3::Z, f32::INFINITY, tol).unwrap();
         assert_eq!((mesh.material_at(a.slot), mesh.material_at(b.slot)), (Some(7), Some(9)));
-        assert!((mesh.normals_at(&a).1 - tilted).length() < 1e-6);
-        assert_eq!(mesh.normals_at(&b).1, Vec3::Z);
+        assert!((mesh.normals_at(&a, Vec3::ZERO, Vec3::ZERO).1 - tilted).length() < 1e-6);
+        assert_eq!(mesh.normals_at(&b, Vec3::ZERO, Vec3::ZERO).1, Vec3::Z);
+        // The sphere sits among the triangles, after them in slot order, with its own material.
+        let (o, d) = (Vec3::new(10.0, 0.0, 5.0), -Vec3::Z);
+        let c = mesh.intersect(o, d, f32::INFINITY, tol).unwrap();
+        assert!((c.t - 4.0).abs() < 1e-5);
+        assert_eq!((c.slot, mesh.material_at(c.slot)), (2, Some(11)));
+        assert!((mesh.normals_at(&c, o, d).0 - Vec3::Z).length() < 1e-5);
+        assert!(mesh.occluded(o, d, 10.0, tol) && !mesh.occluded(o, d, 3.0, tol));
+        assert!(mesh.bounds().contains(&Aabb::new(Vec3::new(9.0, -1.0, -1.0), Vec3::new(11.0, 1.0, 1.0))));
     }
 
     #[test]
@@ -251,7 +334,7 @@ mod tests {
         assert!(mesh.occluded(Vec3::new(0.3, 0.6, 1.0), -Vec3::Z, 2.0, tol));
         assert!(!mesh.occluded(Vec3::new(0.3, 0.6, 1.0), -Vec3::Z, 0.5, tol));
         assert!(mesh.intersect(Vec3::new(1.3, 0.6, 1.0), -Vec3::Z, f32::INFINITY, tol).is_none());
-        let (ng, ns) = mesh.normals_at(&h);
+        let (ng, ns) = mesh.normals_at(&h, Vec3::ZERO, Vec3::ZERO);
         assert_eq!(ng, Vec3::Z);
         assert_eq!(ns, Vec3::Z);
     }
@@ -272,7 +355,7 @@ mod tests {
         let vn = vec![Vec3::Z, Vec3::X, Vec3::Z];
         let (mesh, _) = Mesh::new(p, vec![[0, 1, 2]], Shading::Smooth, Some(vn));
         let h = mesh.intersect(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z, f32::INFINITY, Tolerance::new(1e-6)).unwrap();
-        let (_, ns) = mesh.normals_at(&h);
+        let (_, ns) = mesh.normals_at(&h, Vec3::ZERO, Vec3::ZERO);
         assert!((ns - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5);
     }
 }

@@ -104,7 +104,10 @@ impl Object {
     /// World-space unit geometric and shading normals at a hit point `p_world` of `ray`.
     pub fn normals(&self, ray: &Ray, hit: &ObjectHit) -> (Vec3, Vec3) {
         let (ng, ns) = match &self.shape {
-            Shape::Mesh(m) => m.normals_at(&super::mesh::MeshHit { t: hit.t, slot: hit.slot, u: hit.u, v: hit.v }),
+            Shape::Mesh(m) => {
+                let (o, d) = self.local_ray(ray);
+                m.normals_at(&super::mesh::MeshHit { t: hit.t, slot: hit.slot, u: hit.u, v: hit.v }, o, d)
+            }
             Shape::Sphere { center, .. } => {
                 let (o, d) = self.local_ray(ray);
                 let n = (o + d * hit.t - *center).normalize_or_zero();

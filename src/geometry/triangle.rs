@@ -113,22 +113,20 @@ impl Tri4 {
         let inv = Vec4::ONE / det;
         let s = [r.o[0] - self.v0[0], r.o[1] - self.v0[1], r.o[2] - self.v0[2]];
         let u = dot4(&s, &p) * inv;
-        let q = cross4(&s, &self.e1);
-        let v = dot4(&r.d, &q) * inv;
-        let t = dot4(&self.e2, &q) * inv;
         let lo = Vec4::splat(-tol.edge);
         let hi = Vec4::splat(1.0 + tol.edge);
-        let mut ok = det.cmpne(Vec4::ZERO)
-            & det.abs().cmplt(Vec4::INFINITY)
-            & u.cmpge(lo)
-            & u.cmple(hi)
-            & v.cmpge(lo)
-            & (u + v).cmple(hi)
-            & t.cmpgt(Vec4::splat(tol.t_min))
-            & t.cmplt(Vec4::splat(tmax));
+        let mut ok = det.cmpne(Vec4::ZERO) & det.abs().cmplt(Vec4::INFINITY) & u.cmpge(lo) & u.cmple(hi);
         if tol.cull_backfaces {
             ok &= det.cmpge(Vec4::ZERO);
         }
+        // Most packets a ray reaches miss on the first barycentric already: stop there.
+        if ok.bitmask() == 0 {
+            return (0, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
+        }
+        let q = cross4(&s, &self.e1);
+        let v = dot4(&r.d, &q) * inv;
+        let t = dot4(&self.e2, &q) * inv;
+        ok &= v.cmpge(lo) & (u + v).cmple(hi) & t.cmpgt(Vec4::splat(tol.t_min)) & t.cmplt(Vec4::splat(tmax));
         (ok.bitmask(), t, u, v)
     }
 

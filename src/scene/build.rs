@@ -10,7 +10,7 @@ use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
 use crate::camera::Camera;
 use crate::error::{Diagnostic, Error, Result};
-use crate::geometry::mesh::{Mesh, Shading};
+use crate::geometry::mesh::{Mesh, Shading, SpherePrim};
 use crate::geometry::object::{Object, ObjectHit, Shape};
 use crate::geometry::plane::Plane;
 use crate::geometry::transform::Transform;
@@ -131,18 +131,32 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         objects.push(Object { shape: Shape::Mesh(mesh), material: m.material, transform, motion: m.motion });
     }
     let triangle_count: usize = objects.iter().map(Object::triangle_count).sum();
-    // Moving objects keep their own place in the top level; the static ones may merge.
-    let (still, moving): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(|o| o.motion == Vec3::ZERO);
-    let mut objects = if still.len() > 1 && triangle_count <= opts.merge_budget { vec![merge(&still)] } else { still };
-    objects.extend(moving);
     for s in &desc.spheres {
-        let transform = transform(&s.world_from_object, "Objects.Sphere")?;
+        // A sphere under a similarity (rotation, uniform scale, translation) is a sphere in the
+        // world: bake it there, so that it needs no transform per ray and can join the merge.
+        let (center, radius, m) = match similarity_scale(&s.world_from_object) {
+            Some(k) => {
+                let c = s.world_from_object.transform_point3(s.center.as_dvec3()).as_vec3();
+                (c, (s.radius as f64 * k) as f32, DMat4::IDENTITY)
+            }
+            None => (s.center, s.radius, s.world_from_object),
+        };
+        let transform = transform(&m, "Objects.Sphere")?;
         objects.push(Object {
-            shape: Shape::Sphere { center: s.center, radius: s.radius },
+            shape: Shape::Sphere { center, radius },
             material: s.material,
             transform,
             motion: s.motion,
         });
+    }
+    // Static meshes and untransformed spheres may merge into one world-space BVH; moving
+    // objects and ellipsoids keep their own place in the top level.
+    let mergeable = |o: &Object| o.motion == Vec3::ZERO && (matches!(o.shape, Shape::Mesh(_)) || o.transform.is_none());
+    let (still, mut objects): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(mergeable);
+    if still.len() > 1 && triangle_count <= opts.merge_budget {
+        objects.push(merge(&still));
+    } else {
+        objects.extend(still);
     }
     let boxes: Vec<Aabb> = objects.iter().map(Object::bounds).collect();
     let tlas = Bvh::build(&boxes);
@@ -169,15 +183,33 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
 /// their mesh (a thousand instances of one mesh never copy its triangles).
 pub const MERGE_BUDGET: usize = 1 << 20;
 
-/// Bakes mesh objects into one world-space mesh with per-triangle materials.
+/// The scale `k` when `m` is a similarity (its linear part is `k` times a rotation, possibly
+/// mirrored), to a relative 1e-9.
+fn similarity_scale(m: &DMat4) -> Option<f64> {
+    let l = glam::DMat3::from_mat4(*m);
+    let g = l.transpose() * l;
+    let k2 = (g.x_axis.x + g.y_axis.y + g.z_axis.z) / 3.0;
+    let off = (g - glam::DMat3::from_diagonal(glam::DVec3::splat(k2))).to_cols_array();
+    (k2 > 0.0 && k2.is_finite() && off.iter().all(|v| v.abs() <= 1e-9 * k2)).then(|| k2.sqrt())
+}
+
+/// Bakes mesh objects and untransformed spheres into one world-space mesh with per-slot
+/// materials.
 fn merge(objects: &[Object]) -> Object {
     let any_smooth = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.normals.is_some()));
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut tris = Vec::new();
     let mut materials = Vec::new();
+    let mut spheres = Vec::new();
     for o in objects {
-        let Shape::Mesh(m) = &o.shape else { continue };
+        let m = match &o.shape {
+            Shape::Mesh(m) => m,
+            &Shape::Sphere { center, radius } => {
+                spheres.push(SpherePrim { center, radius, material: o.material });
+                continue;
+            }
+        };
         let base = positions.len() as u32;
         match &o.transform {
             None => positions.extend_from_slice(&m.positions),
@@ -199,7 +231,7 @@ fn merge(objects: &[Object]) -> Object {
         }));
         materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
     }
-    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals));
+    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals), spheres);
     Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
 
@@ -366,7 +398,17 @@ mod tests {
             });
         }
         for i in 0..10 {
-            let world_from_object = random_m(r);
+            // Even spheres stay spheres in the world (uniform scale, once mirrored): those bake
+            // into world space and join the merge; odd ones are ellipsoids.
+            let world_from_object = if i % 2 == 0 {
+                let k = 0.5 + r.f() as f64;
+                let mirror = if i == 4 { -1.0 } else { 1.0 };
+                xf::translation(r.v(12.0).as_dvec3().into())
+                    * xf::rotation(r.f() as f64 * 360.0, (r.v(1.0) + Vec3::splat(0.01)).as_dvec3().into())
+                    * xf::scaling([k * mirror, k, k])
+            } else {
+                random_m(r)
+            };
             desc.spheres.push(SphereDesc {
                 center: r.v(1.0),
                 radius: 0.2 + r.f(),
@@ -417,7 +459,7 @@ mod tests {
             let two_level = build_with(&desc, &cache, &BuildOptions { merge_budget: 0 }).unwrap().0;
             assert_eq!(two_level.objects.len(), 50, "instances stay separate objects");
             let merged = build(&desc, &cache).unwrap().0;
-            assert_eq!(merged.objects.len(), 11, "meshes merge, spheres stay");
+            assert_eq!(merged.objects.len(), 6, "meshes and spheres merge, ellipsoids stay");
             for _ in 0..400 {
                 let o = r.v(40.0);
                 let ray = Ray::new(o, (r.v(10.0) - o).normalize());
@@ -441,6 +483,17 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn similarities_are_recognised() {
+        let rot = xf::rotation(33.0, [1.0, 2.0, 3.0]);
+        let k = |m: DMat4| similarity_scale(&m);
+        assert_eq!(k(DMat4::IDENTITY), Some(1.0));
+        assert!((k(xf::translation([1.0, 2.0, 3.0]) * rot * xf::scaling([2.0; 3])).unwrap() - 2.0).abs() < 1e-12);
+        assert!((k(rot * xf::scaling([-0.5, 0.5, 0.5])).unwrap() - 0.5).abs() < 1e-12);
+        assert_eq!(k(rot * xf::scaling([1.0, 1.0, 1.01])), None);
+        assert_eq!(k(xf::scaling([0.0; 3])), None);
     }
 
     #[test]
