@@ -161,12 +161,14 @@ impl Bins {
 struct Binner {
     lo: Vec4,
     scale: Vec4,
+    /// Bins in use (at most `BINS`).
+    bins: usize,
 }
 
 impl Binner {
     #[inline]
     fn bins(&self, c2: Vec4) -> [usize; 3] {
-        let b = ((c2 - self.lo) * self.scale).min(Vec4::splat((BINS - 1) as f32)).max(Vec4::ZERO);
+        let b = ((c2 - self.lo) * self.scale).min(Vec4::splat((self.bins - 1) as f32)).max(Vec4::ZERO);
         // In [0, BINS - 1] by the clamp: truncate all lanes at once (`as usize` checks each).
         #[cfg(target_arch = "x86_64")]
         let i: [i32; 4] = unsafe {
@@ -177,7 +179,7 @@ impl Binner {
         let i = [b.x as i32, b.y as i32, b.z as i32, 0];
         // A NaN lane truncates to i32::MIN: clamp again so it can only pick a wrong bin, never
         // index out of range.
-        let clamp = |v: i32| (v.max(0) as usize).min(BINS - 1);
+        let clamp = |v: i32| (v.max(0) as usize).min(self.bins - 1);
         [clamp(i[0]), clamp(i[1]), clamp(i[2])]
     }
     fn bin(&self, refs: &[PrimRef]) -> Bins {
@@ -272,13 +274,16 @@ fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth:
 fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, Info, Info)> {
     let n = refs.len();
     let extent = (info.cbounds.hi - info.cbounds.lo).max(Vec4::ZERO);
+    // Small nodes, the most numerous by far, sweep fewer bins: with n primitives, more than
+    // about n bins only adds empty ones (dump_david16, 1.6M triangles: build 1.42-1.54 s -> 1.22-1.39 s).
+    let nbins = n.clamp(4, BINS);
     let scale = Vec4::new(
-        if extent.x > 0.0 { BINS as f32 / extent.x } else { 0.0 },
-        if extent.y > 0.0 { BINS as f32 / extent.y } else { 0.0 },
-        if extent.z > 0.0 { BINS as f32 / extent.z } else { 0.0 },
+        if extent.x > 0.0 { nbins as f32 / extent.x } else { 0.0 },
+        if extent.y > 0.0 { nbins as f32 / extent.y } else { 0.0 },
+        if extent.z > 0.0 { nbins as f32 / extent.z } else { 0.0 },
         0.0,
     );
-    let binner = Binner { lo: info.cbounds.lo, scale };
+    let binner = Binner { lo: info.cbounds.lo, scale, bins: nbins };
     let bins = binner.bin(refs);
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin)
     for axis in 0..3 {
@@ -289,14 +294,14 @@ fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, In
         let mut right_area = [0.0f32; BINS];
         let mut right_count = [0usize; BINS];
         let (mut acc, mut cnt) = (Box4::EMPTY, 0);
-        for b in (1..BINS).rev() {
+        for b in (1..nbins).rev() {
             acc = acc.union(boxes[b]);
             cnt += counts[b] as usize;
             right_area[b] = acc.half_area();
             right_count[b] = cnt;
         }
         let (mut acc, mut cnt) = (Box4::EMPTY, 0);
-        for b in 0..BINS - 1 {
+        for b in 0..nbins - 1 {
             acc = acc.union(boxes[b]);
             cnt += counts[b] as usize;
             if cnt == 0 || right_count[b + 1] == 0 {
