@@ -222,25 +222,31 @@ impl Bvh {
 fn collapse(node: &BuildNode, out: &mut Vec<Node4>) -> u32 {
     let at = out.len();
     out.push(Node4::EMPTY);
-    // Gather up to four children by opening the largest inner child, as long as that fits.
-    let mut kids: Vec<&BuildNode> = match node {
-        BuildNode::Leaf { .. } => vec![node],
-        BuildNode::Inner { children, .. } => vec![&children[0], &children[1]],
+    // Gather up to four children by opening the largest inner child, as long as that fits (in a
+    // fixed array: this runs once per node of million-triangle meshes).
+    let mut kids: [&BuildNode; 4] = [node; 4];
+    let mut len = match node {
+        BuildNode::Leaf { .. } => 1,
+        BuildNode::Inner { children, .. } => {
+            kids[..2].copy_from_slice(&[&children[0], &children[1]]);
+            2
+        }
     };
-    while kids.len() < 4 {
-        let open = kids
+    while len < 4 {
+        let open = kids[..len]
             .iter()
             .enumerate()
             .filter(|(_, k)| matches!(k, BuildNode::Inner { .. }))
             .max_by(|a, b| a.1.bounds().half_area().total_cmp(&b.1.bounds().half_area()))
             .map(|(i, _)| i);
         let Some(i) = open else { break };
-        let BuildNode::Inner { children, .. } = kids.swap_remove(i) else { break };
-        kids.push(&children[0]);
-        kids.push(&children[1]);
+        let BuildNode::Inner { children, .. } = kids[i] else { break };
+        kids[i] = &children[0];
+        kids[len] = &children[1];
+        len += 1;
     }
     let mut n = Node4::EMPTY;
-    for (i, k) in kids.iter().enumerate() {
+    for (i, k) in kids[..len].iter().enumerate() {
         match k {
             BuildNode::Leaf { bounds, start, count } => n.set(i, bounds, *start as u32, *count as u32),
             BuildNode::Inner { bounds, .. } => {

@@ -15,6 +15,7 @@ use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// How a mesh's shading normal is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,7 +112,8 @@ impl Mesh {
         spheres: Vec<SpherePrim>,
     ) -> Mesh {
         let nt = tris.len();
-        let mut boxes: Vec<Aabb> = tris.iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
+        let mut boxes: Vec<Aabb> =
+            tris.par_iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
         boxes.extend(spheres.iter().map(|s| Aabb::new(s.center - s.radius, s.center + s.radius)));
         // Leaves of big meshes hold packets of four triangles; a mesh of a few dozen triangles (a
         // Cornell box) has a BVH of one or two nodes, and there tight leaves save more than
@@ -255,7 +257,7 @@ fn keep_valid(
     };
     let before = tris.len();
     let (tris, materials): (Vec<[u32; 3]>, Option<Vec<u32>>) = match materials {
-        None => (tris.into_iter().filter(|t| valid(t)).collect(), None),
+        None => (tris.into_par_iter().filter(|t| valid(t)).collect(), None),
         Some(m) => {
             let (t, m): (Vec<_>, Vec<_>) = tris.into_iter().zip(m).filter(|(t, _)| valid(t)).unzip();
             (t, Some(m))
