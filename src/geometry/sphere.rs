@@ -8,6 +8,15 @@ use glam::Vec3;
 /// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere.
 #[inline]
 pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
+    // Most rays that reach a sphere's box pass it by a wide margin: an f32 discriminant, well
+    // below zero even allowing for its rounding (a few ulps of the terms it subtracts, here
+    // bounded by 1e-4 of them), rejects those without the f64 arithmetic below.
+    let oc32 = o - center;
+    let (a32, b32) = (d.length_squared(), oc32.dot(d));
+    let c32 = oc32.length_squared() - radius * radius;
+    if b32 * b32 - a32 * c32 < -1e-4 * (b32 * b32 + (a32 * c32).abs()) {
+        return None;
+    }
     // In f64: silhouettes are decided by a discriminant near zero, where f32 loses pixels.
     let (oc, d) = ((o - center).as_dvec3(), d.as_dvec3());
     let radius = radius as f64;
@@ -52,6 +61,27 @@ mod tests {
         assert!(intersect_sphere(c, 1.0, Vec3::new(2.0, 0.0, 0.0), d, 100.0, TOL).is_none());
         assert!(intersect_sphere(c, 1.0, Vec3::ZERO, -d, 100.0, TOL).is_none());
         assert!(intersect_sphere(c, 1.0, Vec3::ZERO, d, 3.0, TOL).is_none());
+    }
+
+    #[test]
+    fn the_f32_rejection_never_drops_a_hit() {
+        // Rays aimed ever closer to the silhouette of spheres far and near: whatever f64 finds,
+        // the function (with its f32 early exit) must find too.
+        for (center, radius) in [(Vec3::new(0.0, 0.0, -5.0), 1.0), (Vec3::new(3.0, -2.0, -400.0), 37.0)] {
+            for k in -2000i32..2000 {
+                let off = radius * (1.0 - 1e-7 * (k * k.abs()) as f32 / 400.0);
+                let target = center + Vec3::new(off, 0.0, 0.0);
+                let d = target.normalize();
+                let (oc, dd) = ((-center).as_dvec3(), d.as_dvec3());
+                let (r, b) = (radius as f64, oc.dot(dd));
+                let disc = b * b - dd.length_squared() * (oc.length_squared() - r * r);
+                assert_eq!(
+                    intersect_sphere(center, radius, Vec3::ZERO, d, f32::INFINITY, TOL).is_some(),
+                    disc >= 0.0,
+                    "k {k}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -289,6 +289,14 @@ impl Scene {
                 best = Some(Hit { t, index: i as u32, plane: true, local: ObjectHit { t, slot: 0, u: 0.0, v: 0.0 } });
             }
         }
+        // A lone object (a small scene merged into one mesh) needs no top level: its own BVH's
+        // root rejects what misses it.
+        if let [only] = &self.objects[..] {
+            if let Some(h) = only.intersect(ray, tmax, tol) {
+                best = Some(Hit { t: h.t, index: 0, plane: false, local: h });
+            }
+            return best;
+        }
         self.tlas.traverse(ray.o, ray.d, tmax, |first, count, tmax| {
             for slot in first..first + count {
                 if let Some(h) = self.objects[slot].intersect(ray, *tmax, tol) {
@@ -307,6 +315,9 @@ impl Scene {
         let tol = self.tolerance;
         if self.planes.iter().any(|p| p.intersect(ray.o, ray.d, tmax, tol).is_some()) {
             return true;
+        }
+        if let [only] = &self.objects[..] {
+            return only.occluded(ray, tmax, tol);
         }
         let mut hit = false;
         self.tlas.traverse(ray.o, ray.d, tmax, |first, count, tmax| {
