@@ -105,6 +105,13 @@ impl Sampler {
     pub fn get_2d_keyed(&self, pixel_key: u32, s: u32, dim: u32) -> Vec2 {
         // One key per (pixel, dimension, seed): every permutation and scramble derives from it.
         let key = mix32(pixel_key ^ dim.wrapping_mul(0x9e37_79b9));
+        // The default kind is inlined into every draw; the others share one out-of-line call.
+        if self.kind == SamplerKind::Sobol { sobol_2d(s, key) } else { self.other_2d(s, key) }
+    }
+
+    /// The kinds other than Sobol.
+    #[inline(never)]
+    fn other_2d(&self, s: u32, key: u32) -> Vec2 {
         let r = |salt: u32| unit(hash(&[key, s, salt]));
         let (cols, rows) = (self.cols, self.rows);
         match self.kind {
@@ -132,18 +139,7 @@ impl Sampler {
                 let y = (j as f32 + (sx as f32 + r(2)) / m as f32) / n as f32;
                 Vec2::new(x.min(ONE_MINUS_EPS), y.min(ONE_MINUS_EPS))
             }
-            SamplerKind::Sobol => {
-                // Shuffle the index (Owen-scrambling it), then scramble both coordinates; the
-                // coordinates are built and scrambled bit-reversed, which saves reversals:
-                // dimension 0 reversed is the index itself.
-                let i = owen_scramble(s, key);
-                let x = owen_scramble_reversed(i, mix32(key ^ 0x68bc_21eb));
-                let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ 0x02e5_be93));
-                // Both coordinates back to normal bit order in one 64-bit reversal (x86 has no
-                // bit-reverse instruction: each reversal is some fifteen operations).
-                let both = (((y as u64) << 32) | x as u64).reverse_bits();
-                Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
-            }
+            SamplerKind::Sobol => sobol_2d(s, key),
         }
     }
 
@@ -158,6 +154,21 @@ impl Sampler {
     pub fn get_1d_keyed(&self, pixel_key: u32, s: u32, dim: u32) -> f32 {
         self.get_2d_keyed(pixel_key, s, dim).x
     }
+}
+
+/// Point `s` of the index-shuffled, Owen-scrambled 2D Sobol sequence for `key`.
+#[inline(always)]
+fn sobol_2d(s: u32, key: u32) -> Vec2 {
+    // Shuffle the index (Owen-scrambling it), then scramble both coordinates; the coordinates
+    // are built and scrambled bit-reversed, which saves reversals: dimension 0 reversed is the
+    // index itself.
+    let i = owen_scramble(s, key);
+    let x = owen_scramble_reversed(i, mix32(key ^ 0x68bc_21eb));
+    let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ 0x02e5_be93));
+    // Both coordinates back to normal bit order in one 64-bit reversal (x86 has no bit-reverse
+    // instruction: each reversal is some fifteen operations).
+    let both = (((y as u64) << 32) | x as u64).reverse_bits();
+    Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
 }
 
 const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
