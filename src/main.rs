@@ -651,8 +651,9 @@ fn render_scene(
     };
     if args.stats {
         ui.result(&format!(
-            "{}: {} object(s), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
+            "{}: {} object(s) ({} in the top-level BVH), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
             file.display(),
+            scene.file_objects,
             scene.objects.len(),
             scene.planes.len(),
             scene.triangle_count,

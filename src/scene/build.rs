@@ -49,6 +49,9 @@ pub struct Scene {
     pub planes: Vec<Plane>,
     /// Triangles as placed in the world (instances counted each time).
     pub triangle_count: usize,
+    /// Meshes, mesh instances and spheres in the file (`objects` may hold fewer: small scenes
+    /// merge into one).
+    pub file_objects: usize,
 }
 
 /// The closest intersection of a ray with the scene.
@@ -173,6 +176,7 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         tlas,
         planes: desc.planes.clone(),
         triangle_count,
+        file_objects: desc.meshes.len() + desc.spheres.len(),
     };
     Ok((scene, warnings))
 }
