@@ -263,7 +263,9 @@ fn collapse(node: &BuildNode, out: &mut Vec<Node4>) -> u32 {
 /// lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than `0 * inf = NaN`.
 #[inline]
 pub fn safe_recip(dir: Vec3) -> Vec3 {
-    dir.recip().clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX))
+    // In four lanes: one SIMD division instead of glam's lane-by-lane `Vec3::recip`.
+    let r = (Vec4::ONE / Vec4::from((dir, 1.0))).clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX));
+    r.truncate()
 }
 
 /// Node boxes are grown by a relative hair so that no box is flat: a ray with a zero direction
