@@ -161,6 +161,11 @@ fn direct(
     stats: &mut RayStats,
 ) -> Vec3 {
     let mut l = Vec3::ZERO;
+    // Mirrors and glass usually reflect no light directly (zero diffuse and specular): their
+    // shadow rays would only ever be multiplied by zero.
+    if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
+        return l;
+    }
     for (i, light) in scene.lights.iter().enumerate() {
         let target = match light {
             Light::Point { position, .. } => *position,
