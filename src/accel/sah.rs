@@ -247,7 +247,8 @@ fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth:
     let n = refs.len();
     let bounds = info.bounds.aabb();
     let leaf = BuildNode::Leaf { bounds, start: offset, count: n };
-    if info.weight <= cost.min_split() || n < 2 || depth >= MAX_DEPTH {
+    // A lone primitive always stops here: no weight exceeds a block.
+    if info.weight <= cost.min_split() || depth >= MAX_DEPTH {
         return leaf;
     }
     let (mid, left, right) = match split(refs, &info, cost) {

@@ -10,7 +10,7 @@
 //! take the slots after the triangles.
 
 use super::Tolerance;
-use super::sphere::intersect_sphere;
+use super::sphere::{intersect_sphere, sphere_normal};
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
@@ -124,9 +124,11 @@ impl Mesh {
         let mut slot_tris = Vec::with_capacity(nt);
         let mut slot_spheres = Vec::with_capacity(spheres.len());
         let mut items: Vec<Item> = Vec::with_capacity(nt / 3 + spheres.len() + 1);
+        // The packet being filled, reused across leaves (a million-triangle mesh has a quarter
+        // of a million leaves).
+        let mut lanes = Vec::with_capacity(4);
         bvh.map_leaves(|first, count| {
             let start = items.len() as u32;
-            let mut lanes = Vec::with_capacity(4);
             for &prim in &order[first as usize..(first + count) as usize] {
                 let prim = prim as usize;
                 if prim < nt {
@@ -146,6 +148,7 @@ impl Mesh {
             }
             if !lanes.is_empty() {
                 items.push(Item::Triangles(Tri4::new(&lanes)));
+                lanes.clear();
             }
             (start, items.len() as u32 - start)
         });
@@ -221,8 +224,7 @@ impl Mesh {
     pub fn normals_at(&self, hit: &MeshHit, o: Vec3, d: Vec3) -> (Vec3, Vec3) {
         let slot = hit.slot as usize;
         if slot >= self.tris.len() {
-            let s = &self.spheres[slot - self.tris.len()];
-            let n = (o + d * hit.t - s.center).normalize_or_zero();
+            let n = sphere_normal(self.spheres[slot - self.tris.len()].center, o, d, hit.t);
             return (n, n);
         }
         let [a, b, c] = self.tris[slot].map(|i| self.positions[i as usize]);

@@ -2,7 +2,7 @@
 //! optional transform (absent for the identity, so untransformed objects pay nothing per ray).
 
 use super::mesh::Mesh;
-use super::sphere::intersect_sphere;
+use super::sphere::{intersect_sphere, sphere_normal};
 use super::transform::Transform;
 use super::{Ray, Tolerance};
 use crate::accel::aabb::Aabb;
@@ -110,7 +110,7 @@ impl Object {
             }
             Shape::Sphere { center, .. } => {
                 let (o, d) = self.local_ray(ray);
-                let n = (o + d * hit.t - *center).normalize_or_zero();
+                let n = sphere_normal(*center, o, d, hit.t);
                 (n, n)
             }
         };

@@ -5,6 +5,12 @@
 use super::Tolerance;
 use glam::Vec3;
 
+/// The outward unit normal where the ray `o + t*d` meets the sphere around `center`.
+#[inline]
+pub fn sphere_normal(center: Vec3, o: Vec3, d: Vec3, t: f32) -> Vec3 {
+    (o + d * t - center).normalize_or_zero()
+}
+
 /// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere.
 #[inline]
 pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
