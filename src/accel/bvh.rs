@@ -11,6 +11,7 @@
 use super::aabb::Aabb;
 use super::sah::{BuildNode, MAX_DEPTH, build_tree};
 use glam::{BVec4A, Vec3, Vec4};
+use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
 /// Four child boxes, structure of arrays: `b[0..3]` are the minimum x, y, z of the four children
@@ -90,16 +91,22 @@ impl Bvh {
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }
 
-    /// Rewrites every leaf's `(first, count)` through `f`, in node order (the mesh turns slot
-    /// ranges into ranges of triangle packets).
-    pub fn map_leaves(&mut self, mut f: impl FnMut(u32, u32) -> (u32, u32)) {
-        for n in &mut self.nodes {
+    /// Every leaf's `(first slot, count)`, in node order. The leaves tile the slots `0..len()`.
+    pub fn leaves(&self) -> Vec<(u32, u32)> {
+        let leaf = |n: &Node4, i: usize| n.slot(i).filter(|&(_, count)| count > 0);
+        self.nodes.iter().flat_map(|n| (0..4).filter_map(move |i| leaf(n, i))).collect()
+    }
+
+    /// Rewrites every leaf's `(first, count)` through `f`, nodes in parallel (the mesh turns
+    /// slot ranges into ranges of triangle packets).
+    pub fn map_leaves(&mut self, f: impl Fn(u32, u32) -> (u32, u32) + Sync) {
+        self.nodes.par_iter_mut().for_each(|n| {
             for i in 0..4 {
                 if n.slot(i).is_some() && n.count[i] > 0 {
                     (n.child[i], n.count[i]) = f(n.child[i], n.count[i]);
                 }
             }
-        }
+        });
     }
 
     /// The box around everything; empty for an empty BVH.

@@ -12,7 +12,7 @@ use super::aabb::Aabb;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
-/// Bins per axis of the SAH sweep.
+/// Bins per axis of the SAH sweep (a power of two).
 const BINS: usize = 16;
 /// Largest leaf the SAH may choose (larger leaves happen only when no split separates anything).
 pub const MAX_LEAF: usize = 8;
@@ -55,7 +55,9 @@ impl PrimRef {
     /// What testing the primitive costs, in units of a block's share (see [`LeafCost`]).
     #[inline]
     fn weight(&self) -> u32 {
-        self.hi.w as u32
+        // SAFETY: weights are small whole numbers (1 to `MAX_LEAF`), set by `build_tree`; the
+        // unchecked conversion spares the saturation tests `as` makes in the hottest loops.
+        unsafe { self.hi.w.to_int_unchecked() }
     }
     /// Twice the centroid (x, y, z; `w` is junk).
     #[inline]
@@ -177,10 +179,11 @@ impl Binner {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let i = [b.x as i32, b.y as i32, b.z as i32, 0];
-        // A NaN lane truncates to i32::MIN: clamp again so it can only pick a wrong bin, never
-        // index out of range.
-        let clamp = |v: i32| (v.max(0) as usize).min(self.bins - 1);
-        [clamp(i[0]), clamp(i[1]), clamp(i[2])]
+        // A NaN lane truncates to i32::MIN: masking (BINS is a power of two) keeps every index
+        // in range, so such a lane can only pick a wrong bin, and does so the same way when
+        // binning and when partitioning.
+        let wrap = |v: i32| v as u32 as usize & (BINS - 1);
+        [wrap(i[0]), wrap(i[1]), wrap(i[2])]
     }
     fn bin(&self, refs: &[PrimRef]) -> Bins {
         let run = |refs: &[PrimRef]| {
@@ -208,13 +211,15 @@ impl Binner {
 /// (at least 2) stay leaves.
 #[derive(Clone, Copy)]
 struct LeafCost {
+    /// A power of two.
     block: usize,
 }
 
 impl LeafCost {
     #[inline]
     fn blocks(self, n: usize) -> f32 {
-        n.div_ceil(self.block) as f32
+        // A shift, not a division: this runs twice per bin and axis of every node.
+        ((n + self.block - 1) >> self.block.trailing_zeros()) as f32
     }
     #[inline]
     fn min_split(self) -> usize {
@@ -223,10 +228,10 @@ impl LeafCost {
 }
 
 /// Builds the binary tree over `boxes`, costing leaves in blocks of `block` primitives (tested
-/// together), except those for which `alone(i)` holds, which cost a block each; `order`
-/// receives the permutation leaves refer to.
+/// together; rounded up to a power of two), except those for which `alone(i)` holds, which cost
+/// a block each; `order` receives the permutation leaves refer to.
 pub fn build_tree(boxes: &[Aabb], block: usize, alone: impl Fn(usize) -> bool + Sync, order: &mut [u32]) -> BuildNode {
-    let cost = LeafCost { block: block.clamp(1, MAX_LEAF) };
+    let cost = LeafCost { block: block.clamp(1, MAX_LEAF).next_power_of_two() };
     let mut refs: Vec<PrimRef> = boxes
         .par_iter()
         .enumerate()

@@ -51,6 +51,18 @@ pub struct SpherePrim {
     pub material: u32,
 }
 
+/// Where one BVH leaf's primitives go: slots `first..first + count` of the BVH order, the
+/// first `tris` of them triangles; its items, triangle slots and sphere slots (counted from the
+/// first sphere) start at `item`, `tri_slot` and `sphere_slot`.
+struct LeafLayout {
+    first: u32,
+    count: u32,
+    tris: u32,
+    item: u32,
+    tri_slot: u32,
+    sphere_slot: u32,
+}
+
 /// One entry of a leaf.
 #[derive(Debug, Clone, Copy)]
 enum Item {
@@ -120,45 +132,72 @@ impl Mesh {
         // packets do (cornellbox_area: 5% faster with leaves costed per triangle).
         let block = if nt < PACKET_MIN_TRIANGLES { 1 } else { 4 };
         let mut bvh = Bvh::build_blocks(&boxes, block, |i| i >= nt);
-        let order = std::mem::take(&mut bvh.order);
-        let mut slot_tris = Vec::with_capacity(nt);
-        let mut slot_spheres = Vec::with_capacity(spheres.len());
-        let mut items: Vec<Item> = Vec::with_capacity(nt / 3 + spheres.len() + 1);
-        // The packet being filled, reused across leaves (a million-triangle mesh has a quarter
-        // of a million leaves).
-        let mut lanes = Vec::with_capacity(4);
-        bvh.map_leaves(|first, count| {
-            let start = items.len() as u32;
-            for &prim in &order[first as usize..(first + count) as usize] {
-                let prim = prim as usize;
-                if prim < nt {
-                    let [a, b, c] = tris[prim].map(|i| positions[i as usize]);
-                    lanes.push((slot_tris.len() as u32, TriAccel::new(a, b, c)));
-                    slot_tris.push(prim);
-                    if lanes.len() == 4 {
-                        items.push(Item::Triangles(Tri4::new(&lanes)));
-                        lanes.clear();
+        let mut order = std::mem::take(&mut bvh.order);
+        // The leaves in slot order (they tile the slots), each with its triangles first: its
+        // items are then packets of four of its triangles, followed by its spheres.
+        let mut leaves = bvh.leaves();
+        leaves.par_sort_unstable();
+        let is_tri = |p: &u32| (*p as usize) < nt;
+        if !spheres.is_empty() {
+            for &(first, count) in &leaves {
+                order[first as usize..(first + count) as usize].sort_by_key(|p| !is_tri(p));
+            }
+        }
+        let range = |first: u32, count: u32| &order[first as usize..(first + count) as usize];
+        // Per leaf: its triangles, and where its items, triangle slots and sphere slots start.
+        let (mut n_items, mut n_tris, mut n_spheres) = (0u32, 0u32, 0u32);
+        let layout: Vec<LeafLayout> = leaves
+            .iter()
+            .map(|&(first, count)| {
+                let tris = if spheres.is_empty() { count } else { range(first, count).partition_point(is_tri) as u32 };
+                let l = LeafLayout { first, count, tris, item: n_items, tri_slot: n_tris, sphere_slot: n_spheres };
+                n_items += tris.div_ceil(4) + (count - tris);
+                n_tris += tris;
+                n_spheres += count - tris;
+                l
+            })
+            .collect();
+        let (tri_list, sphere_list, points) = (&tris, &spheres, &positions);
+        // Item `i` belongs to the last leaf whose items start at or before it; collected by
+        // index, so that the packets are written once, in place.
+        let items: Vec<Item> = (0..n_items)
+            .into_par_iter()
+            .map(|i| {
+                let l = &layout[layout.partition_point(|l| l.item <= i) - 1];
+                let j = i - l.item;
+                let packets = l.tris.div_ceil(4);
+                let leaf = range(l.first, l.count);
+                if j < packets {
+                    let chunk = &leaf[4 * j as usize..(4 * j as usize + 4).min(l.tris as usize)];
+                    let mut lanes = [(0, TriAccel::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)); 4];
+                    for (k, &prim) in chunk.iter().enumerate() {
+                        let [a, b, c] = tri_list[prim as usize].map(|i| points[i as usize]);
+                        lanes[k] = (l.tri_slot + 4 * j + k as u32, TriAccel::new(a, b, c));
                     }
+                    Item::Triangles(Tri4::new(&lanes[..chunk.len()]))
                 } else {
-                    let s = spheres[prim - nt];
-                    let slot = (nt + slot_spheres.len()) as u32;
-                    items.push(Item::Sphere { center: s.center, radius: s.radius, slot });
-                    slot_spheres.push(prim - nt);
+                    let k = j - packets;
+                    let s = sphere_list[leaf[(l.tris + k) as usize] as usize - nt];
+                    Item::Sphere { center: s.center, radius: s.radius, slot: nt as u32 + l.sphere_slot + k }
                 }
-            }
-            if !lanes.is_empty() {
-                items.push(Item::Triangles(Tri4::new(&lanes)));
-                lanes.clear();
-            }
-            (start, items.len() as u32 - start)
+            })
+            .collect();
+        bvh.map_leaves(|first, _| {
+            let l = &layout[layout.partition_point(|l| l.first < first)];
+            (l.item, l.tris.div_ceil(4) + (l.count - l.tris))
         });
-        // Slots in leaf order: triangles first, then spheres.
-        bvh.order = slot_tris.iter().map(|&i| i as u32).chain(slot_spheres.iter().map(|&k| (nt + k) as u32)).collect();
+        let slot_tris: Vec<u32> = layout.par_iter().flat_map_iter(|l| range(l.first, l.tris).iter().copied()).collect();
+        let slot_spheres: Vec<u32> =
+            layout.par_iter().flat_map_iter(|l| range(l.first + l.tris, l.count - l.tris).iter().copied()).collect();
+        bvh.order = slot_tris.iter().chain(&slot_spheres).copied().collect();
         let materials = materials.map(|m| {
-            slot_tris.iter().map(|&i| m[i]).chain(slot_spheres.iter().map(|&k| spheres[k].material)).collect()
+            bvh.order
+                .par_iter()
+                .map(|&p| if is_tri(&p) { m[p as usize] } else { spheres[p as usize - nt].material })
+                .collect()
         });
-        let tris = slot_tris.iter().map(|&i| tris[i]).collect();
-        let spheres = slot_spheres.iter().map(|&k| spheres[k]).collect();
+        let tris = slot_tris.par_iter().map(|&p| tris[p as usize]).collect();
+        let spheres = slot_spheres.iter().map(|&p| spheres[p as usize - nt]).collect();
         Mesh { positions, normals, tris, materials, spheres, items, bvh }
     }
 
@@ -326,6 +365,48 @@ mod tests {
         assert!((mesh.normals_at(&c, o, d).0 - Vec3::Z).length() < 1e-5);
         assert!(mesh.occluded(o, d, 10.0, tol) && !mesh.occluded(o, d, 3.0, tol));
         assert!(mesh.bounds().contains(&Aabb::new(Vec3::new(9.0, -1.0, -1.0), Vec3::new(11.0, 1.0, 1.0))));
+    }
+
+    #[test]
+    fn packets_and_spheres_in_leaves_agree_with_a_scan_of_every_primitive() {
+        // A soup of triangles and spheres, each with its own material (its index), big enough
+        // for packets of four and many leaves: the closest hit must be the primitive a scan of
+        // all of them finds, by distance and by material.
+        let mut seed = 11u64;
+        let mut f = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32) / (1u64 << 24) as f32
+        };
+        let (mut p, mut t) = (Vec::new(), Vec::new());
+        for i in 0..3000u32 {
+            let c = Vec3::new(f(), f(), f()) * 20.0;
+            p.extend([c, c + Vec3::new(f(), f(), f()), c + Vec3::new(f(), f(), f())]);
+            t.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let balls: Vec<SpherePrim> = (0..40)
+            .map(|k| SpherePrim { center: Vec3::new(f(), f(), f()) * 20.0, radius: 0.5, material: 10_000 + k })
+            .collect();
+        let materials = (0..t.len() as u32).collect();
+        let mesh = Mesh::with_materials(p.clone(), t.clone(), materials, None, balls.clone());
+        let tol = Tolerance::new(1e-6);
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let o = Vec3::new(f(), f(), f()) * 30.0 - 5.0;
+            let d = (Vec3::new(f(), f(), f()) - 0.5).normalize();
+            let tri_hits = t.iter().enumerate().filter_map(|(i, tri)| {
+                let [a, b, c] = tri.map(|v| p[v as usize]);
+                TriAccel::new(a, b, c).intersect(o, d, f32::INFINITY, tol).map(|h| (h.0, i as u32))
+            });
+            let ball_hits = balls.iter().filter_map(|s| {
+                intersect_sphere(s.center, s.radius, o, d, f32::INFINITY, tol).map(|h| (h, s.material))
+            });
+            let scan = tri_hits.chain(ball_hits).min_by(|a, b| a.0.total_cmp(&b.0));
+            let got = mesh.intersect(o, d, f32::INFINITY, tol).map(|h| (h.t, mesh.material_at(h.slot).unwrap()));
+            assert_eq!(got, scan);
+            assert_eq!(mesh.occluded(o, d, f32::INFINITY, tol), scan.is_some());
+            hits += scan.is_some() as usize;
+        }
+        assert!(hits > 300, "{hits}");
     }
 
     #[test]
