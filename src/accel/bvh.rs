@@ -125,9 +125,29 @@ impl Bvh {
 
     /// Visits, nearest box first, every leaf the ray `org + t*dir, t in [0, tmax]` enters;
     /// `leaf(first_slot, count, &mut tmax)` tests the primitives there and may shrink `tmax`
-    /// (closest hit). Returning `true` from `leaf` stops the traversal (any hit).
+    /// (closest hit). Returning `true` from `leaf` stops the traversal.
     #[inline]
-    pub fn traverse<F>(&self, org: Vec3, dir: Vec3, mut tmax: f32, mut leaf: F)
+    pub fn traverse<F>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: F)
+    where
+        F: FnMut(usize, usize, &mut f32) -> bool,
+    {
+        self.walk::<true, F>(org, dir, tmax, leaf)
+    }
+
+    /// [`Bvh::traverse`] for any-hit queries, where `leaf` returns `true` at the first hit and
+    /// never shrinks `tmax`: the children a ray enters are visited in slot order, not sorted
+    /// by distance, since the first blocker found ends the walk wherever it is (Embree's
+    /// occlusion traversal does the same).
+    #[inline]
+    pub fn traverse_any<F>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: F)
+    where
+        F: FnMut(usize, usize, &mut f32) -> bool,
+    {
+        self.walk::<false, F>(org, dir, tmax, leaf)
+    }
+
+    #[inline(always)]
+    fn walk<const NEAREST_FIRST: bool, F>(&self, org: Vec3, dir: Vec3, mut tmax: f32, mut leaf: F)
     where
         F: FnMut(usize, usize, &mut f32) -> bool,
     {
@@ -180,7 +200,32 @@ impl Bvh {
                         (child, count) = (n.child[first], n.count[first]);
                         continue;
                     }
-                    // Several: push all but the nearest, farthest first; visit the nearest.
+                    if !NEAREST_FIRST {
+                        // Visit the first, push the others as they come.
+                        while mask != 0 {
+                            let i = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            if sp < STACK {
+                                stack[sp].write((n.child[i], n.count[i], te[i]));
+                                sp += 1;
+                            }
+                        }
+                        (child, count) = (n.child[first], n.count[first]);
+                        continue;
+                    }
+                    let second = mask.trailing_zeros() as usize;
+                    if mask & (mask - 1) == 0 {
+                        // Two (the most common case): push the farther, visit the nearer (the
+                        // second on a tie, as the general case below does).
+                        let (near, far) = if te[first] < te[second] { (first, second) } else { (second, first) };
+                        if sp < STACK {
+                            stack[sp].write((n.child[far], n.count[far], te[far]));
+                            sp += 1;
+                        }
+                        (child, count) = (n.child[near], n.count[near]);
+                        continue;
+                    }
+                    // More: push all but the nearest, farthest first; visit the nearest.
                     let mut hits = [(0usize, 0.0f32); 4];
                     hits[0] = (first, te[first]);
                     let mut k = 1;

@@ -247,7 +247,7 @@ impl Mesh {
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
         let mut hit = false;
         let r = Ray4::new(o, d);
-        self.bvh.traverse(o, d, tmax, |first, count, tmax| {
+        self.bvh.traverse_any(o, d, tmax, |first, count, tmax| {
             hit = self.items[first..first + count].iter().any(|item| match item {
                 Item::Triangles(p) => p.occludes(&r, *tmax, tol),
                 Item::Sphere { center, radius, .. } => intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some(),

@@ -324,7 +324,7 @@ impl Scene {
             return only.occluded(ray, tmax, tol);
         }
         let mut hit = false;
-        self.tlas.traverse(ray.o, ray.d, tmax, |first, count, tmax| {
+        self.tlas.traverse_any(ray.o, ray.d, tmax, |first, count, tmax| {
             hit = (first..first + count).any(|slot| self.objects[slot].occluded(ray, *tmax, tol));
             hit
         });
