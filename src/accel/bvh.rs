@@ -74,19 +74,25 @@ impl Bvh {
     /// Primitives with empty boxes are kept (they simply never get hit); an empty input gives an
     /// empty BVH.
     pub fn build(boxes: &[Aabb]) -> Bvh {
-        Bvh::build_blocks(boxes, 1, |_| false)
+        Bvh::build_blocks(boxes.len(), |i| boxes[i], 1, |_| false)
     }
 
-    /// [`Bvh::build`] for primitives that leaves test `block` at a time (SIMD packets), except
+    /// [`Bvh::build`] over `n` primitives whose boxes `box_of` gives (computed as the build
+    /// needs them, never stored), which leaves test `block` at a time (SIMD packets), except
     /// those for which `alone(i)` holds (tested one by one): the SAH then counts a leaf's cost
     /// in whole blocks.
-    pub fn build_blocks(boxes: &[Aabb], block: usize, alone: impl Fn(usize) -> bool + Sync) -> Bvh {
-        if boxes.is_empty() {
+    pub fn build_blocks(
+        n: usize,
+        box_of: impl Fn(usize) -> Aabb + Sync,
+        block: usize,
+        alone: impl Fn(usize) -> bool + Sync,
+    ) -> Bvh {
+        if n == 0 {
             return Bvh::default();
         }
-        let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-        let root = build_tree(boxes, block, alone, &mut order);
-        let mut nodes = Vec::with_capacity(boxes.len() / 4 + 1);
+        let mut order: Vec<u32> = vec![0; n];
+        let root = build_tree(n, box_of, block, alone, &mut order);
+        let mut nodes = Vec::with_capacity(n / 4 + 1);
         collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }

@@ -227,15 +227,22 @@ impl LeafCost {
     }
 }
 
-/// Builds the binary tree over `boxes`, costing leaves in blocks of `block` primitives (tested
-/// together; rounded up to a power of two), except those for which `alone(i)` holds, which cost
-/// a block each; `order` receives the permutation leaves refer to.
-pub fn build_tree(boxes: &[Aabb], block: usize, alone: impl Fn(usize) -> bool + Sync, order: &mut [u32]) -> BuildNode {
+/// Builds the binary tree over `n` primitives whose boxes `box_of` gives, costing leaves in
+/// blocks of `block` primitives (tested together; rounded up to a power of two), except those
+/// for which `alone(i)` holds, which cost a block each; `order` receives the permutation leaves
+/// refer to.
+pub fn build_tree(
+    n: usize,
+    box_of: impl Fn(usize) -> Aabb + Sync,
+    block: usize,
+    alone: impl Fn(usize) -> bool + Sync,
+    order: &mut [u32],
+) -> BuildNode {
     let cost = LeafCost { block: block.clamp(1, MAX_LEAF).next_power_of_two() };
-    let mut refs: Vec<PrimRef> = boxes
-        .par_iter()
-        .enumerate()
-        .map(|(i, b)| {
+    let mut refs: Vec<PrimRef> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let b = box_of(i);
             // An empty box becomes a point at the origin (its centroid in the old builder).
             let (lo, hi) = if b.is_empty() { (Vec3::ZERO, Vec3::ZERO) } else { (b.min, b.max) };
             let weight = if alone(i) { cost.block } else { 1 };

@@ -124,14 +124,18 @@ impl Mesh {
         spheres: Vec<SpherePrim>,
     ) -> Mesh {
         let nt = tris.len();
-        let mut boxes: Vec<Aabb> =
-            tris.par_iter().map(|t| Aabb::from_points(&t.map(|i| positions[i as usize]))).collect();
-        boxes.extend(spheres.iter().map(|s| Aabb::new(s.center - s.radius, s.center + s.radius)));
+        let box_of = |i: usize| match tris.get(i) {
+            Some(t) => Aabb::from_points(&t.map(|v| positions[v as usize])),
+            None => {
+                let s = &spheres[i - nt];
+                Aabb::new(s.center - s.radius, s.center + s.radius)
+            }
+        };
         // Leaves of big meshes hold packets of four triangles; a mesh of a few dozen triangles (a
         // Cornell box) has a BVH of one or two nodes, and there tight leaves save more than
         // packets do (cornellbox_area: 5% faster with leaves costed per triangle).
         let block = if nt < PACKET_MIN_TRIANGLES { 1 } else { 4 };
-        let mut bvh = Bvh::build_blocks(&boxes, block, |i| i >= nt);
+        let mut bvh = Bvh::build_blocks(nt + spheres.len(), box_of, block, |i| i >= nt);
         let mut order = std::mem::take(&mut bvh.order);
         // The leaves in slot order (they tile the slots), each with its triangles first: its
         // items are then packets of four of its triangles, followed by its spheres.
@@ -297,6 +301,10 @@ fn keep_valid(
         }
     };
     let before = tris.len();
+    // Usually every triangle is fine: then nothing is copied.
+    if tris.par_iter().all(valid) {
+        return (tris, materials, 0);
+    }
     let (tris, materials): (Vec<[u32; 3]>, Option<Vec<u32>>) = match materials {
         None => (tris.into_par_iter().filter(|t| valid(t)).collect(), None),
         Some(m) => {
