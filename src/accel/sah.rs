@@ -287,9 +287,11 @@ fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth:
 fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, Info, Info)> {
     let n = refs.len();
     let extent = (info.cbounds.hi - info.cbounds.lo).max(Vec4::ZERO);
-    // Small nodes, the most numerous by far, sweep fewer bins: with n primitives, more than
-    // about n bins only adds empty ones (dump_david16, 1.6M triangles: build 1.42-1.54 s -> 1.22-1.39 s).
-    let nbins = n.clamp(4, BINS);
+    // Small nodes, the most numerous by far, sweep fewer bins: a quarter as many as they have
+    // primitives, at least 4. With n bins (1.22-1.39 s against 1.42-1.54 s for BINS on
+    // dump_david16) the sweep still cost more than binning; n / 4 builds dump_david with 10.6%
+    // fewer instructions and traces its rays with the same number (callgrind, 0.2% apart).
+    let nbins = (n / 4).clamp(4, BINS);
     let scale = Vec4::new(
         if extent.x > 0.0 { nbins as f32 / extent.x } else { 0.0 },
         if extent.y > 0.0 { nbins as f32 / extent.y } else { 0.0 },
