@@ -63,6 +63,17 @@ struct LeafLayout {
     sphere_slot: u32,
 }
 
+impl LeafLayout {
+    /// Packets of up to four triangles.
+    fn packets(&self) -> u32 {
+        self.tris.div_ceil(4)
+    }
+    /// Items: the packets, then one per sphere.
+    fn items(&self) -> u32 {
+        self.packets() + (self.count - self.tris)
+    }
+}
+
 /// One entry of a leaf.
 #[derive(Debug, Clone, Copy)]
 enum Item {
@@ -155,13 +166,12 @@ impl Mesh {
             .map(|&(first, count)| {
                 let tris = if spheres.is_empty() { count } else { range(first, count).partition_point(is_tri) as u32 };
                 let l = LeafLayout { first, count, tris, item: n_items, tri_slot: n_tris, sphere_slot: n_spheres };
-                n_items += tris.div_ceil(4) + (count - tris);
+                n_items += l.items();
                 n_tris += tris;
                 n_spheres += count - tris;
                 l
             })
             .collect();
-        let (tri_list, sphere_list, points) = (&tris, &spheres, &positions);
         // Item `i` belongs to the last leaf whose items start at or before it; collected by
         // index, so that the packets are written once, in place.
         let items: Vec<Item> = (0..n_items)
@@ -169,26 +179,26 @@ impl Mesh {
             .map(|i| {
                 let l = &layout[layout.partition_point(|l| l.item <= i) - 1];
                 let j = i - l.item;
-                let packets = l.tris.div_ceil(4);
+                let packets = l.packets();
                 let leaf = range(l.first, l.count);
                 if j < packets {
                     let chunk = &leaf[4 * j as usize..(4 * j as usize + 4).min(l.tris as usize)];
                     let mut lanes = [(0, TriAccel::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)); 4];
                     for (k, &prim) in chunk.iter().enumerate() {
-                        let [a, b, c] = tri_list[prim as usize].map(|i| points[i as usize]);
+                        let [a, b, c] = tris[prim as usize].map(|i| positions[i as usize]);
                         lanes[k] = (l.tri_slot + 4 * j + k as u32, TriAccel::new(a, b, c));
                     }
                     Item::Triangles(Tri4::new(&lanes[..chunk.len()]))
                 } else {
                     let k = j - packets;
-                    let s = sphere_list[leaf[(l.tris + k) as usize] as usize - nt];
+                    let s = spheres[leaf[(l.tris + k) as usize] as usize - nt];
                     Item::Sphere { center: s.center, radius: s.radius, slot: nt as u32 + l.sphere_slot + k }
                 }
             })
             .collect();
         bvh.map_leaves(|first, _| {
             let l = &layout[layout.partition_point(|l| l.first < first)];
-            (l.item, l.tris.div_ceil(4) + (l.count - l.tris))
+            (l.item, l.items())
         });
         let slot_tris: Vec<u32> = layout.par_iter().flat_map_iter(|l| range(l.first, l.tris).iter().copied()).collect();
         let slot_spheres: Vec<u32> =

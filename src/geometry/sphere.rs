@@ -24,7 +24,7 @@ pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, 
         return None;
     }
     // In f64: silhouettes are decided by a discriminant near zero, where f32 loses pixels.
-    let (oc, d) = ((o - center).as_dvec3(), d.as_dvec3());
+    let (oc, d) = (oc32.as_dvec3(), d.as_dvec3());
     let radius = radius as f64;
     let a = d.length_squared();
     let b = oc.dot(d);
