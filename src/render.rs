@@ -5,6 +5,8 @@
 //! tiles finish in. One sample per pixel goes through the pixel centre (the course's HW1 and HW2
 //! model); more are placed by the sampler and reconstructed with the pixel filter.
 
+use crate::geometry::Ray;
+use crate::geometry::packet::{LANES, RayPacket};
 use crate::image::{RgbImage, to_u8};
 use crate::integrator::whitted::{Options, SampleCtx};
 use crate::integrator::{RayStats, whitted};
@@ -109,6 +111,9 @@ pub fn render_with(
                 y1 - y0 + 2 * margin as u32,
             );
             let mut stats = RayStats::default();
+            // Camera samples go in packets of eight, in pixel then sample order: a pixel's
+            // samples (or, at one sample per pixel, neighbouring pixels) travel together.
+            let mut batch = Batch::default();
             for y in y0..y1 {
                 for x in x0..x1 {
                     let pixel_key = sampler.pixel_key(y * w + x);
@@ -127,20 +132,18 @@ pub fn render_with(
                             let time = if moving { sampler.get_1d_keyed(pixel_key, s, Dim::TIME) } else { 0.0 };
                             (Vec2::new(x as f32, y as f32) + p, lens, time)
                         };
-                        let ray = cam.ray_sample(film_pos, lens, time);
-                        let mut c = whitted::camera_ray(scene, &ray, &opts.integrator, &ctx, &mut stats);
-                        if !c.is_finite() {
-                            stats.bad_samples += 1;
-                            c = Vec3::ZERO;
-                        }
-                        if own_pixel_box {
-                            buf.add(x, y, c);
-                        } else {
-                            buf.splat(film_pos, c, &filter, margin);
+                        batch.push(cam.ray_sample(film_pos, lens, time), ctx, (x, y), film_pos);
+                        if batch.len == LANES {
+                            batch.flush(scene, &opts.integrator, &mut stats, &mut |xy, pos, c| {
+                                add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin)
+                            });
                         }
                     }
                 }
             }
+            batch.flush(scene, &opts.integrator, &mut stats, &mut |xy, pos, c| {
+                add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin)
+            });
             progress(((x1 - x0) * (y1 - y0)) as u64);
             (buf, stats)
         })
@@ -153,6 +156,76 @@ pub fn render_with(
     }
     let pixels = sum.iter().map(|v| if v.w > 0.0 { v.truncate() / v.w } else { Vec3::ZERO }).collect();
     (Film { width: w, height: h, pixels }, stats)
+}
+
+/// Camera samples waiting to be traced as one packet.
+struct Batch<'a> {
+    len: usize,
+    rays: [Ray; LANES],
+    ctx: [Option<SampleCtx<'a>>; LANES],
+    pixel: [(u32, u32); LANES],
+    film_pos: [Vec2; LANES],
+}
+
+impl Default for Batch<'_> {
+    fn default() -> Self {
+        Batch {
+            len: 0,
+            rays: [Ray::new(Vec3::ZERO, Vec3::Z); LANES],
+            ctx: [None; LANES],
+            pixel: [(0, 0); LANES],
+            film_pos: [Vec2::ZERO; LANES],
+        }
+    }
+}
+
+impl<'a> Batch<'a> {
+    fn push(&mut self, ray: Ray, ctx: SampleCtx<'a>, pixel: (u32, u32), film_pos: Vec2) {
+        let i = self.len;
+        (self.rays[i], self.ctx[i], self.pixel[i], self.film_pos[i]) = (ray, Some(ctx), pixel, film_pos);
+        self.len += 1;
+    }
+
+    /// Traces the waiting samples and hands each, in the order they came, to `add(pixel,
+    /// film position, radiance)`; non-finite radiance is counted and zeroed.
+    fn flush(
+        &mut self,
+        scene: &Scene,
+        opts: &Options,
+        stats: &mut RayStats,
+        add: &mut impl FnMut((u32, u32), Vec2, Vec3),
+    ) {
+        let n = std::mem::take(&mut self.len);
+        if n == 0 {
+            return;
+        }
+        let Some(first) = self.ctx[0] else { return };
+        let ctx = self.ctx.map(|c| c.unwrap_or(first));
+        let packet = RayPacket::new(&self.rays[..n], (1 << n) - 1);
+        let colours = whitted::camera_packet(scene, &packet, opts, &ctx, stats);
+        for (i, mut c) in colours.into_iter().enumerate().take(n) {
+            if !c.is_finite() {
+                stats.bad_samples += 1;
+                c = Vec3::ZERO;
+            }
+            add(self.pixel[i], self.film_pos[i], c);
+        }
+    }
+}
+
+/// Adds one sample to the tile: to its own pixel with weight 1 for the default box filter,
+/// else splatted with the filter's weights.
+#[inline]
+fn add_sample(
+    buf: &mut TileBuffer,
+    (x, y): (u32, u32),
+    film_pos: Vec2,
+    c: Vec3,
+    own_pixel_box: bool,
+    filter: &Filter,
+    margin: i64,
+) {
+    if own_pixel_box { buf.add(x, y, c) } else { buf.splat(film_pos, c, filter, margin) }
 }
 
 /// Filter-weighted sums over a window of pixels: `xyz` = sum of `w * L`, `w` = sum of `w`.

@@ -14,6 +14,8 @@ use glam::{BVec4A, Vec3, Vec4};
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
+mod packet;
+
 /// Four child boxes, structure of arrays: `b[0..3]` are the minimum x, y, z of the four children
 /// and `b[3..6]` the maxima. A child is an inner node (`count == 0`, `child` = node index), a leaf
 /// (`count` primitives from slot `child`), or empty (inverted box, never entered).

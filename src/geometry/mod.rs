@@ -3,6 +3,7 @@
 
 pub mod mesh;
 pub mod object;
+pub mod packet;
 pub mod plane;
 pub mod sphere;
 pub mod transform;

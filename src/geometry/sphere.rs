@@ -3,6 +3,7 @@
 //! direction is not renormalised).
 
 use super::Tolerance;
+use super::packet::{F8, RayPacket, V8};
 use glam::Vec3;
 
 /// The outward unit normal where the ray `o + t*d` meets the sphere around `center`.
@@ -49,6 +50,18 @@ pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, 
     } else {
         None
     }
+}
+
+/// The lanes of `lanes` that [`intersect_sphere`]'s f32 test does not reject, computed for all
+/// lanes at once with the same arithmetic; only these need the exact test.
+#[inline(always)]
+pub fn sphere_candidates(center: Vec3, radius: f32, r: &RayPacket, lanes: u32) -> u32 {
+    let oc = r.o.sub(&V8::splat(center));
+    let (a, b) = (r.d.dot(&r.d), oc.dot(&r.d));
+    let c = oc.dot(&oc) - F8::splat(radius * radius);
+    let (bb, ac) = (b * b, a * c);
+    let rejected = (bb - ac).lt(F8::splat(-1e-4) * (bb + ac.abs()));
+    !rejected.bits() & lanes
 }
 
 #[cfg(test)]

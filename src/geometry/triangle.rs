@@ -1,6 +1,7 @@
 //! Ray-triangle intersection (Möller-Trumbore on a precomputed vertex and two edges).
 
 use super::Tolerance;
+use super::packet::{F8, M8, RayPacket, V8};
 use glam::{Vec3, Vec4};
 
 /// A triangle laid out for intersection: one vertex and the two edges from it.
@@ -150,10 +151,52 @@ impl Tri4 {
         Some((best, t[best], u[best], v[best]))
     }
 
+    /// Triangle `k` of the four (a used lane: `slot[k] != u32::MAX`).
+    #[inline(always)]
+    pub fn triangle(&self, k: usize) -> TriAccel {
+        let v = |a: &[Vec4; 3]| Vec3::new(a[0][k], a[1][k], a[2][k]);
+        TriAccel { v0: v(&self.v0), e1: v(&self.e1), e2: v(&self.e2) }
+    }
+
+    /// How many lanes are used (they come first).
+    #[inline(always)]
+    pub fn used(&self) -> usize {
+        self.slot.iter().take_while(|&&s| s != u32::MAX).count()
+    }
+
     /// Whether any of the four is hit.
     #[inline(always)]
     pub fn occludes(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> bool {
         self.hits(r, tmax, tol).0 != 0
+    }
+}
+
+impl TriAccel {
+    /// [`TriAccel::intersect`] for every lane of a packet at once: the mask of `lanes` that hit
+    /// with `tol.t_min < t < tmax`, and t, u, v per lane, each lane's arithmetic exactly the
+    /// single-ray test's.
+    #[inline(always)]
+    pub fn hits_packet(&self, r: &RayPacket, lanes: u32, tmax: F8, tol: Tolerance) -> (u32, F8, F8, F8) {
+        let (e1, e2) = (V8::splat(self.e1), V8::splat(self.e2));
+        let p = r.d.cross(&e2);
+        let det = e1.dot(&p);
+        let inv = F8::splat(1.0) / det;
+        let s = r.o.sub(&V8::splat(self.v0));
+        let u = s.dot(&p) * inv;
+        let lo = F8::splat(-tol.edge);
+        let hi = F8::splat(1.0 + tol.edge);
+        let mut ok: M8 = det.ne(F8::ZERO) & det.abs().lt(F8::splat(f32::INFINITY)) & u.ge(lo) & u.le(hi);
+        if tol.cull_backfaces {
+            ok = ok & det.ge(F8::ZERO);
+        }
+        if ok.bits() & lanes == 0 {
+            return (0, F8::ZERO, F8::ZERO, F8::ZERO);
+        }
+        let q = s.cross(&e1);
+        let v = r.d.dot(&q) * inv;
+        let t = e2.dot(&q) * inv;
+        ok = ok & v.ge(lo) & (u + v).le(hi) & t.gt(F8::splat(tol.t_min)) & t.lt(tmax);
+        (ok.bits() & lanes, t, u, v)
     }
 }
 

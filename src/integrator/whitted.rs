@@ -13,10 +13,11 @@
 
 use super::RayStats;
 use crate::geometry::Ray;
+use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::light::Light;
 use crate::material::{Material, MaterialKind, fresnel};
 use crate::sampling::{Dim, Sampler};
-use crate::scene::Scene;
+use crate::scene::{Hit, Interaction, Scene};
 use glam::{Vec2, Vec3};
 
 /// Options of the integrator.
@@ -73,6 +74,56 @@ fn perturb(d: Vec3, roughness: f32, s: Vec2) -> Vec3 {
     (d + (u * (s.x - 0.5) + v * (s.y - 0.5)) * roughness).normalize_or(d)
 }
 
+/// What shading needs of a hit: the surface, its material, and which side the ray is on.
+struct Surface<'a> {
+    it: Interaction,
+    m: &'a Material,
+    /// Towards the viewer.
+    wo: Vec3,
+    front: bool,
+    /// Normals on the viewer's side.
+    ng: Vec3,
+    ns: Vec3,
+    dielectric: bool,
+}
+
+impl<'a> Surface<'a> {
+    #[inline]
+    fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
+        let it = scene.interaction(ray, hit);
+        let m = &scene.materials[it.material as usize];
+        let wo = -ray.d;
+        let front = it.ng.dot(wo) >= 0.0;
+        let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
+        let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
+        Surface { it, m, wo, front, ng, ns, dielectric }
+    }
+
+    /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
+    /// match this by 20 dB over adding it); other surfaces a ray meets inside a medium do.
+    #[inline]
+    fn ambient(&self, scene: &Scene, medium: Option<Vec3>) -> Vec3 {
+        if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.m.ambient * scene.ambient }
+    }
+
+    /// The normal direct lighting uses: the surface's own shading normal, not one turned
+    /// towards the viewer, so that a surface seen from behind is lit by the lights on its other
+    /// side, as in the course's renderers (the HW1 references agree by up to 4 dB more this
+    /// way). Dielectrics, whose two sides are distinct media, use the normal on the viewer's side.
+    #[inline]
+    fn light_normal(&self) -> Vec3 {
+        if self.dielectric { self.ns } else { self.it.ns }
+    }
+
+    /// Whether direct light can reach the viewer from here at all: mirrors and glass usually
+    /// reflect none (zero diffuse and specular), and their shadow rays would only ever be
+    /// multiplied by zero.
+    #[inline]
+    fn lit(&self) -> bool {
+        self.m.diffuse != Vec3::ZERO || self.m.specular != Vec3::ZERO
+    }
+}
+
 /// `medium` is the absorption coefficient of the dielectric the ray travels through, if any.
 fn trace(
     scene: &Scene,
@@ -88,105 +139,184 @@ fn trace(
     let Some(hit) = scene.intersect(ray, f32::INFINITY, cull) else {
         return if depth == 0 { scene.settings.background } else { Vec3::ZERO };
     };
-    let it = scene.interaction(ray, &hit);
-    let m = &scene.materials[it.material as usize];
-    let wo = -ray.d;
-    let front = it.ng.dot(wo) >= 0.0;
-    let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
-    let eps = scene.settings.shadow_epsilon;
-    let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
-
-    // The inner side of a dielectric gets no ambient term (the HW1 glass references match this
-    // by 20 dB over adding it); other surfaces a ray meets inside a medium do.
-    let mut l = if medium.is_some() && dielectric { Vec3::ZERO } else { m.ambient * scene.ambient };
-    // Direct lighting uses the surface's own shading normal, not one turned towards the viewer:
-    // a surface seen from behind is lit by the lights on its other side, as in the course's
-    // renderers (the HW1 references agree by up to 4 dB more this way). Dielectrics, whose two
-    // sides are distinct media, use the normal on the viewer's side.
-    let ns_light = if dielectric { ns } else { it.ns };
-    l += direct(scene, ray, m, it.p + ns_light * eps, ns_light, wo, depth, ctx, stats);
-
-    if depth < scene.settings.max_recursion_depth {
-        let above = it.p + ng * eps;
-        let reflected = || {
-            let d = perturb(reflect(ray.d, ns).normalize(), m.roughness, ctx.get(depth, GLOSSY_REFLECTION));
-            ray.spawn(above, d)
-        };
-        match m.kind {
-            MaterialKind::Plain => {}
-            MaterialKind::Mirror => {
-                l += m.mirror * trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats);
-            }
-            MaterialKind::Conductor { eta, k } => {
-                let fr = fresnel::conductor(ns.dot(wo), eta, k);
-                l += m.mirror * fr * trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats);
-            }
-            MaterialKind::Dielectric { eta, absorption } => {
-                let (n1, n2) = if front { (1.0, eta) } else { (eta, 1.0) };
-                let cos_i = ns.dot(wo).max(0.0);
-                match fresnel::dielectric(cos_i, n1, n2) {
-                    Some((fr, cos_t)) => {
-                        let ratio = n1 / n2;
-                        let t_dir = (ray.d * ratio + ns * (ratio * cos_i - cos_t)).normalize();
-                        let t_dir = perturb(t_dir, m.roughness, ctx.get(depth, GLOSSY_REFRACTION));
-                        let refracted = ray.spawn(it.p - ng * eps, t_dir);
-                        // Entering the object puts the ray in its medium; leaving puts it in air.
-                        let inner = if front { Some(absorption) } else { None };
-                        l += fr * trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats);
-                        l += (1.0 - fr) * trace(scene, &refracted, depth + 1, inner, opts, ctx, stats);
-                    }
-                    None => l += trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats),
-                }
-            }
-        }
-    }
+    let s = Surface::new(scene, ray, &hit);
+    let mut l = s.ambient(scene, medium);
+    l += direct(scene, ray, &s, depth, ctx, stats);
+    bounces(scene, ray, &s, &mut l, depth, medium, opts, ctx, stats);
     if let Some(c) = medium {
         l *= (-c * hit.t).exp();
     }
     l
 }
 
-/// Blinn-Phong lighting from every light that `origin` (the shading point, already offset along
-/// `n`) sees.
+/// Adds to `l` what the surface reflects and refracts from further rays, below
+/// `MaxRecursionDepth` bounces.
 #[allow(clippy::too_many_arguments)]
-fn direct(
+#[inline]
+fn bounces(
     scene: &Scene,
     ray: &Ray,
-    m: &Material,
-    origin: Vec3,
-    n: Vec3,
-    wo: Vec3,
+    s: &Surface,
+    l: &mut Vec3,
     depth: u32,
+    medium: Option<Vec3>,
+    opts: &Options,
     ctx: &SampleCtx,
     stats: &mut RayStats,
-) -> Vec3 {
+) {
+    if depth >= scene.settings.max_recursion_depth {
+        return;
+    }
+    let (m, ns, ng, wo) = (s.m, s.ns, s.ng, s.wo);
+    let eps = scene.settings.shadow_epsilon;
+    let above = s.it.p + ng * eps;
+    let reflected = || {
+        let d = perturb(reflect(ray.d, ns).normalize(), m.roughness, ctx.get(depth, GLOSSY_REFLECTION));
+        ray.spawn(above, d)
+    };
+    match m.kind {
+        MaterialKind::Plain => {}
+        MaterialKind::Mirror => {
+            *l += m.mirror * trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats);
+        }
+        MaterialKind::Conductor { eta, k } => {
+            let fr = fresnel::conductor(ns.dot(wo), eta, k);
+            *l += m.mirror * fr * trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats);
+        }
+        MaterialKind::Dielectric { eta, absorption } => {
+            let (n1, n2) = if s.front { (1.0, eta) } else { (eta, 1.0) };
+            let cos_i = ns.dot(wo).max(0.0);
+            match fresnel::dielectric(cos_i, n1, n2) {
+                Some((fr, cos_t)) => {
+                    let ratio = n1 / n2;
+                    let t_dir = (ray.d * ratio + ns * (ratio * cos_i - cos_t)).normalize();
+                    let t_dir = perturb(t_dir, m.roughness, ctx.get(depth, GLOSSY_REFRACTION));
+                    let refracted = ray.spawn(s.it.p - ng * eps, t_dir);
+                    // Entering the object puts the ray in its medium; leaving puts it in air.
+                    let inner = if s.front { Some(absorption) } else { None };
+                    *l += fr * trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats);
+                    *l += (1.0 - fr) * trace(scene, &refracted, depth + 1, inner, opts, ctx, stats);
+                }
+                None => *l += trace(scene, &reflected(), depth + 1, medium, opts, ctx, stats),
+            }
+        }
+    }
+}
+
+/// Radiance arriving along each active camera ray of a packet (what [`camera_ray`] gives each,
+/// bit for bit): the packet is intersected at once, and so are its shadow rays towards each
+/// light; reflection and refraction continue lane by lane.
+pub fn camera_packet(
+    scene: &Scene,
+    p: &RayPacket,
+    opts: &Options,
+    ctx: &[SampleCtx; LANES],
+    stats: &mut RayStats,
+) -> [Vec3; LANES] {
+    stats.rays += p.active.count_ones() as u64;
+    let hits = scene.intersect_packet(p, opts.cull_backfaces);
+    let mut out = [Vec3::ZERO; LANES];
+    let mut surfaces: [Option<Surface>; LANES] = [const { None }; LANES];
+    let mut lit = 0u32;
+    for i in lanes(p.active) {
+        match &hits[i] {
+            None => out[i] = scene.settings.background,
+            Some(h) => {
+                let s = Surface::new(scene, &p.rays[i], h);
+                out[i] = s.ambient(scene, None);
+                lit |= (s.lit() as u32) << i;
+                surfaces[i] = Some(s);
+            }
+        }
+    }
+    let eps = scene.settings.shadow_epsilon;
+    let mut direct = [Vec3::ZERO; LANES];
+    for (li, light) in scene.lights.iter().enumerate() {
+        let (mut rays, mut dist, mut e) = ([p.rays[0]; LANES], [0.0; LANES], [Vec3::ZERO; LANES]);
+        let mut mask = 0u32;
+        for i in lanes(lit) {
+            let Some(s) = &surfaces[i] else { continue };
+            let n = s.light_normal();
+            let origin = s.it.p + n * eps;
+            if let Some(ls) = light_sample(light, li, &p.rays[i], origin, n, 0, &ctx[i]) {
+                (rays[i], dist[i], e[i]) = (ls.ray, ls.dist, ls.e);
+                mask |= 1 << i;
+            }
+        }
+        if mask == 0 {
+            continue;
+        }
+        stats.shadow_rays += mask.count_ones() as u64;
+        let blocked = scene.occluded_packet(&RayPacket::new(&rays, mask), &dist);
+        for i in lanes(mask & !blocked) {
+            if let Some(s) = &surfaces[i] {
+                direct[i] += s.m.blinn_phong(s.light_normal(), s.wo, rays[i].d, e[i]);
+            }
+        }
+    }
+    for i in lanes(p.active) {
+        if let Some(s) = &surfaces[i] {
+            out[i] += direct[i];
+            bounces(scene, &p.rays[i], s, &mut out[i], 0, None, opts, &ctx[i], stats);
+        }
+    }
+    out
+}
+
+/// Blinn-Phong lighting from every light that the surface sees (its shadow rays leave
+/// `ShadowRayEpsilon` off it along [`Surface::light_normal`]).
+fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, stats: &mut RayStats) -> Vec3 {
     let mut l = Vec3::ZERO;
-    // Mirrors and glass usually reflect no light directly (zero diffuse and specular): their
-    // shadow rays would only ever be multiplied by zero.
-    if m.diffuse == Vec3::ZERO && m.specular == Vec3::ZERO {
+    if !s.lit() {
         return l;
     }
+    let n = s.light_normal();
+    let origin = s.it.p + n * scene.settings.shadow_epsilon;
     for (i, light) in scene.lights.iter().enumerate() {
-        let target = match light {
-            Light::Point { position, .. } => *position,
-            Light::Area(a) => a.point(ctx.get(depth, FIRST_LIGHT + i as u32)),
-        };
-        let to = target - origin;
-        let d2 = to.length_squared();
-        let dist = d2.sqrt();
-        let wi = to / dist;
-        if n.dot(wi) <= 0.0 || !wi.is_finite() {
-            continue;
-        }
+        let Some(ls) = light_sample(light, i, ray, origin, n, depth, ctx) else { continue };
         stats.shadow_rays += 1;
-        if scene.occluded(&ray.spawn(origin, wi), dist) {
-            continue;
+        if !scene.occluded(&ls.ray, ls.dist) {
+            l += s.m.blinn_phong(n, s.wo, ls.ray.d, ls.e);
         }
-        let e = match light {
-            Light::Point { intensity, .. } => *intensity / d2,
-            Light::Area(a) => a.contribution(wi, d2),
-        };
-        l += m.blinn_phong(n, wo, wi, e);
     }
     l
+}
+
+/// A shadow ray towards one light (its direction is the unit `w_i`), and the light's
+/// irradiance-like factor `E` at the surface if nothing blocks it.
+struct LightSample {
+    ray: Ray,
+    dist: f32,
+    e: Vec3,
+}
+
+/// The sample of light `light` (number `index` of the scene) seen from `origin` on a surface
+/// with normal `n`; `None` when the light is behind the surface.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn light_sample(
+    light: &Light,
+    index: usize,
+    ray: &Ray,
+    origin: Vec3,
+    n: Vec3,
+    depth: u32,
+    ctx: &SampleCtx,
+) -> Option<LightSample> {
+    let target = match light {
+        Light::Point { position, .. } => *position,
+        Light::Area(a) => a.point(ctx.get(depth, FIRST_LIGHT + index as u32)),
+    };
+    let to = target - origin;
+    let d2 = to.length_squared();
+    let dist = d2.sqrt();
+    let wi = to / dist;
+    if n.dot(wi) <= 0.0 || !wi.is_finite() {
+        return None;
+    }
+    let e = match light {
+        Light::Point { intensity, .. } => *intensity / d2,
+        Light::Area(a) => a.contribution(wi, d2),
+    };
+    Some(LightSample { ray: ray.spawn(origin, wi), dist, e })
 }

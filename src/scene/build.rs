@@ -501,6 +501,53 @@ mod tests {
     }
 
     #[test]
+    fn packets_get_what_single_rays_get() {
+        use crate::geometry::packet::{LANES, RayPacket};
+        use crate::geometry::plane::Plane;
+        let mut r = Lcg(99);
+        for round in 0..4 {
+            let mut desc = random_scene(&mut r);
+            if round % 2 == 0 {
+                // Without ellipsoids the scene merges into one mesh: the packet traversal.
+                desc.spheres.retain(|s| s.material % 2 == 0);
+                desc.planes.push(Plane { point: Vec3::new(0.0, -3.0, 0.0), normal: Vec3::Y, material: 7 });
+            }
+            let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
+            assert_eq!(scene.objects.len() == 1, round % 2 == 0);
+            let mut hits = 0;
+            for k in 0..300 {
+                // Nearly parallel rays from nearby origins (a pixel's samples), or any rays.
+                let (o, aim) = (r.v(40.0), r.v(10.0));
+                let spread = if k % 3 == 0 { 30.0 } else { 0.3 };
+                let rays: Vec<Ray> = (0..LANES)
+                    .map(|_| {
+                        let o = o + r.v(spread * 0.1);
+                        Ray::new(o, (aim + r.v(spread) - o).normalize())
+                    })
+                    .collect();
+                let active = if k % 5 == 0 { 0b1011_0110 } else { 0xff };
+                let p = RayPacket::new(&rays, active);
+                for cull in [false, true] {
+                    let got = scene.intersect_packet(&p, cull);
+                    for (i, ray) in rays.iter().enumerate() {
+                        let want =
+                            if active & (1 << i) != 0 { scene.intersect(ray, f32::INFINITY, cull) } else { None };
+                        assert_eq!(got[i], want, "round {round}, packet {k}, lane {i}");
+                        hits += want.is_some() as usize;
+                    }
+                }
+                let tmax: [f32; LANES] = std::array::from_fn(|_| r.f() * 60.0);
+                let blocked = scene.occluded_packet(&p, &tmax);
+                for (i, ray) in rays.iter().enumerate() {
+                    let want = active & (1 << i) != 0 && scene.occluded(ray, tmax[i]);
+                    assert_eq!(blocked & (1 << i) != 0, want, "round {round}, packet {k}, lane {i}");
+                }
+            }
+            assert!(hits > 500, "{hits}");
+        }
+    }
+
+    #[test]
     fn similarities_are_recognised() {
         let rot = xf::rotation(33.0, [1.0, 2.0, 3.0]);
         let k = |m: DMat4| similarity_scale(&m);

@@ -5,6 +5,7 @@ pub mod build;
 pub mod desc;
 pub mod json;
 pub mod load;
+pub mod packet;
 pub mod ply;
 pub mod tree;
 

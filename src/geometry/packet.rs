@@ -1,0 +1,262 @@
+//! Packets of rays traced together: eight rays in structure-of-arrays form, so that one SIMD
+//! operation advances all of them. The camera samples of a pixel (and of its neighbours) are
+//! nearly parallel and visit the same BVH nodes, so a packet pays for each node, each
+//! triangle and each per-ray setup once instead of eight times.
+//!
+//! Every lane computes exactly what the single-ray code computes for its ray, operation for
+//! operation, so that a packet's hits are bit-for-bit those of the single rays.
+
+use super::Ray;
+use glam::{BVec4A, Vec3, Vec4};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+/// Rays in a packet.
+pub const LANES: usize = 8;
+
+/// Eight `f32` lanes (two SSE registers).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct F8(pub Vec4, pub Vec4);
+
+/// A lane mask of an [`F8`] comparison.
+#[derive(Debug, Clone, Copy)]
+pub struct M8(BVec4A, BVec4A);
+
+impl F8 {
+    pub const ZERO: F8 = F8(Vec4::ZERO, Vec4::ZERO);
+
+    #[inline(always)]
+    pub fn splat(v: f32) -> F8 {
+        F8(Vec4::splat(v), Vec4::splat(v))
+    }
+
+    #[inline(always)]
+    pub fn from_array(a: [f32; LANES]) -> F8 {
+        F8(Vec4::new(a[0], a[1], a[2], a[3]), Vec4::new(a[4], a[5], a[6], a[7]))
+    }
+
+    #[inline(always)]
+    pub fn to_array(self) -> [f32; LANES] {
+        let (a, b) = (self.0.to_array(), self.1.to_array());
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    }
+
+    #[inline(always)]
+    pub fn min(self, o: F8) -> F8 {
+        F8(self.0.min(o.0), self.1.min(o.1))
+    }
+
+    #[inline(always)]
+    pub fn max(self, o: F8) -> F8 {
+        F8(self.0.max(o.0), self.1.max(o.1))
+    }
+
+    #[inline(always)]
+    pub fn abs(self) -> F8 {
+        F8(self.0.abs(), self.1.abs())
+    }
+
+    #[inline(always)]
+    pub fn lt(self, o: F8) -> M8 {
+        M8(self.0.cmplt(o.0), self.1.cmplt(o.1))
+    }
+
+    #[inline(always)]
+    pub fn le(self, o: F8) -> M8 {
+        M8(self.0.cmple(o.0), self.1.cmple(o.1))
+    }
+
+    #[inline(always)]
+    pub fn gt(self, o: F8) -> M8 {
+        M8(self.0.cmpgt(o.0), self.1.cmpgt(o.1))
+    }
+
+    #[inline(always)]
+    pub fn ge(self, o: F8) -> M8 {
+        M8(self.0.cmpge(o.0), self.1.cmpge(o.1))
+    }
+
+    #[inline(always)]
+    pub fn ne(self, o: F8) -> M8 {
+        M8(self.0.cmpne(o.0), self.1.cmpne(o.1))
+    }
+
+    /// `a` where `m` holds, else `b`.
+    #[inline(always)]
+    pub fn select(m: M8, a: F8, b: F8) -> F8 {
+        F8(Vec4::select(m.0, a.0, b.0), Vec4::select(m.1, a.1, b.1))
+    }
+}
+
+impl M8 {
+    /// Bit `i` set for lane `i`.
+    #[inline(always)]
+    pub fn bits(self) -> u32 {
+        self.0.bitmask() | (self.1.bitmask() << 4)
+    }
+
+    /// The lanes whose bit is set in `bits`.
+    #[inline(always)]
+    pub fn from_bits(bits: u32) -> M8 {
+        let lane = |i: u32| bits & (1 << i) != 0;
+        M8(BVec4A::new(lane(0), lane(1), lane(2), lane(3)), BVec4A::new(lane(4), lane(5), lane(6), lane(7)))
+    }
+}
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, o: F8) -> F8 {
+                F8(self.0 $op o.0, self.1 $op o.1)
+            }
+        }
+    };
+}
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+lanewise!(Div, div, /);
+
+impl BitAnd for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn bitand(self, o: M8) -> M8 {
+        M8(self.0 & o.0, self.1 & o.1)
+    }
+}
+
+impl BitOr for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn bitor(self, o: M8) -> M8 {
+        M8(self.0 | o.0, self.1 | o.1)
+    }
+}
+
+impl Not for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn not(self) -> M8 {
+        M8(!self.0, !self.1)
+    }
+}
+
+/// Three [`F8`]s: a point or vector per lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct V8(pub [F8; 3]);
+
+impl V8 {
+    #[inline(always)]
+    pub fn splat(v: Vec3) -> V8 {
+        V8([F8::splat(v.x), F8::splat(v.y), F8::splat(v.z)])
+    }
+
+    /// The same operations, in the same order, as glam's scalar `Vec3::cross`.
+    #[inline(always)]
+    pub fn cross(&self, b: &V8) -> V8 {
+        let a = &self.0;
+        let b = &b.0;
+        V8([a[1] * b[2] - b[1] * a[2], a[2] * b[0] - b[2] * a[0], a[0] * b[1] - b[0] * a[1]])
+    }
+
+    /// As glam's scalar `Vec3::dot`.
+    #[inline(always)]
+    pub fn dot(&self, b: &V8) -> F8 {
+        let (a, b) = (&self.0, &b.0);
+        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    }
+
+    #[inline(always)]
+    pub fn sub(&self, b: &V8) -> V8 {
+        V8([self.0[0] - b.0[0], self.0[1] - b.0[1], self.0[2] - b.0[2]])
+    }
+}
+
+/// Up to eight rays; lanes past `len` (and lanes whose bit is clear in `active`) are not traced.
+#[derive(Debug, Clone, Copy)]
+pub struct RayPacket {
+    pub rays: [Ray; LANES],
+    /// Lanes in use (bit `i` for lane `i`).
+    pub active: u32,
+    /// Origins and directions, lane by lane.
+    pub o: V8,
+    pub d: V8,
+}
+
+impl RayPacket {
+    /// A packet of `rays` (at most [`LANES`]) with the lanes in `active` in use.
+    pub fn new(rays: &[Ray], active: u32) -> RayPacket {
+        assert!(rays.len() <= LANES);
+        let mut all = [Ray::new(Vec3::ZERO, Vec3::Z); LANES];
+        all[..rays.len()].copy_from_slice(rays);
+        let lanes = |f: &dyn Fn(&Ray) -> f32| F8::from_array(all.map(|r| f(&r)));
+        let o = V8([lanes(&|r| r.o.x), lanes(&|r| r.o.y), lanes(&|r| r.o.z)]);
+        let d = V8([lanes(&|r| r.d.x), lanes(&|r| r.d.y), lanes(&|r| r.d.z)]);
+        RayPacket { rays: all, active: active & ((1 << rays.len()) - 1), o, d }
+    }
+
+    /// Lanes whose origin and direction are finite: a NaN ray meets nothing, as a single ray's
+    /// traversal decides.
+    #[inline]
+    pub fn finite(&self) -> u32 {
+        let inf = F8::splat(f32::INFINITY);
+        let mut m = self.o.0[0].abs().lt(inf);
+        for a in 0..3 {
+            m = m & self.o.0[a].abs().lt(inf) & self.d.0[a].abs().lt(inf);
+        }
+        m.bits() & self.active
+    }
+}
+
+/// The closest hits of a packet's lanes: lane `i` hit when bit `i` of `mask` is set, at
+/// `t[i]`, in `slot[i]` with barycentrics `u[i]`, `v[i]` (what a single ray's hit holds).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PacketHits {
+    pub mask: u32,
+    pub t: [f32; LANES],
+    pub slot: [u32; LANES],
+    pub u: [f32; LANES],
+    pub v: [f32; LANES],
+}
+
+impl PacketHits {
+    pub const NONE: PacketHits =
+        PacketHits { mask: 0, t: [f32::INFINITY; LANES], slot: [0; LANES], u: [0.0; LANES], v: [0.0; LANES] };
+}
+
+/// Iterates over the set bits of a lane mask, lowest first.
+#[inline(always)]
+pub fn lanes(mut mask: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            i
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_round_trip_and_masks_match_bits() {
+        let a = F8::from_array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        assert_eq!(a.to_array(), [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        assert_eq!(a.lt(F8::splat(2.5)).bits(), 0b0000_0111);
+        assert_eq!(M8::from_bits(0b1010_0101).bits(), 0b1010_0101);
+        assert_eq!(lanes(0b1010_0101).collect::<Vec<_>>(), vec![0, 2, 5, 7]);
+        let s = F8::select(M8::from_bits(0b1111_0000), a, F8::ZERO);
+        assert_eq!(s.to_array(), [0.0, 0.0, 0.0, 0.0, 4.0, 5.0, 6.0, 7.0]);
+    }
+
+    #[test]
+    fn non_finite_lanes_are_not_traced() {
+        let good = Ray::new(Vec3::ZERO, Vec3::Z);
+        let bad = Ray::new(Vec3::ZERO, Vec3::new(f32::NAN, 0.0, 1.0));
+        let p = RayPacket::new(&[good, bad, good], 0b111);
+        assert_eq!(p.finite(), 0b101);
+    }
+}
