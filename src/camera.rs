@@ -12,6 +12,7 @@
 //! same film point meets the plane in focus.
 
 use crate::geometry::Ray;
+use crate::geometry::packet::{F8, LANES, RayPacket, V8};
 use glam::{Vec2, Vec3};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -116,6 +117,38 @@ impl Camera {
         ray.time = time;
         ray
     }
+
+    /// [`Camera::ray_sample`] for the lanes `active` of up to eight samples at once, with the
+    /// same arithmetic lane by lane.
+    pub fn ray_packet(
+        &self,
+        film: &[Vec2; LANES],
+        lens: &[Vec2; LANES],
+        time: &[f32; LANES],
+        active: u32,
+    ) -> RayPacket {
+        let [l, r, b, t] = self.near_plane;
+        let (x, y) = (F8::from_array(film.map(|f| f.x)), F8::from_array(film.map(|f| f.y)));
+        let su = F8::splat(l) + F8::splat(r - l) * x / F8::splat(self.width as f32);
+        let sv = F8::splat(t) - F8::splat(t - b) * y / F8::splat(self.height as f32);
+        let base = -self.w * self.near_distance;
+        let axis = |k: usize| F8::splat(base[k]) + F8::splat(self.u[k]) * su + F8::splat(self.v[k]) * sv;
+        let d = V8([axis(0), axis(1), axis(2)]).normalize();
+        if self.aperture_size <= 0.0 {
+            return RayPacket::from_soa(V8::splat(self.position), d, time, active);
+        }
+        let offset = lens.map(|lens| match self.aperture {
+            Aperture::Square => (lens - Vec2::splat(0.5)) * self.aperture_size,
+            Aperture::Disk => concentric_disk(lens) * (0.5 * self.aperture_size),
+        });
+        let (ox, oy) = (F8::from_array(offset.map(|o| o.x)), F8::from_array(offset.map(|o| o.y)));
+        let origin = V8(std::array::from_fn(|k| {
+            F8::splat(self.position[k]) + F8::splat(self.u[k]) * ox + F8::splat(self.v[k]) * oy
+        }));
+        let along = d.dot(&V8::splat(-self.w)).max(F8::splat(1e-6));
+        let focus = V8::splat(self.position).add(&d.scale(F8::splat(self.focus_distance) / along));
+        RayPacket::from_soa(origin, focus.sub(&origin).normalize(), time, active)
+    }
 }
 
 /// Maps the unit square onto the unit disk, keeping strata compact (Shirley and Chiu).
@@ -198,6 +231,21 @@ mod tests {
         // Disk samples stay within the disk.
         for (a, b) in [(0.0, 0.0), (0.99, 0.5), (0.3, 0.999)] {
             assert!(concentric_disk(Vec2::new(a, b)).length() <= 1.0 + 1e-6);
+        }
+    }
+
+    #[test]
+    fn packets_of_camera_rays_are_the_single_rays_bit_for_bit() {
+        let mut c = cam(false);
+        let film: [Vec2; LANES] = std::array::from_fn(|i| Vec2::new(3.7 * i as f32 + 0.25, 49.9 - 6.1 * i as f32));
+        let lens: [Vec2; LANES] = std::array::from_fn(|i| Vec2::new(i as f32 / 8.0, 0.99 - i as f32 / 9.0));
+        let time: [f32; LANES] = std::array::from_fn(|i| i as f32 / 10.0);
+        for (size, aperture) in [(0.0, Aperture::Square), (0.5, Aperture::Square), (0.5, Aperture::Disk)] {
+            (c.aperture_size, c.aperture, c.focus_distance) = (size, aperture, 7.0);
+            let p = c.ray_packet(&film, &lens, &time, 0xff);
+            for i in 0..LANES {
+                assert_eq!(p.rays[i], c.ray_sample(film[i], lens[i], time[i]), "{size} {aperture:?} lane {i}");
+            }
         }
     }
 

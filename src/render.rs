@@ -5,8 +5,8 @@
 //! tiles finish in. One sample per pixel goes through the pixel centre (the course's HW1 and HW2
 //! model); more are placed by the sampler and reconstructed with the pixel filter.
 
-use crate::geometry::Ray;
-use crate::geometry::packet::{LANES, RayPacket};
+use crate::camera::Camera;
+use crate::geometry::packet::LANES;
 use crate::image::{RgbImage, to_u8};
 use crate::integrator::whitted::{Options, SampleCtx};
 use crate::integrator::{RayStats, whitted};
@@ -132,16 +132,16 @@ pub fn render_with(
                             let time = if moving { sampler.get_1d_keyed(pixel_key, s, Dim::TIME) } else { 0.0 };
                             (Vec2::new(x as f32, y as f32) + p, lens, time)
                         };
-                        batch.push(cam.ray_sample(film_pos, lens, time), ctx, (x, y), film_pos);
+                        batch.push(ctx, (x, y), film_pos, lens, time);
                         if batch.len == LANES {
-                            batch.flush(scene, &opts.integrator, &mut stats, &mut |xy, pos, c| {
+                            batch.flush(scene, cam, &opts.integrator, &mut stats, &mut |xy, pos, c| {
                                 add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin)
                             });
                         }
                     }
                 }
             }
-            batch.flush(scene, &opts.integrator, &mut stats, &mut |xy, pos, c| {
+            batch.flush(scene, cam, &opts.integrator, &mut stats, &mut |xy, pos, c| {
                 add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin)
             });
             progress(((x1 - x0) * (y1 - y0)) as u64);
@@ -161,28 +161,31 @@ pub fn render_with(
 /// Camera samples waiting to be traced as one packet.
 struct Batch<'a> {
     len: usize,
-    rays: [Ray; LANES],
     ctx: [Option<SampleCtx<'a>>; LANES],
     pixel: [(u32, u32); LANES],
     film_pos: [Vec2; LANES],
+    lens: [Vec2; LANES],
+    time: [f32; LANES],
 }
 
 impl Default for Batch<'_> {
     fn default() -> Self {
         Batch {
             len: 0,
-            rays: [Ray::new(Vec3::ZERO, Vec3::Z); LANES],
             ctx: [None; LANES],
             pixel: [(0, 0); LANES],
             film_pos: [Vec2::ZERO; LANES],
+            lens: [Vec2::ZERO; LANES],
+            time: [0.0; LANES],
         }
     }
 }
 
 impl<'a> Batch<'a> {
-    fn push(&mut self, ray: Ray, ctx: SampleCtx<'a>, pixel: (u32, u32), film_pos: Vec2) {
+    fn push(&mut self, ctx: SampleCtx<'a>, pixel: (u32, u32), film_pos: Vec2, lens: Vec2, time: f32) {
         let i = self.len;
-        (self.rays[i], self.ctx[i], self.pixel[i], self.film_pos[i]) = (ray, Some(ctx), pixel, film_pos);
+        (self.ctx[i], self.pixel[i], self.film_pos[i], self.lens[i], self.time[i]) =
+            (Some(ctx), pixel, film_pos, lens, time);
         self.len += 1;
     }
 
@@ -191,6 +194,7 @@ impl<'a> Batch<'a> {
     fn flush(
         &mut self,
         scene: &Scene,
+        cam: &Camera,
         opts: &Options,
         stats: &mut RayStats,
         add: &mut impl FnMut((u32, u32), Vec2, Vec3),
@@ -201,7 +205,7 @@ impl<'a> Batch<'a> {
         }
         let Some(first) = self.ctx[0] else { return };
         let ctx = self.ctx.map(|c| c.unwrap_or(first));
-        let packet = RayPacket::new(&self.rays[..n], (1 << n) - 1);
+        let packet = cam.ray_packet(&self.film_pos, &self.lens, &self.time, (1 << n) - 1);
         let colours = whitted::camera_packet(scene, &packet, opts, &ctx, stats);
         for (i, mut c) in colours.into_iter().enumerate().take(n) {
             if !c.is_finite() {

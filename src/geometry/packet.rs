@@ -56,6 +56,11 @@ impl F8 {
     }
 
     #[inline(always)]
+    pub fn sqrt(self) -> F8 {
+        F8(self.0.sqrt(), self.1.sqrt())
+    }
+
+    #[inline(always)]
     pub fn lt(self, o: F8) -> M8 {
         M8(self.0.cmplt(o.0), self.1.cmplt(o.1))
     }
@@ -171,6 +176,48 @@ impl V8 {
     pub fn sub(&self, b: &V8) -> V8 {
         V8([self.0[0] - b.0[0], self.0[1] - b.0[1], self.0[2] - b.0[2]])
     }
+
+    #[inline(always)]
+    pub fn add(&self, b: &V8) -> V8 {
+        V8([self.0[0] + b.0[0], self.0[1] + b.0[1], self.0[2] + b.0[2]])
+    }
+
+    /// Every component times the lane's `k`.
+    #[inline(always)]
+    pub fn scale(&self, k: F8) -> V8 {
+        V8(self.0.map(|c| c * k))
+    }
+
+    /// Every component divided by the lane's `k` (as glam's `Vec3 / f32`).
+    #[inline(always)]
+    pub fn div(&self, k: F8) -> V8 {
+        V8(self.0.map(|c| c / k))
+    }
+
+    /// As glam's `Vec3::normalize`: times the reciprocal of the length.
+    #[inline(always)]
+    pub fn normalize(&self) -> V8 {
+        let recip = F8::splat(1.0) / self.dot(self).sqrt();
+        self.scale(recip)
+    }
+
+    /// The lanes whose three components are finite.
+    #[inline(always)]
+    pub fn finite(&self) -> M8 {
+        let inf = F8::splat(f32::INFINITY);
+        self.0[0].abs().lt(inf) & self.0[1].abs().lt(inf) & self.0[2].abs().lt(inf)
+    }
+
+    #[inline(always)]
+    pub fn from_lanes(v: &[Vec3; LANES]) -> V8 {
+        V8([F8::from_array(v.map(|v| v.x)), F8::from_array(v.map(|v| v.y)), F8::from_array(v.map(|v| v.z))])
+    }
+
+    #[inline(always)]
+    pub fn to_lanes(&self) -> [Vec3; LANES] {
+        let [x, y, z] = self.0.map(F8::to_array);
+        std::array::from_fn(|i| Vec3::new(x[i], y[i], z[i]))
+    }
 }
 
 /// Up to eight rays; lanes past `len` (and lanes whose bit is clear in `active`) are not traced.
@@ -190,10 +237,17 @@ impl RayPacket {
         assert!(rays.len() <= LANES);
         let mut all = [Ray::new(Vec3::ZERO, Vec3::Z); LANES];
         all[..rays.len()].copy_from_slice(rays);
-        let lanes = |f: &dyn Fn(&Ray) -> f32| F8::from_array(all.map(|r| f(&r)));
-        let o = V8([lanes(&|r| r.o.x), lanes(&|r| r.o.y), lanes(&|r| r.o.z)]);
-        let d = V8([lanes(&|r| r.d.x), lanes(&|r| r.d.y), lanes(&|r| r.d.z)]);
+        let o = V8::from_lanes(&all.map(|r| r.o));
+        let d = V8::from_lanes(&all.map(|r| r.d));
         RayPacket { rays: all, active: active & ((1 << rays.len()) - 1), o, d }
+    }
+
+    /// The packet of rays from `o` along `d` (lane by lane) at the moments `time`.
+    #[inline]
+    pub fn from_soa(o: V8, d: V8, time: &[f32; LANES], active: u32) -> RayPacket {
+        let (ol, dl) = (o.to_lanes(), d.to_lanes());
+        let rays = std::array::from_fn(|i| Ray { o: ol[i], d: dl[i], time: time[i] });
+        RayPacket { rays, active, o, d }
     }
 
     /// Lanes whose origin and direction are finite: a NaN ray meets nothing, as a single ray's

@@ -13,7 +13,7 @@
 
 use super::RayStats;
 use crate::geometry::Ray;
-use crate::geometry::packet::{LANES, RayPacket, lanes};
+use crate::geometry::packet::{F8, LANES, RayPacket, V8, lanes};
 use crate::light::Light;
 use crate::material::{Material, MaterialKind, fresnel};
 use crate::sampling::{Dim, Sampler};
@@ -229,28 +229,42 @@ pub fn camera_packet(
             }
         }
     }
+    // Direct light, a light at a time for every lane: the shadow rays' directions and lengths
+    // are computed for all lanes at once (the single-ray arithmetic, lane by lane).
     let eps = scene.settings.shadow_epsilon;
     let mut direct = [Vec3::ZERO; LANES];
     for (li, light) in scene.lights.iter().enumerate() {
-        let (mut rays, mut dist, mut e) = ([p.rays[0]; LANES], [0.0; LANES], [Vec3::ZERO; LANES]);
+        let (mut origin, mut normal, mut target) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
+        let mut time = [0.0; LANES];
         let mut mask = 0u32;
         for i in lanes(lit) {
             let Some(s) = &surfaces[i] else { continue };
             let n = s.light_normal();
-            let origin = s.it.p + n * eps;
-            if let Some(ls) = light_sample(light, li, &p.rays[i], origin, n, 0, &ctx[i]) {
-                (rays[i], dist[i], e[i]) = (ls.ray, ls.dist, ls.e);
-                mask |= 1 << i;
-            }
+            (normal[i], origin[i]) = (n, s.it.p + n * eps);
+            target[i] = light_target(light, li, 0, &ctx[i]);
+            time[i] = p.rays[i].time;
+            mask |= 1 << i;
         }
         if mask == 0 {
             continue;
         }
+        let o = V8::from_lanes(&origin);
+        let to = V8::from_lanes(&target).sub(&o);
+        let d2 = to.dot(&to);
+        let dist = d2.sqrt();
+        let wi = to.div(dist);
+        let mask = (!V8::from_lanes(&normal).dot(&wi).le(F8::ZERO) & wi.finite()).bits() & mask;
+        if mask == 0 {
+            continue;
+        }
         stats.shadow_rays += mask.count_ones() as u64;
-        let blocked = scene.occluded_packet(&RayPacket::new(&rays, mask), &dist);
+        let shadow = RayPacket::from_soa(o, wi, &time, mask);
+        let blocked = scene.occluded_packet(&shadow, &dist.to_array());
+        let d2 = d2.to_array();
         for i in lanes(mask & !blocked) {
             if let Some(s) = &surfaces[i] {
-                direct[i] += s.m.blinn_phong(s.light_normal(), s.wo, rays[i].d, e[i]);
+                let wi = shadow.rays[i].d;
+                direct[i] += s.m.blinn_phong(normal[i], s.wo, wi, light_e(light, wi, d2[i]));
             }
         }
     }
@@ -282,6 +296,26 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     l
 }
 
+/// The point of light `light` (number `index` of the scene) that a shading point at bounce
+/// `depth` aims its shadow ray at.
+#[inline]
+fn light_target(light: &Light, index: usize, depth: u32, ctx: &SampleCtx) -> Vec3 {
+    match light {
+        Light::Point { position, .. } => *position,
+        Light::Area(a) => a.point(ctx.get(depth, FIRST_LIGHT + index as u32)),
+    }
+}
+
+/// What a light gives a point at squared distance `d2` that sees it along the unit `wi`:
+/// `I / d^2` for point lights, `L * A * |n_l . w_i| / d^2` for area lights.
+#[inline]
+fn light_e(light: &Light, wi: Vec3, d2: f32) -> Vec3 {
+    match light {
+        Light::Point { intensity, .. } => *intensity / d2,
+        Light::Area(a) => a.contribution(wi, d2),
+    }
+}
+
 /// A shadow ray towards one light (its direction is the unit `w_i`), and the light's
 /// irradiance-like factor `E` at the surface if nothing blocks it.
 struct LightSample {
@@ -303,20 +337,13 @@ fn light_sample(
     depth: u32,
     ctx: &SampleCtx,
 ) -> Option<LightSample> {
-    let target = match light {
-        Light::Point { position, .. } => *position,
-        Light::Area(a) => a.point(ctx.get(depth, FIRST_LIGHT + index as u32)),
-    };
-    let to = target - origin;
+    let to = light_target(light, index, depth, ctx) - origin;
     let d2 = to.length_squared();
     let dist = d2.sqrt();
     let wi = to / dist;
     if n.dot(wi) <= 0.0 || !wi.is_finite() {
         return None;
     }
-    let e = match light {
-        Light::Point { intensity, .. } => *intensity / d2,
-        Light::Area(a) => a.contribution(wi, d2),
-    };
+    let e = light_e(light, wi, d2);
     Some(LightSample { ray: ray.spawn(origin, wi), dist, e })
 }
