@@ -113,37 +113,20 @@ pub fn render_with(
             let mut stats = RayStats::default();
             // Camera samples go in packets of eight, in pixel then sample order: a pixel's
             // samples (or, at one sample per pixel, neighbouring pixels) travel together.
-            let mut batch = Batch::default();
+            let mut batch = Batch::new(&sampler, thin_lens, moving);
+            let mut add = |xy, pos, c| add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin);
             for y in y0..y1 {
                 for x in x0..x1 {
                     let pixel_key = sampler.pixel_key(y * w + x);
                     for s in 0..spp {
-                        let ctx = SampleCtx { sampler: &sampler, pixel_key, index: s };
-                        let (film_pos, lens, time) = if spp == 1 {
-                            (Vec2::new(x as f32 + 0.5, y as f32 + 0.5), Vec2::splat(0.5), 0.0)
-                        } else {
-                            let p = sampler.get_2d_keyed(pixel_key, s, Dim::PIXEL);
-                            // Only draw the dimensions the scene uses (each draw costs ~15 ns).
-                            let lens = if thin_lens {
-                                sampler.get_2d_keyed(pixel_key, s, Dim::LENS)
-                            } else {
-                                Vec2::splat(0.5)
-                            };
-                            let time = if moving { sampler.get_1d_keyed(pixel_key, s, Dim::TIME) } else { 0.0 };
-                            (Vec2::new(x as f32, y as f32) + p, lens, time)
-                        };
-                        batch.push(ctx, (x, y), film_pos, lens, time);
+                        batch.push(SampleCtx { sampler: &sampler, pixel_key, index: s }, (x, y));
                         if batch.len == LANES {
-                            batch.flush(scene, cam, &opts.integrator, &mut stats, &mut |xy, pos, c| {
-                                add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin)
-                            });
+                            batch.flush(scene, cam, &opts.integrator, &mut stats, &mut add);
                         }
                     }
                 }
             }
-            batch.flush(scene, cam, &opts.integrator, &mut stats, &mut |xy, pos, c| {
-                add_sample(&mut buf, xy, pos, c, own_pixel_box, &filter, margin)
-            });
+            batch.flush(scene, cam, &opts.integrator, &mut stats, &mut add);
             progress(((x1 - x0) * (y1 - y0)) as u64);
             (buf, stats)
         })
@@ -160,33 +143,43 @@ pub fn render_with(
 
 /// Camera samples waiting to be traced as one packet.
 struct Batch<'a> {
+    sampler: &'a Sampler,
+    /// Whether the camera has a lens and the scene moves: only then are lens and time drawn.
+    thin_lens: bool,
+    moving: bool,
     len: usize,
-    ctx: [Option<SampleCtx<'a>>; LANES],
+    ctx: [SampleCtx<'a>; LANES],
     pixel: [(u32, u32); LANES],
-    film_pos: [Vec2; LANES],
-    lens: [Vec2; LANES],
-    time: [f32; LANES],
-}
-
-impl Default for Batch<'_> {
-    fn default() -> Self {
-        Batch {
-            len: 0,
-            ctx: [None; LANES],
-            pixel: [(0, 0); LANES],
-            film_pos: [Vec2::ZERO; LANES],
-            lens: [Vec2::ZERO; LANES],
-            time: [0.0; LANES],
-        }
-    }
 }
 
 impl<'a> Batch<'a> {
-    fn push(&mut self, ctx: SampleCtx<'a>, pixel: (u32, u32), film_pos: Vec2, lens: Vec2, time: f32) {
-        let i = self.len;
-        (self.ctx[i], self.pixel[i], self.film_pos[i], self.lens[i], self.time[i]) =
-            (Some(ctx), pixel, film_pos, lens, time);
+    fn new(sampler: &'a Sampler, thin_lens: bool, moving: bool) -> Self {
+        let ctx = SampleCtx { sampler, pixel_key: 0, index: 0 };
+        Batch { sampler, thin_lens, moving, len: 0, ctx: [ctx; LANES], pixel: [(0, 0); LANES] }
+    }
+
+    fn push(&mut self, ctx: SampleCtx<'a>, pixel: (u32, u32)) {
+        (self.ctx[self.len], self.pixel[self.len]) = (ctx, pixel);
         self.len += 1;
+    }
+
+    /// Where on the film, the lens and in the shutter interval each waiting sample looks. One
+    /// sample per pixel goes through the pixel centre; more are placed by the sampler, drawing
+    /// only the dimensions the scene uses.
+    fn positions(&self) -> ([Vec2; LANES], [Vec2; LANES], [f32; LANES]) {
+        let pixel = self.pixel.map(|(x, y)| Vec2::new(x as f32, y as f32));
+        let centre = Vec2::splat(0.5);
+        if self.sampler.spp == 1 {
+            return (pixel.map(|p| p + centre), [centre; LANES], [0.0; LANES]);
+        }
+        let keys = self.ctx.map(|c| c.pixel_key);
+        let index = self.ctx.map(|c| c.index);
+        let draw = |dim| self.sampler.get_2d_lanes(&keys, &index, dim);
+        let p = draw(Dim::PIXEL);
+        let film = std::array::from_fn(|i| pixel[i] + p[i]);
+        let lens = if self.thin_lens { draw(Dim::LENS) } else { [centre; LANES] };
+        let time = if self.moving { draw(Dim::TIME).map(|t| t.x) } else { [0.0; LANES] };
+        (film, lens, time)
     }
 
     /// Traces the waiting samples and hands each, in the order they came, to `add(pixel,
@@ -203,16 +196,15 @@ impl<'a> Batch<'a> {
         if n == 0 {
             return;
         }
-        let Some(first) = self.ctx[0] else { return };
-        let ctx = self.ctx.map(|c| c.unwrap_or(first));
-        let packet = cam.ray_packet(&self.film_pos, &self.lens, &self.time, (1 << n) - 1);
-        let colours = whitted::camera_packet(scene, &packet, opts, &ctx, stats);
+        let (film, lens, time) = self.positions();
+        let packet = cam.ray_packet(&film, &lens, &time, (1 << n) - 1);
+        let colours = whitted::camera_packet(scene, &packet, opts, &self.ctx, stats);
         for (i, mut c) in colours.into_iter().enumerate().take(n) {
             if !c.is_finite() {
                 stats.bad_samples += 1;
                 c = Vec3::ZERO;
             }
-            add(self.pixel[i], self.film_pos[i], c);
+            add(self.pixel[i], film[i], c);
         }
     }
 }

@@ -49,6 +49,17 @@ impl SampleCtx<'_> {
     }
 }
 
+/// [`SampleCtx::get`] for eight camera samples of one sampler at once.
+#[inline]
+fn get_lanes(ctx: &[SampleCtx; LANES], depth: u32, event: u32) -> [Vec2; LANES] {
+    let sampler = ctx[0].sampler;
+    if sampler.spp == 1 {
+        return [Vec2::splat(0.5); LANES];
+    }
+    let (keys, index) = (ctx.map(|c| c.pixel_key), ctx.map(|c| c.index));
+    sampler.get_2d_lanes(&keys, &index, Dim::bounce(depth, event))
+}
+
 /// Events of one bounce, for [`Dim::bounce`]: glossy reflection, glossy refraction, then lights.
 const GLOSSY_REFLECTION: u32 = 0;
 const GLOSSY_REFRACTION: u32 = 1;
@@ -237,11 +248,18 @@ pub fn camera_packet(
         let (mut origin, mut normal, mut target) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
         let mut time = [0.0; LANES];
         let mut mask = 0u32;
+        let points = match light {
+            Light::Area(_) => get_lanes(ctx, 0, FIRST_LIGHT + li as u32),
+            Light::Point { .. } => [Vec2::ZERO; LANES],
+        };
         for i in lanes(lit) {
             let Some(s) = &surfaces[i] else { continue };
             let n = s.light_normal();
             (normal[i], origin[i]) = (n, s.it.p + n * eps);
-            target[i] = light_target(light, li, 0, &ctx[i]);
+            target[i] = match light {
+                Light::Point { position, .. } => *position,
+                Light::Area(a) => a.point(points[i]),
+            };
             time[i] = p.rays[i].time;
             mask |= 1 << i;
         }

@@ -9,6 +9,7 @@
 pub mod filter;
 pub mod hash;
 
+use crate::geometry::packet::LANES;
 use glam::Vec2;
 use hash::{hash, mix32, owen_scramble, owen_scramble_reversed, permute, unit};
 
@@ -143,6 +144,20 @@ impl Sampler {
         }
     }
 
+    /// [`Sampler::get_2d_keyed`] for eight (pixel key, sample) pairs at once: the same points,
+    /// with the integer hashing of the default kind done a lane per SIMD slot.
+    #[inline]
+    pub fn get_2d_lanes(&self, pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+        if self.kind != SamplerKind::Sobol {
+            return std::array::from_fn(|l| self.get_2d_keyed(pixel_keys[l], s[l], dim));
+        }
+        let mut key = [0u32; LANES];
+        for l in 0..LANES {
+            key[l] = mix32(pixel_keys[l] ^ dim.wrapping_mul(0x9e37_79b9));
+        }
+        sobol_2d_lanes(s, &key)
+    }
+
     /// A 1D sample (the first coordinate of a 2D one).
     #[inline]
     pub fn get_1d(&self, pixel: u32, s: u32, dim: u32) -> f32 {
@@ -169,6 +184,24 @@ fn sobol_2d(s: u32, key: u32) -> Vec2 {
     // instruction: each reversal is some fifteen operations).
     let both = (((y as u64) << 32) | x as u64).reverse_bits();
     Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
+}
+
+/// [`sobol_2d`] lane by lane, written as loops over the lanes so that they vectorise.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn sobol_2d_lanes(s: &[u32; LANES], key: &[u32; LANES]) -> [Vec2; LANES] {
+    let (mut i, mut x, mut y) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
+    for l in 0..LANES {
+        i[l] = owen_scramble(s[l], key[l]);
+    }
+    for l in 0..LANES {
+        y[l] = sobol_dim1_reversed(i[l]);
+    }
+    for l in 0..LANES {
+        x[l] = owen_scramble_reversed(i[l], mix32(key[l] ^ 0x68bc_21eb)).reverse_bits();
+        y[l] = owen_scramble_reversed(y[l], mix32(key[l] ^ 0x02e5_be93)).reverse_bits();
+    }
+    std::array::from_fn(|l| Vec2::new(to_unit(x[l]), to_unit(y[l])))
 }
 
 const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
@@ -339,6 +372,19 @@ mod tests {
     fn sobol_tables_match_the_direction_numbers() {
         for i in [0u32, 1, 2, 3, 255, 256, 1000, 0xdead_beef, u32::MAX] {
             assert_eq!(sobol_dim1_reversed(i), sobol_dim1(i).reverse_bits(), "{i}");
+        }
+    }
+
+    #[test]
+    fn lanes_give_the_single_draws() {
+        for kind in SamplerKind::ALL {
+            let s = Sampler::new(kind, 64, 3);
+            let keys: [u32; LANES] = std::array::from_fn(|l| s.pixel_key(l as u32 * 977));
+            let idx: [u32; LANES] = std::array::from_fn(|l| (l as u32 * 13) % 64);
+            let got = s.get_2d_lanes(&keys, &idx, Dim::LENS);
+            for l in 0..LANES {
+                assert_eq!(got[l], s.get_2d_keyed(keys[l], idx[l], Dim::LENS), "{kind:?} lane {l}");
+            }
         }
     }
 
