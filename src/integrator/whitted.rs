@@ -163,7 +163,7 @@ fn trace(
 /// Adds to `l` what the surface reflects and refracts from further rays, below
 /// `MaxRecursionDepth` bounces.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn bounces(
     scene: &Scene,
     ray: &Ray,
@@ -175,10 +175,10 @@ fn bounces(
     ctx: &SampleCtx,
     stats: &mut RayStats,
 ) {
-    if depth >= scene.settings.max_recursion_depth {
+    let (m, ns, ng, wo) = (s.m, s.ns, s.ng, s.wo);
+    if depth >= scene.settings.max_recursion_depth || m.kind == MaterialKind::Plain {
         return;
     }
-    let (m, ns, ng, wo) = (s.m, s.ns, s.ng, s.wo);
     let eps = scene.settings.shadow_epsilon;
     let above = s.it.p + ng * eps;
     let reflected = || {

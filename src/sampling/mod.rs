@@ -151,11 +151,12 @@ impl Sampler {
         if self.kind != SamplerKind::Sobol {
             return std::array::from_fn(|l| self.get_2d_keyed(pixel_keys[l], s[l], dim));
         }
-        let mut key = [0u32; LANES];
-        for l in 0..LANES {
-            key[l] = mix32(pixel_keys[l] ^ dim.wrapping_mul(0x9e37_79b9));
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("sse4.1") {
+            // SAFETY: the CPU has SSE4.1.
+            return unsafe { sobol_2d_lanes_sse41(pixel_keys, s, dim) };
         }
-        sobol_2d_lanes(s, &key)
+        sobol_2d_lanes(pixel_keys, s, dim)
     }
 
     /// A 1D sample (the first coordinate of a 2D one).
@@ -186,11 +187,21 @@ fn sobol_2d(s: u32, key: u32) -> Vec2 {
     Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
 }
 
-/// [`sobol_2d`] lane by lane, written as loops over the lanes so that they vectorise.
-#[inline]
+/// [`sobol_2d_lanes`] compiled for SSE4.1, which multiplies four 32-bit lanes in one instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse4.1")]
+unsafe fn sobol_2d_lanes_sse41(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+    sobol_2d_lanes(pixel_keys, s, dim)
+}
+
+/// [`Sampler::get_2d_keyed`]'s Sobol points lane by lane, written as loops over the lanes so that they vectorise.
+#[inline(always)]
 #[allow(clippy::needless_range_loop)]
-fn sobol_2d_lanes(s: &[u32; LANES], key: &[u32; LANES]) -> [Vec2; LANES] {
-    let (mut i, mut x, mut y) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
+fn sobol_2d_lanes(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+    let (mut key, mut i, mut x, mut y) = ([0u32; LANES], [0u32; LANES], [0u32; LANES], [0u32; LANES]);
+    for l in 0..LANES {
+        key[l] = mix32(pixel_keys[l] ^ dim.wrapping_mul(0x9e37_79b9));
+    }
     for l in 0..LANES {
         i[l] = owen_scramble(s[l], key[l]);
     }
