@@ -38,6 +38,10 @@ pub struct Mesh {
     pub spheres: Vec<SpherePrim>,
     /// What the BVH leaves address: packets of triangles and single spheres.
     items: Vec<Item>,
+    /// Unit geometric normals per triangle slot, kept for meshes merged from a scene's objects
+    /// (small scenes, where shading rather than traversal is the cost of a ray): a hit then
+    /// reads its normal instead of computing it (the same value, computed at build).
+    face_normals: Option<Vec<Vec3>>,
     pub bvh: Bvh,
 }
 
@@ -211,9 +215,10 @@ impl Mesh {
                 .map(|&p| if is_tri(&p) { m[p as usize] } else { spheres[p as usize - nt].material })
                 .collect()
         });
-        let tris = slot_tris.par_iter().map(|&p| tris[p as usize]).collect();
+        let tris: Vec<[u32; 3]> = slot_tris.par_iter().map(|&p| tris[p as usize]).collect();
         let spheres = slot_spheres.iter().map(|&p| spheres[p as usize - nt]).collect();
-        Mesh { positions, normals, tris, materials, spheres, items, bvh }
+        let face_normals = materials.is_some().then(|| tris.par_iter().map(|t| face_normal(&positions, t)).collect());
+        Mesh { positions, normals, tris, materials, spheres, items, bvh, face_normals }
     }
 
     /// The material of the triangle in `slot`, when the mesh carries per-triangle materials.
@@ -365,8 +370,10 @@ impl Mesh {
             let n = sphere_normal(self.spheres[slot - self.tris.len()].center, o, d, hit.t);
             return (n, n);
         }
-        let [a, b, c] = self.tris[slot].map(|i| self.positions[i as usize]);
-        let ng = TriAccel::new(a, b, c).normal().normalize();
+        let ng = match &self.face_normals {
+            Some(n) => n[slot],
+            None => face_normal(&self.positions, &self.tris[slot]),
+        };
         let ns = match &self.normals {
             Some(vn) => {
                 let [a, b, c] = self.tris[slot].map(|i| vn[i as usize]);
@@ -378,6 +385,13 @@ impl Mesh {
         };
         (ng, ns)
     }
+}
+
+/// The unit geometric normal of triangle `t` (counter-clockwise front).
+#[inline]
+fn face_normal(positions: &[Vec3], t: &[u32; 3]) -> Vec3 {
+    let [a, b, c] = t.map(|i| positions[i as usize]);
+    TriAccel::new(a, b, c).normal().normalize()
 }
 
 /// Drops triangles with out-of-range indices, zero area or non-finite vertices (and their
