@@ -1,6 +1,7 @@
 //! Runs the ray benchmark of [`glint::bench`] on one dump and prints its JSON lines, as
-//! `glint bench-rays` does: `cargo run --release --example bench_rays -- DUMP [THREADS] [REPS]`
-//! (threads 0 or absent: one per core; reps default 3).
+//! `glint bench-rays --packets` does: `cargo run --release --example bench_rays -- DUMP [THREADS]
+//! [REPS]` (threads 0 or absent: one per core; reps default 3): every set single rays, then
+//! packets of eight.
 
 use std::process::ExitCode;
 
@@ -13,7 +14,8 @@ fn main() -> ExitCode {
         eprintln!("usage: bench_rays DUMP [THREADS] [REPS]");
         return ExitCode::from(2);
     };
-    match glint::bench::run_dump(dir.as_ref(), threads, reps) {
+    use glint::bench::Mode;
+    match glint::bench::run_dump(dir.as_ref(), threads, reps, &[Mode::Single, Mode::Packet8]) {
         Ok(lines) => {
             for l in lines {
                 println!("{l}");

@@ -33,6 +33,9 @@ for path in sys.argv[1:]:
                 d[mode] = better(d.get(mode), r)
             else:
                 t = gl if side == "glint" else alt
+                # glint's packet8 lines go in their own rows.
+                if r.get("mode") == "packet8":
+                    key = (dump, key[1] + " (glint packet8)")
                 t[key] = better(t.get(key), r)
 
 has_alt = bool(alt)
@@ -52,9 +55,10 @@ for (d, s), g in gl.items():
             row += f" {a['bvh_build_s']:.3f} | {a['bvh_build_s'] / e:.2f} |" if a else " | |"
         print(row + " |")
         continue
-    e = emb[(d, s)]
+    base = s.removesuffix(" (glint packet8)")
+    e = emb[(d, base)]
     single = e["single"]["Mrays_per_s"]
-    h = hits.get((d, s), {}).get("single", {}).get("hits", "?")
+    h = hits.get((d, base), {}).get("single", {}).get("hits", "?")
     row = (f"| {d} | {s} | {single:.2f} | {e['packet8']['Mrays_per_s']:.2f} "
            f"| {g['Mrays_per_s']:.2f} | {g['Mrays_per_s'] / single:.2f} |")
     if has_alt:

@@ -11,18 +11,22 @@
 //! The mesh is built as the renderer builds a flat mesh ([`Mesh::new`], timed as `bvh_build_s`);
 //! every ray goes through [`Mesh::intersect`] (closest hit) or [`Mesh::occluded`] (any hit) with
 //! `t` in `(1e-6, inf)`, in 4096-ray chunks spread over a rayon pool of the requested size; the
-//! best of `reps` repetitions is kept. [`BenchReport::json_lines`] gives the lines the CLI prints:
+//! best of `reps` repetitions is kept. With [`Mode::Packet8`] as well, every set is traced a
+//! second time in packets of eight consecutive rays through [`Mesh::intersect_packet`] and
+//! [`Mesh::occluded_packet`], the way the renderer traces camera and shadow rays (Embree's bench
+//! reports the same two modes). [`BenchReport::json_lines`] gives the lines the CLI prints:
 //!
 //! ```text
 //! {"tris": 100000, "threads": 2, "bvh_build_s": 0.0213, "bvh_build_Mtris_per_s": 4.69}
-//! {"set": "primary_coherent", "threads": 2, "rays": 1048576, "s": 0.041234, "Mrays_per_s": 25.43, "hits": 495973}
+//! {"set": "primary_coherent", "mode": "single", "threads": 2, "rays": 1048576, "s": 0.041234, "Mrays_per_s": 25.43, "hits": 495973}
 //! ```
 //!
 //! `hits` counts rays that hit (closest hit) or are occluded (any hit), for checking against
 //! another implementation on the same dump.
 
-use crate::geometry::Tolerance;
 use crate::geometry::mesh::{Mesh, Shading};
+use crate::geometry::packet::{F8, LANES, RayPacket};
+use crate::geometry::{Ray, Tolerance};
 use crate::scene::ply::{PlyError, read_ply};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -141,10 +145,29 @@ pub struct BuildResult {
     pub bvh_build_s: f64,
 }
 
+/// How a set's rays are traced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// One ray per query.
+    Single,
+    /// Packets of eight consecutive rays of the set.
+    Packet8,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Single => "single",
+            Mode::Packet8 => "packet8",
+        }
+    }
+}
+
 /// The best time of one ray set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SetResult {
     pub set: String,
+    pub mode: Mode,
     pub occluded: bool,
     pub threads: usize,
     pub rays: usize,
@@ -178,8 +201,9 @@ impl BenchReport {
         )];
         lines.extend(self.sets.iter().map(|s| {
             format!(
-                "{{\"set\": \"{}\", \"threads\": {}, \"rays\": {}, \"s\": {:.6}, \"Mrays_per_s\": {:.2}, \"hits\": {}}}",
+                "{{\"set\": \"{}\", \"mode\": \"{}\", \"threads\": {}, \"rays\": {}, \"s\": {:.6}, \"Mrays_per_s\": {:.2}, \"hits\": {}}}",
                 json_escape(&s.set),
+                s.mode.name(),
                 s.threads,
                 s.rays,
                 s.s,
@@ -218,41 +242,61 @@ pub fn build_mesh(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, pool: &rayon::
     (mesh, BuildResult { tris, dropped, threads: pool.current_num_threads(), bvh_build_s })
 }
 
-/// Traces every ray of `set` once in `pool`; returns the number of hits.
-pub fn trace_once(mesh: &Mesh, set: &RaySet, pool: &rayon::ThreadPool) -> u64 {
+/// Traces every ray of `set` once in `pool`, in `mode`; returns the number of hits.
+pub fn trace_once(mesh: &Mesh, set: &RaySet, pool: &rayon::ThreadPool, mode: Mode) -> u64 {
     let tol = Tolerance::new(EPSILON);
     let occluded = set.occluded;
     pool.install(|| {
         set.origins
             .par_chunks(CHUNK)
             .zip(set.directions.par_chunks(CHUNK))
-            .map(|(os, ds)| {
-                let mut hits = 0u64;
-                for (&o, &d) in os.iter().zip(ds) {
-                    let hit = if occluded {
-                        mesh.occluded(o, d, f32::INFINITY, tol)
-                    } else {
-                        mesh.intersect(o, d, f32::INFINITY, tol).is_some()
-                    };
-                    hits += u64::from(hit);
-                }
-                hits
+            .map(|(os, ds)| match mode {
+                Mode::Single => os
+                    .iter()
+                    .zip(ds)
+                    .filter(|&(&o, &d)| {
+                        if occluded {
+                            mesh.occluded(o, d, f32::INFINITY, tol)
+                        } else {
+                            mesh.intersect(o, d, f32::INFINITY, tol).is_some()
+                        }
+                    })
+                    .count() as u64,
+                Mode::Packet8 => os
+                    .chunks(LANES)
+                    .zip(ds.chunks(LANES))
+                    .map(|(o8, d8)| {
+                        let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); LANES];
+                        for (r, (&o, &d)) in rays.iter_mut().zip(o8.iter().zip(d8)) {
+                            *r = Ray::new(o, d);
+                        }
+                        let p = RayPacket::new(&rays[..o8.len()], u32::MAX);
+                        let far = F8::splat(f32::INFINITY);
+                        let hit = if occluded {
+                            mesh.occluded_packet(&p, p.active, far, tol)
+                        } else {
+                            mesh.intersect_packet(&p, p.active, far, tol).mask
+                        };
+                        u64::from(hit.count_ones())
+                    })
+                    .sum(),
             })
             .sum()
     })
 }
 
-/// Traces `set` `reps` times (at least once) and keeps the best time.
-pub fn trace_set(mesh: &Mesh, set: &RaySet, pool: &rayon::ThreadPool, reps: usize) -> SetResult {
+/// Traces `set` `reps` times (at least once) in `mode` and keeps the best time.
+pub fn trace_set(mesh: &Mesh, set: &RaySet, pool: &rayon::ThreadPool, reps: usize, mode: Mode) -> SetResult {
     let mut best = f64::INFINITY;
     let mut hits = 0;
     for _ in 0..reps.max(1) {
         let start = Instant::now();
-        hits = trace_once(mesh, set, pool);
+        hits = trace_once(mesh, set, pool, mode);
         best = best.min(start.elapsed().as_secs_f64());
     }
     SetResult {
         set: set.name.clone(),
+        mode,
         occluded: set.occluded,
         threads: pool.current_num_threads(),
         rays: set.len(),
@@ -262,8 +306,8 @@ pub fn trace_set(mesh: &Mesh, set: &RaySet, pool: &rayon::ThreadPool, reps: usiz
 }
 
 /// Reads the dump in `dir`, builds the mesh and traces every set with `threads` workers (0: one
-/// per core), best of `reps`.
-pub fn bench_dump(dir: &Path, threads: usize, reps: usize) -> Result<BenchReport, BenchError> {
+/// per core), best of `reps`, in each of `modes` (one after the other per set).
+pub fn bench_dump(dir: &Path, threads: usize, reps: usize, modes: &[Mode]) -> Result<BenchReport, BenchError> {
     let ply_path = dir.join("mesh.ply");
     let ply = read_ply(&ply_path).map_err(|cause| BenchError::Ply { path: ply_path, cause: Box::new(cause) })?;
     let mut sets = Vec::new();
@@ -281,13 +325,13 @@ pub fn bench_dump(dir: &Path, threads: usize, reps: usize) -> Result<BenchReport
     pool.install(|| (0..pool.current_num_threads() * 4).into_par_iter().for_each(|_| ()));
     let positions = ply.positions.iter().map(|&p| Vec3::from_array(p)).collect();
     let (mesh, build) = build_mesh(positions, ply.triangles, &pool);
-    let sets = sets.iter().map(|s| trace_set(&mesh, s, &pool, reps)).collect();
+    let sets = sets.iter().flat_map(|s| modes.iter().map(|&m| trace_set(&mesh, s, &pool, reps, m))).collect();
     Ok(BenchReport { build, sets })
 }
 
 /// [`bench_dump`], formatted as the lines `glint bench-rays` prints.
-pub fn run_dump(dir: &Path, threads: usize, reps: usize) -> Result<Vec<String>, BenchError> {
-    Ok(bench_dump(dir, threads, reps)?.json_lines())
+pub fn run_dump(dir: &Path, threads: usize, reps: usize, modes: &[Mode]) -> Result<Vec<String>, BenchError> {
+    Ok(bench_dump(dir, threads, reps, modes)?.json_lines())
 }
 
 #[cfg(test)]
@@ -390,16 +434,28 @@ mod tests {
         for s in [&closest, &shadow] {
             std::fs::write(dir.0.join(format!("{}.bin", s.name)), s.encode()).unwrap();
         }
-        let report = bench_dump(&dir.0, 2, 2).unwrap();
+        let report = bench_dump(&dir.0, 2, 2, &[Mode::Single, Mode::Packet8]).unwrap();
         assert_eq!((report.build.tris, report.build.dropped, report.build.threads), (4, 1, 2));
-        let got: Vec<(&str, bool, usize, u64)> =
-            report.sets.iter().map(|s| (s.set.as_str(), s.occluded, s.rays, s.hits)).collect();
-        assert_eq!(got, [("primary_coherent", false, 5, 3), ("shadow_occluded", true, 4, 2)]);
+        let got: Vec<(&str, Mode, bool, usize, u64)> =
+            report.sets.iter().map(|s| (s.set.as_str(), s.mode, s.occluded, s.rays, s.hits)).collect();
+        assert_eq!(
+            got,
+            [
+                ("primary_coherent", Mode::Single, false, 5, 3),
+                ("primary_coherent", Mode::Packet8, false, 5, 3),
+                ("shadow_occluded", Mode::Single, true, 4, 2),
+                ("shadow_occluded", Mode::Packet8, true, 4, 2)
+            ]
+        );
 
-        let lines = run_dump(&dir.0, 1, 1).unwrap();
+        let lines = run_dump(&dir.0, 1, 1, &[Mode::Single]).unwrap();
         assert_eq!(lines.len(), 3);
         assert!(lines[0].starts_with("{\"tris\": 4, \"threads\": 1, \"bvh_build_s\": "), "{}", lines[0]);
-        assert!(lines[1].starts_with("{\"set\": \"primary_coherent\", \"threads\": 1, \"rays\": 5, \"s\": "));
+        assert!(
+            lines[1].starts_with(
+                "{\"set\": \"primary_coherent\", \"mode\": \"single\", \"threads\": 1, \"rays\": 5, \"s\": "
+            )
+        );
         assert!(lines[1].ends_with(", \"hits\": 3}"), "{}", lines[1]);
         assert!(lines[2].contains("\"Mrays_per_s\": ") && lines[2].ends_with("\"hits\": 2}"), "{}", lines[2]);
     }
@@ -420,8 +476,8 @@ mod tests {
             .collect();
         std::fs::write(dir.0.join("random_incoherent.bin"), set("x", false, &rays).encode()).unwrap();
         let expected = rays.iter().filter(|(o, _)| (0.0..=1.0).contains(&o.x) && (0.0..=1.0).contains(&o.y)).count();
-        let a = bench_dump(&dir.0, 1, 1).unwrap();
-        let b = bench_dump(&dir.0, 3, 1).unwrap();
+        let a = bench_dump(&dir.0, 1, 1, &[Mode::Single]).unwrap();
+        let b = bench_dump(&dir.0, 3, 1, &[Mode::Packet8]).unwrap();
         assert_eq!(a.sets[0].rays, n);
         assert_eq!(a.sets[0].hits, b.sets[0].hits);
         assert!(expected > 1000);
@@ -455,15 +511,15 @@ mod tests {
     #[test]
     fn missing_or_empty_dumps_say_what_is_wrong() {
         let dir = TempDir::new("empty");
-        let e = bench_dump(&dir.0, 1, 1).unwrap_err();
+        let e = bench_dump(&dir.0, 1, 1, &[Mode::Single]).unwrap_err();
         assert!(matches!(e, BenchError::Ply { .. }), "{e}");
         assert!(e.to_string().contains("mesh.ply"));
         write_mesh(&dir.0);
-        let e = bench_dump(&dir.0, 1, 1).unwrap_err();
+        let e = bench_dump(&dir.0, 1, 1, &[Mode::Single]).unwrap_err();
         assert!(matches!(e, BenchError::NoRaySets(_)));
         assert!(e.to_string().contains("primary_coherent.bin"), "{e}");
         std::fs::write(dir.0.join("diffuse_bounce.bin"), [0u8; 5]).unwrap();
-        let e = bench_dump(&dir.0, 1, 1).unwrap_err().to_string();
+        let e = bench_dump(&dir.0, 1, 1, &[Mode::Single]).unwrap_err().to_string();
         assert!(e.contains("diffuse_bounce.bin: 5 bytes"), "{e}");
     }
 

@@ -123,6 +123,10 @@ struct BenchRaysArgs {
     /// Repetitions of each ray set; the best time is reported.
     #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
     reps: u32,
+    /// Also trace every set in packets of eight consecutive rays, as the renderer traces camera
+    /// and shadow rays (lines with "mode": "packet8", after each set's "single" line)
+    #[arg(long)]
+    packets: bool,
 }
 
 #[derive(Args)]
@@ -747,7 +751,9 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
 
 fn bench_rays(args: &BenchRaysArgs) -> anyhow::Result<ExitCode> {
     let threads = args.threads.map_or(0, usize::from);
-    let lines = glint::bench::run_dump(&args.dump, threads, args.reps as usize)?;
+    use glint::bench::Mode;
+    let modes: &[Mode] = if args.packets { &[Mode::Single, Mode::Packet8] } else { &[Mode::Single] };
+    let lines = glint::bench::run_dump(&args.dump, threads, args.reps as usize, modes)?;
     for line in lines {
         println!("{line}");
     }
