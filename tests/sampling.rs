@@ -86,3 +86,46 @@ fn stratified_samplers_beat_random_at_equal_sample_counts() {
     }
     println!("{report}");
 }
+
+#[test]
+fn packets_of_camera_samples_bring_back_what_single_rays_do() {
+    use glint::geometry::packet::{LANES, RayPacket};
+    use glint::integrator::RayStats;
+    use glint::integrator::whitted::{Options, SampleCtx, camera_packet, camera_ray};
+    use glint::sampling::{Dim, Sampler};
+    let mut scene = scene(64, 48);
+    // Glossy reflection and refraction too.
+    for m in &mut scene.materials {
+        m.roughness = 0.2;
+    }
+    assert_eq!(scene.objects.len(), 1, "the showcase merges into one mesh: the packet traversal");
+    let cam = scene.cameras[0].clone();
+    let sampler = Sampler::new(SamplerKind::Sobol, 16, 3);
+    let mut stats = RayStats::default();
+    let (mut camera_rays, mut lit) = (0u64, 0);
+    for cull_backfaces in [false, true] {
+        let opts = Options { cull_backfaces };
+        for pixel in (0..64 * 48).step_by(7) {
+            let (x, y) = ((pixel % 64) as f32, (pixel / 64) as f32);
+            let pixel_key = sampler.pixel_key(pixel);
+            for first in [0, 8] {
+                let ctx: [SampleCtx; LANES] =
+                    std::array::from_fn(|i| SampleCtx { sampler: &sampler, pixel_key, index: first + i as u32 });
+                let rays = ctx.map(|c| {
+                    let p = sampler.get_2d_keyed(pixel_key, c.index, Dim::PIXEL);
+                    let lens = sampler.get_2d_keyed(pixel_key, c.index, Dim::LENS);
+                    cam.ray_sample(glam::Vec2::new(x, y) + p, lens, 0.0)
+                });
+                let got = camera_packet(&scene, &RayPacket::new(&rays, 0xff), &opts, &ctx, &mut stats);
+                for i in 0..LANES {
+                    let want = camera_ray(&scene, &rays[i], &opts, &ctx[i], &mut stats);
+                    assert_eq!(got[i].to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "pixel {pixel}");
+                    lit += usize::from(want != scene.settings.background);
+                }
+                camera_rays += 2 * LANES as u64;
+            }
+        }
+    }
+    // Most samples see something, and reflections, refractions and shadow rays were traced.
+    assert!(lit > 5000 && stats.rays > camera_rays + 1000 && stats.shadow_rays > 5000, "{lit} {stats:?}");
+}
