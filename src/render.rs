@@ -4,6 +4,11 @@
 //! summed in a fixed order, so the image is the same whatever the number of threads or the order
 //! tiles finish in. One sample per pixel goes through the pixel centre (the course's HW1 and HW2
 //! model); more are placed by the sampler and reconstructed with the pixel filter.
+//!
+//! Within a tile, samples are queued in pixel then sample order and traced eight at a time
+//! ([`whitted::camera_packet`]): a pixel's samples, or at one sample per pixel eight neighbouring
+//! pixels, travel through the scene together. A packet gives each sample exactly what tracing it
+//! alone gives, so the image does not depend on how samples are grouped either.
 
 use crate::camera::Camera;
 use crate::geometry::packet::LANES;

@@ -10,6 +10,11 @@
 //! u, v spanning the plane perpendicular to d. Camera rays that hit nothing see the background
 //! colour; secondary rays that hit nothing bring back black. Secondary rays start
 //! `ShadowRayEpsilon` off the surface.
+//!
+//! Camera rays come in packets ([`camera_packet`]): their closest hits and their shadow rays
+//! towards each light are traced for all lanes at once, each lane with the single-ray
+//! arithmetic; shading and the rays a surface sends on go lane by lane through the same
+//! recursion that [`camera_ray`] runs for one ray.
 
 use super::RayStats;
 use crate::geometry::Ray;
