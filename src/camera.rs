@@ -102,10 +102,7 @@ impl Camera {
     pub fn ray_sample(&self, film: Vec2, lens: Vec2, time: f32) -> Ray {
         let pinhole = self.ray(film.x, film.y);
         let mut ray = if self.aperture_size > 0.0 {
-            let offset = match self.aperture {
-                Aperture::Square => (lens - Vec2::splat(0.5)) * self.aperture_size,
-                Aperture::Disk => concentric_disk(lens) * (0.5 * self.aperture_size),
-            };
+            let offset = self.lens_offset(lens);
             let origin = self.position + self.u * offset.x + self.v * offset.y;
             // Where the pinhole ray meets the plane in focus.
             let along = pinhole.d.dot(-self.w).max(1e-6);
@@ -116,6 +113,15 @@ impl Camera {
         };
         ray.time = time;
         ray
+    }
+
+    /// Where on the lens (along u and v from its centre) lens sample `lens` in `[0, 1)^2` lies.
+    #[inline]
+    fn lens_offset(&self, lens: Vec2) -> Vec2 {
+        match self.aperture {
+            Aperture::Square => (lens - Vec2::splat(0.5)) * self.aperture_size,
+            Aperture::Disk => concentric_disk(lens) * (0.5 * self.aperture_size),
+        }
     }
 
     /// [`Camera::ray_sample`] for the lanes `active` of up to eight samples at once, with the
@@ -137,10 +143,7 @@ impl Camera {
         if self.aperture_size <= 0.0 {
             return RayPacket::from_soa(V8::splat(self.position), d, time, active);
         }
-        let offset = lens.map(|lens| match self.aperture {
-            Aperture::Square => (lens - Vec2::splat(0.5)) * self.aperture_size,
-            Aperture::Disk => concentric_disk(lens) * (0.5 * self.aperture_size),
-        });
+        let offset = lens.map(|lens| self.lens_offset(lens));
         let (ox, oy) = (F8::from_array(offset.map(|o| o.x)), F8::from_array(offset.map(|o| o.y)));
         let origin = V8(std::array::from_fn(|k| {
             F8::splat(self.position[k]) + F8::splat(self.u[k]) * ox + F8::splat(self.v[k]) * oy

@@ -177,9 +177,7 @@ impl<'a> Batch<'a> {
         if self.sampler.spp == 1 {
             return (pixel.map(|p| p + centre), [centre; LANES], [0.0; LANES]);
         }
-        let keys = self.ctx.map(|c| c.pixel_key);
-        let index = self.ctx.map(|c| c.index);
-        let draw = |dim| self.sampler.get_2d_lanes(&keys, &index, dim);
+        let draw = |dim| whitted::draw_lanes(&self.ctx, dim);
         let p = draw(Dim::PIXEL);
         let film = std::array::from_fn(|i| pixel[i] + p[i]);
         let lens = if self.thin_lens { draw(Dim::LENS) } else { [centre; LANES] };

@@ -10,7 +10,7 @@
 //! take the slots after the triangles.
 
 use super::Tolerance;
-use super::packet::{F8, PacketHits, RayPacket, lanes};
+use super::packet::{F8, M8, PacketHits, RayPacket, lanes};
 use super::sphere::{intersect_sphere, sphere_candidates, sphere_normal};
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
@@ -291,7 +291,7 @@ impl Mesh {
                         for k in 0..p.used() {
                             let (m, t, u, v) = p.triangle(k).hits_packet(r, live, *tmax, tol);
                             if m != 0 {
-                                *tmax = F8::select(super::packet::M8::from_bits(m), t, *tmax);
+                                *tmax = F8::select(M8::from_bits(m), t, *tmax);
                                 let (u, v) = (u.to_array(), v.to_array());
                                 for i in lanes(m) {
                                     (best.slot[i], best.u[i], best.v[i]) = (p.slot[k], u[i], v[i]);
@@ -337,6 +337,9 @@ impl Mesh {
                 match item {
                     Item::Triangles(p) => {
                         for k in 0..p.used() {
+                            if live & !done == 0 {
+                                break;
+                            }
                             done |= p.triangle(k).hits_packet(r, live & !done, *tmax, tol).0;
                         }
                     }

@@ -8,7 +8,7 @@
 
 use super::Ray;
 use glam::{BVec4A, Vec3, Vec4};
-use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+use std::ops::{Add, BitAnd, Div, Mul, Not, Sub};
 
 /// Rays in a packet.
 pub const LANES: usize = 8;
@@ -131,14 +131,6 @@ impl BitAnd for M8 {
     }
 }
 
-impl BitOr for M8 {
-    type Output = M8;
-    #[inline(always)]
-    fn bitor(self, o: M8) -> M8 {
-        M8(self.0 | o.0, self.1 | o.1)
-    }
-}
-
 impl Not for M8 {
     type Output = M8;
     #[inline(always)]
@@ -254,12 +246,7 @@ impl RayPacket {
     /// traversal decides.
     #[inline]
     pub fn finite(&self) -> u32 {
-        let inf = F8::splat(f32::INFINITY);
-        let mut m = self.o.0[0].abs().lt(inf);
-        for a in 0..3 {
-            m = m & self.o.0[a].abs().lt(inf) & self.d.0[a].abs().lt(inf);
-        }
-        m.bits() & self.active
+        (self.o.finite() & self.d.finite()).bits() & self.active
     }
 }
 

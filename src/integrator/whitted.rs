@@ -54,15 +54,21 @@ impl SampleCtx<'_> {
     }
 }
 
+/// The 2D samples of dimension `dim` of eight camera samples of one sampler:
+/// [`Sampler::get_2d_keyed`] of each, drawn together.
+#[inline]
+pub fn draw_lanes(ctx: &[SampleCtx; LANES], dim: u32) -> [Vec2; LANES] {
+    let (keys, index) = (ctx.map(|c| c.pixel_key), ctx.map(|c| c.index));
+    ctx[0].sampler.get_2d_lanes(&keys, &index, dim)
+}
+
 /// [`SampleCtx::get`] for eight camera samples of one sampler at once.
 #[inline]
 fn get_lanes(ctx: &[SampleCtx; LANES], depth: u32, event: u32) -> [Vec2; LANES] {
-    let sampler = ctx[0].sampler;
-    if sampler.spp == 1 {
+    if ctx[0].sampler.spp == 1 {
         return [Vec2::splat(0.5); LANES];
     }
-    let (keys, index) = (ctx.map(|c| c.pixel_key), ctx.map(|c| c.index));
-    sampler.get_2d_lanes(&keys, &index, Dim::bounce(depth, event))
+    draw_lanes(ctx, Dim::bounce(depth, event))
 }
 
 /// Events of one bounce, for [`Dim::bounce`]: glossy reflection, glossy refraction, then lights.
@@ -129,6 +135,12 @@ impl<'a> Surface<'a> {
     #[inline]
     fn light_normal(&self) -> Vec3 {
         if self.dielectric { self.ns } else { self.it.ns }
+    }
+
+    /// Where shadow rays leave: `ShadowRayEpsilon` off the surface along the light normal.
+    #[inline]
+    fn light_origin(&self, scene: &Scene) -> Vec3 {
+        self.it.p + self.light_normal() * scene.settings.shadow_epsilon
     }
 
     /// Whether direct light can reach the viewer from here at all: mirrors and glass usually
@@ -247,7 +259,6 @@ pub fn camera_packet(
     }
     // Direct light, a light at a time for every lane: the shadow rays' directions and lengths
     // are computed for all lanes at once (the single-ray arithmetic, lane by lane).
-    let eps = scene.settings.shadow_epsilon;
     let mut direct = [Vec3::ZERO; LANES];
     for (li, light) in scene.lights.iter().enumerate() {
         let (mut origin, mut normal, mut target) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
@@ -259,12 +270,8 @@ pub fn camera_packet(
         };
         for i in lanes(lit) {
             let Some(s) = &surfaces[i] else { continue };
-            let n = s.light_normal();
-            (normal[i], origin[i]) = (n, s.it.p + n * eps);
-            target[i] = match light {
-                Light::Point { position, .. } => *position,
-                Light::Area(a) => a.point(points[i]),
-            };
+            (normal[i], origin[i]) = (s.light_normal(), s.light_origin(scene));
+            target[i] = light_target(light, || points[i]);
             time[i] = p.rays[i].time;
             mask |= 1 << i;
         }
@@ -307,8 +314,7 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     if !s.lit() {
         return l;
     }
-    let n = s.light_normal();
-    let origin = s.it.p + n * scene.settings.shadow_epsilon;
+    let (n, origin) = (s.light_normal(), s.light_origin(scene));
     for (i, light) in scene.lights.iter().enumerate() {
         let Some(ls) = light_sample(light, i, ray, origin, n, depth, ctx) else { continue };
         stats.shadow_rays += 1;
@@ -319,13 +325,13 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     l
 }
 
-/// The point of light `light` (number `index` of the scene) that a shading point at bounce
-/// `depth` aims its shadow ray at.
+/// The point of `light` a shadow ray aims at: the light itself, or the point of an area light
+/// at the 2D sample `sample` gives (drawn only for area lights).
 #[inline]
-fn light_target(light: &Light, index: usize, depth: u32, ctx: &SampleCtx) -> Vec3 {
+fn light_target(light: &Light, sample: impl FnOnce() -> Vec2) -> Vec3 {
     match light {
         Light::Point { position, .. } => *position,
-        Light::Area(a) => a.point(ctx.get(depth, FIRST_LIGHT + index as u32)),
+        Light::Area(a) => a.point(sample()),
     }
 }
 
@@ -360,7 +366,7 @@ fn light_sample(
     depth: u32,
     ctx: &SampleCtx,
 ) -> Option<LightSample> {
-    let to = light_target(light, index, depth, ctx) - origin;
+    let to = light_target(light, || ctx.get(depth, FIRST_LIGHT + index as u32)) - origin;
     let d2 = to.length_squared();
     let dist = d2.sqrt();
     let wi = to / dist;

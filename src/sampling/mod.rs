@@ -104,8 +104,7 @@ impl Sampler {
     /// [`Sampler::get_2d`] for the pixel whose [`Sampler::pixel_key`] is `pixel_key`.
     #[inline]
     pub fn get_2d_keyed(&self, pixel_key: u32, s: u32, dim: u32) -> Vec2 {
-        // One key per (pixel, dimension, seed): every permutation and scramble derives from it.
-        let key = mix32(pixel_key ^ dim.wrapping_mul(0x9e37_79b9));
+        let key = dim_key(pixel_key, dim);
         // The default kind is inlined into every draw; the others share one out-of-line call.
         if self.kind == SamplerKind::Sobol { sobol_2d(s, key) } else { self.other_2d(s, key) }
     }
@@ -172,6 +171,17 @@ impl Sampler {
     }
 }
 
+/// One key per (pixel, dimension, seed): every permutation and scramble of the dimension's
+/// samples in the pixel derives from it.
+#[inline(always)]
+fn dim_key(pixel_key: u32, dim: u32) -> u32 {
+    mix32(pixel_key ^ dim.wrapping_mul(0x9e37_79b9))
+}
+
+/// Salts of the two coordinates' scrambles in [`sobol_2d`].
+const SCRAMBLE_X: u32 = 0x68bc_21eb;
+const SCRAMBLE_Y: u32 = 0x02e5_be93;
+
 /// Point `s` of the index-shuffled, Owen-scrambled 2D Sobol sequence for `key`.
 #[inline(always)]
 fn sobol_2d(s: u32, key: u32) -> Vec2 {
@@ -179,8 +189,8 @@ fn sobol_2d(s: u32, key: u32) -> Vec2 {
     // are built and scrambled bit-reversed, which saves reversals: dimension 0 reversed is the
     // index itself.
     let i = owen_scramble(s, key);
-    let x = owen_scramble_reversed(i, mix32(key ^ 0x68bc_21eb));
-    let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ 0x02e5_be93));
+    let x = owen_scramble_reversed(i, mix32(key ^ SCRAMBLE_X));
+    let y = owen_scramble_reversed(sobol_dim1_reversed(i), mix32(key ^ SCRAMBLE_Y));
     // Both coordinates back to normal bit order in one 64-bit reversal (x86 has no bit-reverse
     // instruction: each reversal is some fifteen operations).
     let both = (((y as u64) << 32) | x as u64).reverse_bits();
@@ -200,7 +210,7 @@ unsafe fn sobol_2d_lanes_sse41(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim:
 fn sobol_2d_lanes(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
     let (mut key, mut i, mut x, mut y) = ([0u32; LANES], [0u32; LANES], [0u32; LANES], [0u32; LANES]);
     for l in 0..LANES {
-        key[l] = mix32(pixel_keys[l] ^ dim.wrapping_mul(0x9e37_79b9));
+        key[l] = dim_key(pixel_keys[l], dim);
     }
     for l in 0..LANES {
         i[l] = owen_scramble(s[l], key[l]);
@@ -209,8 +219,8 @@ fn sobol_2d_lanes(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec
         y[l] = sobol_dim1_reversed(i[l]);
     }
     for l in 0..LANES {
-        x[l] = owen_scramble_reversed(i[l], mix32(key[l] ^ 0x68bc_21eb)).reverse_bits();
-        y[l] = owen_scramble_reversed(y[l], mix32(key[l] ^ 0x02e5_be93)).reverse_bits();
+        x[l] = owen_scramble_reversed(i[l], mix32(key[l] ^ SCRAMBLE_X)).reverse_bits();
+        y[l] = owen_scramble_reversed(y[l], mix32(key[l] ^ SCRAMBLE_Y)).reverse_bits();
     }
     std::array::from_fn(|l| Vec2::new(to_unit(x[l]), to_unit(y[l])))
 }

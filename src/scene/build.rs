@@ -285,14 +285,8 @@ impl Scene {
     #[inline]
     pub fn intersect(&self, ray: &Ray, tmax: f32, cull: bool) -> Option<Hit> {
         let tol = self.tolerance.culling(cull);
-        let mut best: Option<Hit> = None;
-        let mut tmax = tmax;
-        for (i, p) in self.planes.iter().enumerate() {
-            if let Some(t) = p.intersect(ray.o, ray.d, tmax, tol) {
-                tmax = t;
-                best = Some(Hit { t, index: i as u32, plane: true, local: ObjectHit { t, slot: 0, u: 0.0, v: 0.0 } });
-            }
-        }
+        let mut best = self.nearest_plane(ray, tmax, tol);
+        let tmax = best.map_or(tmax, |h| h.t);
         // A lone object (a small scene merged into one mesh) needs no top level: its own BVH's
         // root rejects what misses it.
         if let [only] = &self.objects[..] {
@@ -317,7 +311,7 @@ impl Scene {
     #[inline]
     pub fn occluded(&self, ray: &Ray, tmax: f32) -> bool {
         let tol = self.tolerance;
-        if self.planes.iter().any(|p| p.intersect(ray.o, ray.d, tmax, tol).is_some()) {
+        if self.plane_blocks(ray, tmax) {
             return true;
         }
         if let [only] = &self.objects[..] {
@@ -329,6 +323,26 @@ impl Scene {
             hit
         });
         hit
+    }
+
+    /// The closest hit on an infinite plane before `tmax`.
+    #[inline]
+    pub(super) fn nearest_plane(&self, ray: &Ray, tmax: f32, tol: Tolerance) -> Option<Hit> {
+        let mut best = None;
+        let mut tmax = tmax;
+        for (i, p) in self.planes.iter().enumerate() {
+            if let Some(t) = p.intersect(ray.o, ray.d, tmax, tol) {
+                tmax = t;
+                best = Some(Hit { t, index: i as u32, plane: true, local: ObjectHit { t, slot: 0, u: 0.0, v: 0.0 } });
+            }
+        }
+        best
+    }
+
+    /// Whether an infinite plane blocks the ray before `tmax`.
+    #[inline]
+    pub(super) fn plane_blocks(&self, ray: &Ray, tmax: f32) -> bool {
+        self.planes.iter().any(|p| p.intersect(ray.o, ray.d, tmax, self.tolerance).is_some())
     }
 
     /// The surface at a hit.

@@ -37,14 +37,8 @@ impl Scene {
         let mut tmax = [f32::INFINITY; LANES];
         if !self.planes.is_empty() {
             for i in lanes(p.active) {
-                let ray = &p.rays[i];
-                for (k, pl) in self.planes.iter().enumerate() {
-                    if let Some(t) = pl.intersect(ray.o, ray.d, tmax[i], tol) {
-                        tmax[i] = t;
-                        let local = ObjectHit { t, slot: 0, u: 0.0, v: 0.0 };
-                        out[i] = Some(Hit { t, index: k as u32, plane: true, local });
-                    }
-                }
+                out[i] = self.nearest_plane(&p.rays[i], f32::INFINITY, tol);
+                tmax[i] = out[i].map_or(f32::INFINITY, |h| h.t);
             }
         }
         let h = mesh.intersect_packet(p, p.active, F8::from_array(tmax), tol);
@@ -61,14 +55,7 @@ impl Scene {
         let Some(mesh) = self.lone_mesh() else {
             return lanes(p.active).filter(|&i| self.occluded(&p.rays[i], tmax[i])).fold(0, |m, i| m | 1 << i);
         };
-        let tol = self.tolerance;
-        let mut blocked = 0;
-        for i in lanes(p.active) {
-            let ray = &p.rays[i];
-            if self.planes.iter().any(|pl| pl.intersect(ray.o, ray.d, tmax[i], tol).is_some()) {
-                blocked |= 1 << i;
-            }
-        }
-        blocked | mesh.occluded_packet(p, p.active & !blocked, F8::from_array(*tmax), tol)
+        let blocked = lanes(p.active).filter(|&i| self.plane_blocks(&p.rays[i], tmax[i])).fold(0, |m, i| m | 1 << i);
+        blocked | mesh.occluded_packet(p, p.active & !blocked, F8::from_array(*tmax), self.tolerance)
     }
 }
