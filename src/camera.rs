@@ -126,6 +126,7 @@ impl Camera {
 
     /// [`Camera::ray_sample`] for the lanes `active` of up to eight samples at once, with the
     /// same arithmetic lane by lane.
+    #[inline(always)]
     pub fn ray_packet(
         &self,
         film: &[Vec2; LANES],

@@ -280,7 +280,7 @@ impl Mesh {
     /// [`Mesh::intersect`] for the lanes `active` of a packet, each before its `tmax`: every
     /// lane gets the hit its own ray gets (on an exact tie in distance between two primitives,
     /// possibly the other one).
-    #[inline]
+    #[inline(always)]
     pub fn intersect_packet(&self, r: &RayPacket, active: u32, tmax: F8, tol: Tolerance) -> PacketHits {
         let mut best = PacketHits::NONE;
         let mut tmax = tmax;
@@ -326,7 +326,7 @@ impl Mesh {
 
     /// [`Mesh::occluded`] for the lanes `active` of a packet, each up to its `tmax`: the mask of
     /// the lanes something blocks.
-    #[inline]
+    #[inline(always)]
     pub fn occluded_packet(&self, r: &RayPacket, active: u32, tmax: F8, tol: Tolerance) -> u32 {
         let mut blocked = 0u32;
         let mut tmax = tmax;
@@ -366,7 +366,7 @@ impl Mesh {
 
     /// Object-space geometric normal (unit, counter-clockwise front; outwards on a sphere) and
     /// shading normal at a hit of the ray `o + t*d`.
-    #[inline]
+    #[inline(always)]
     pub fn normals_at(&self, hit: &MeshHit, o: Vec3, d: Vec3) -> (Vec3, Vec3) {
         let slot = hit.slot as usize;
         if slot >= self.tris.len() {

@@ -102,6 +102,7 @@ impl Object {
     }
 
     /// World-space unit geometric and shading normals at a hit point `p_world` of `ray`.
+    #[inline(always)]
     pub fn normals(&self, ray: &Ray, hit: &ObjectHit) -> (Vec3, Vec3) {
         let (ng, ns) = match &self.shape {
             Shape::Mesh(m) => {

@@ -56,7 +56,7 @@ impl SampleCtx<'_> {
 
 /// The 2D samples of dimension `dim` of eight camera samples of one sampler:
 /// [`Sampler::get_2d_keyed`] of each, drawn together.
-#[inline]
+#[inline(always)]
 pub fn draw_lanes(ctx: &[SampleCtx; LANES], dim: u32) -> [Vec2; LANES] {
     let (keys, index) = (ctx.map(|c| c.pixel_key), ctx.map(|c| c.index));
     ctx[0].sampler.get_2d_lanes(&keys, &index, dim)
@@ -110,7 +110,7 @@ struct Surface<'a> {
 }
 
 impl<'a> Surface<'a> {
-    #[inline]
+    #[inline(always)]
     fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
         let it = scene.interaction(ray, hit);
         let m = &scene.materials[it.material as usize];
@@ -234,6 +234,7 @@ fn bounces(
 /// Radiance arriving along each active camera ray of a packet (what [`camera_ray`] gives each,
 /// bit for bit): the packet is intersected at once, and so are its shadow rays towards each
 /// light; reflection and refraction continue lane by lane.
+#[inline(always)]
 pub fn camera_packet(
     scene: &Scene,
     p: &RayPacket,

@@ -46,7 +46,7 @@ impl Default for Material {
 impl Material {
     /// Blinn-Phong response to a light of irradiance `e` from unit direction `wi`, seen from `wo`,
     /// with unit normal `n`: `(kd * max(0, n.wi) + ks * max(0, n.h)^p) * E`.
-    #[inline]
+    #[inline(always)]
     pub fn blinn_phong(&self, n: Vec3, wo: Vec3, wi: Vec3, e: Vec3) -> Vec3 {
         let cos = n.dot(wi);
         if cos <= 0.0 {

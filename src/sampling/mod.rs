@@ -145,15 +145,22 @@ impl Sampler {
 
     /// [`Sampler::get_2d_keyed`] for eight (pixel key, sample) pairs at once: the same points,
     /// with the integer hashing of the default kind done a lane per SIMD slot.
-    #[inline]
+    #[inline(always)]
     pub fn get_2d_lanes(&self, pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
         if self.kind != SamplerKind::Sobol {
             return std::array::from_fn(|l| self.get_2d_keyed(pixel_keys[l], s[l], dim));
         }
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("sse4.1") {
-            // SAFETY: the CPU has SSE4.1.
-            return unsafe { sobol_2d_lanes_sse41(pixel_keys, s, dim) };
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx2") {
+                // SAFETY: the CPU has AVX2.
+                return unsafe { sobol_2d_lanes_avx2(pixel_keys, s, dim) };
+            }
+            if has!("sse4.1") {
+                // SAFETY: the CPU has SSE4.1.
+                return unsafe { sobol_2d_lanes_sse41(pixel_keys, s, dim) };
+            }
         }
         sobol_2d_lanes(pixel_keys, s, dim)
     }
@@ -197,9 +204,19 @@ fn sobol_2d(s: u32, key: u32) -> Vec2 {
     Vec2::new(to_unit((both >> 32) as u32), to_unit(both as u32))
 }
 
+/// [`sobol_2d_lanes`] compiled for AVX2, which multiplies all eight 32-bit lanes in one
+/// instruction (and is inlined into the AVX2 build of the tile loop).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn sobol_2d_lanes_avx2(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+    sobol_2d_lanes(pixel_keys, s, dim)
+}
+
 /// [`sobol_2d_lanes`] compiled for SSE4.1, which multiplies four 32-bit lanes in one instruction.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "sse4.1")]
+#[inline]
 unsafe fn sobol_2d_lanes_sse41(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
     sobol_2d_lanes(pixel_keys, s, dim)
 }

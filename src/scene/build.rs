@@ -346,6 +346,7 @@ impl Scene {
     }
 
     /// The surface at a hit.
+    #[inline(always)]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> Interaction {
         let p = ray.at(hit.t);
         if hit.plane {

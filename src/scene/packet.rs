@@ -25,6 +25,7 @@ impl Scene {
     }
 
     /// [`Scene::intersect`] (without a distance limit) for each active lane of `p`.
+    #[inline(always)]
     pub fn intersect_packet(&self, p: &RayPacket, cull: bool) -> [Option<Hit>; LANES] {
         let mut out = [None; LANES];
         let Some(mesh) = self.lone_mesh() else {
@@ -51,6 +52,7 @@ impl Scene {
 
     /// The mask of the active lanes of `p` that [`Scene::occluded`] finds blocked before their
     /// `tmax`.
+    #[inline(always)]
     pub fn occluded_packet(&self, p: &RayPacket, tmax: &[f32; LANES]) -> u32 {
         let Some(mesh) = self.lone_mesh() else {
             return lanes(p.active).filter(|&i| self.occluded(&p.rays[i], tmax[i])).fold(0, |m, i| m | 1 << i);

@@ -13,7 +13,7 @@ impl Bvh {
     /// shrink lanes' `tmax` (closest hit) and returns the lanes it has finished with (any hit:
     /// the ones found occluded), which take no further part. Leaves are visited nearest first
     /// (by the distance of the lowest lane that enters them) when `NEAREST_FIRST`.
-    #[inline]
+    #[inline(always)]
     pub fn traverse_packet<const NEAREST_FIRST: bool, F>(&self, p: &RayPacket, active: u32, tmax: &mut F8, mut leaf: F)
     where
         F: FnMut(usize, usize, u32, &mut F8) -> u32,
