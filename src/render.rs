@@ -11,9 +11,9 @@
 //! alone gives, so the image does not depend on how samples are grouped either.
 
 use crate::camera::Camera;
-use crate::geometry::packet::LANES;
+use crate::geometry::packet::{LANES, V8};
 use crate::image::{RgbImage, to_u8};
-use crate::integrator::whitted::{Options, SampleCtx};
+use crate::integrator::whitted::{LaneCtx, Options};
 use crate::integrator::{RayStats, whitted};
 use crate::sampling::filter::Filter;
 use crate::sampling::{Dim, Sampler, SamplerKind};
@@ -185,7 +185,7 @@ impl TileJob<'_> {
             for x in x0..x1 {
                 let pixel_key = sampler.pixel_key(y * w + x);
                 for s in 0..sampler.spp {
-                    batch.push(SampleCtx { sampler, pixel_key, index: s }, (x, y));
+                    batch.push(pixel_key, s, (x, y));
                     if batch.len == LANES {
                         batch.flush(scene, cam, opts, &mut stats, &mut buf);
                     }
@@ -212,18 +212,22 @@ struct Batch<'a> {
     thin_lens: bool,
     moving: bool,
     len: usize,
-    ctx: [SampleCtx<'a>; LANES],
+    ctx: LaneCtx<'a>,
     pixel: [(u32, u32); LANES],
 }
 
 impl<'a> Batch<'a> {
     fn new(sampler: &'a Sampler, thin_lens: bool, moving: bool) -> Self {
-        let ctx = SampleCtx { sampler, pixel_key: 0, index: 0 };
-        Batch { sampler, thin_lens, moving, len: 0, ctx: [ctx; LANES], pixel: [(0, 0); LANES] }
+        let ctx = LaneCtx { sampler, pixel_key: [0; LANES], index: [0; LANES], one_pixel: true };
+        Batch { sampler, thin_lens, moving, len: 0, ctx, pixel: [(0, 0); LANES] }
     }
 
-    fn push(&mut self, ctx: SampleCtx<'a>, pixel: (u32, u32)) {
-        (self.ctx[self.len], self.pixel[self.len]) = (ctx, pixel);
+    /// Queues sample `index` of the pixel `pixel` (whose [`Sampler::pixel_key`] is `pixel_key`).
+    #[inline(always)]
+    fn push(&mut self, pixel_key: u32, index: u32, pixel: (u32, u32)) {
+        let (n, ctx) = (self.len, &mut self.ctx);
+        ctx.one_pixel = n == 0 || (ctx.one_pixel && pixel_key == ctx.pixel_key[0]);
+        (ctx.pixel_key[n], ctx.index[n], self.pixel[n]) = (pixel_key, index, pixel);
         self.len += 1;
     }
 
@@ -237,7 +241,7 @@ impl<'a> Batch<'a> {
         if self.sampler.spp == 1 {
             return (pixel.map(|p| p + centre), [centre; LANES], [0.0; LANES]);
         }
-        let draw = |dim| whitted::draw_lanes(&self.ctx, dim);
+        let draw = |dim| self.ctx.draw(dim);
         let p = draw(Dim::PIXEL);
         let film = std::array::from_fn(|i| pixel[i] + p[i]);
         let lens = if self.thin_lens { draw(Dim::LENS) } else { [centre; LANES] };
@@ -256,8 +260,11 @@ impl<'a> Batch<'a> {
         let (film, lens, time) = self.positions();
         let packet = cam.ray_packet(&film, &lens, &time, (1 << n) - 1);
         let colours = whitted::camera_packet(scene, &packet, opts, &self.ctx, stats);
+        // Which lanes are finite, found for all lanes at once (checking each `Vec3` on its own
+        // made the compiler reload its parts across the stores that wrote them, a stall).
+        let finite = V8::from_lanes(&colours).finite().bits();
         for (i, mut c) in colours.into_iter().enumerate().take(n) {
-            if !c.is_finite() {
+            if finite & (1 << i) == 0 {
                 stats.bad_samples += 1;
                 c = Vec3::ZERO;
             }

@@ -89,9 +89,10 @@ fn stratified_samplers_beat_random_at_equal_sample_counts() {
 
 #[test]
 fn packets_of_camera_samples_bring_back_what_single_rays_do() {
+    use glint::geometry::Ray;
     use glint::geometry::packet::{LANES, RayPacket};
     use glint::integrator::RayStats;
-    use glint::integrator::whitted::{Options, SampleCtx, camera_packet, camera_ray};
+    use glint::integrator::whitted::{LaneCtx, Options, camera_packet, camera_ray};
     use glint::sampling::{Dim, Sampler};
     let mut scene = scene(64, 48);
     // Glossy reflection and refraction too.
@@ -106,19 +107,23 @@ fn packets_of_camera_samples_bring_back_what_single_rays_do() {
     for cull_backfaces in [false, true] {
         let opts = Options { cull_backfaces };
         for pixel in (0..64 * 48).step_by(7) {
-            let (x, y) = ((pixel % 64) as f32, (pixel / 64) as f32);
-            let pixel_key = sampler.pixel_key(pixel);
-            for first in [0, 8] {
-                let ctx: [SampleCtx; LANES] =
-                    std::array::from_fn(|i| SampleCtx { sampler: &sampler, pixel_key, index: first + i as u32 });
-                let rays = ctx.map(|c| {
-                    let p = sampler.get_2d_keyed(pixel_key, c.index, Dim::PIXEL);
-                    let lens = sampler.get_2d_keyed(pixel_key, c.index, Dim::LENS);
+            // Two packets of one pixel's samples, and one whose lanes alternate between two pixels.
+            let next = (pixel + 1) % (64 * 48);
+            let mut mixed = LaneCtx::pixel(&sampler, 0, 3);
+            mixed.pixel_key = std::array::from_fn(|i| sampler.pixel_key(if i % 2 == 0 { pixel } else { next }));
+            mixed.one_pixel = false;
+            let one = |first| LaneCtx::pixel(&sampler, sampler.pixel_key(pixel), first);
+            for ctx in [one(0), one(8), mixed] {
+                let rays: [Ray; LANES] = std::array::from_fn(|i| {
+                    let px = if ctx.pixel_key[i] == sampler.pixel_key(pixel) { pixel } else { next };
+                    let (x, y) = ((px % 64) as f32, (px / 64) as f32);
+                    let p = sampler.get_2d_keyed(ctx.pixel_key[i], ctx.index[i], Dim::PIXEL);
+                    let lens = sampler.get_2d_keyed(ctx.pixel_key[i], ctx.index[i], Dim::LENS);
                     cam.ray_sample(glam::Vec2::new(x, y) + p, lens, 0.0)
                 });
                 let got = camera_packet(&scene, &RayPacket::new(&rays, 0xff), &opts, &ctx, &mut stats);
                 for i in 0..LANES {
-                    let want = camera_ray(&scene, &rays[i], &opts, &ctx[i], &mut stats);
+                    let want = camera_ray(&scene, &rays[i], &opts, &ctx.lane(i), &mut stats);
                     assert_eq!(got[i].to_array().map(f32::to_bits), want.to_array().map(f32::to_bits), "pixel {pixel}");
                     lit += usize::from(want != scene.settings.background);
                 }

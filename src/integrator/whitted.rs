@@ -54,21 +54,48 @@ impl SampleCtx<'_> {
     }
 }
 
-/// The 2D samples of dimension `dim` of eight camera samples of one sampler:
-/// [`Sampler::get_2d_keyed`] of each, drawn together.
-#[inline(always)]
-pub fn draw_lanes(ctx: &[SampleCtx; LANES], dim: u32) -> [Vec2; LANES] {
-    let (keys, index) = (ctx.map(|c| c.pixel_key), ctx.map(|c| c.index));
-    ctx[0].sampler.get_2d_lanes(&keys, &index, dim)
+/// Which camera samples the eight lanes of a packet are: a [`SampleCtx`] per lane, as arrays.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneCtx<'a> {
+    pub sampler: &'a Sampler,
+    pub pixel_key: [u32; LANES],
+    pub index: [u32; LANES],
+    /// Whether every lane belongs to one pixel (has the same `pixel_key`).
+    pub one_pixel: bool,
 }
 
-/// [`SampleCtx::get`] for eight camera samples of one sampler at once.
-#[inline]
-fn get_lanes(ctx: &[SampleCtx; LANES], depth: u32, event: u32) -> [Vec2; LANES] {
-    if ctx[0].sampler.spp == 1 {
-        return [Vec2::splat(0.5); LANES];
+impl<'a> LaneCtx<'a> {
+    /// Eight lanes of `pixel_key`, samples `first..first + 8`.
+    pub fn pixel(sampler: &'a Sampler, pixel_key: u32, first: u32) -> Self {
+        let index = std::array::from_fn(|i| first + i as u32);
+        LaneCtx { sampler, pixel_key: [pixel_key; LANES], index, one_pixel: true }
     }
-    draw_lanes(ctx, Dim::bounce(depth, event))
+
+    /// Lane `i` on its own.
+    #[inline(always)]
+    pub fn lane(&self, i: usize) -> SampleCtx<'a> {
+        SampleCtx { sampler: self.sampler, pixel_key: self.pixel_key[i], index: self.index[i] }
+    }
+
+    /// The 2D samples of dimension `dim` of the eight lanes: [`Sampler::get_2d_keyed`] of each,
+    /// drawn together.
+    #[inline(always)]
+    pub fn draw(&self, dim: u32) -> [Vec2; LANES] {
+        if self.one_pixel {
+            self.sampler.get_2d_pixel_lanes(self.pixel_key[0], &self.index, dim)
+        } else {
+            self.sampler.get_2d_lanes(&self.pixel_key, &self.index, dim)
+        }
+    }
+
+    /// [`SampleCtx::get`] for the eight lanes at once.
+    #[inline]
+    fn get(&self, depth: u32, event: u32) -> [Vec2; LANES] {
+        if self.sampler.spp == 1 {
+            return [Vec2::splat(0.5); LANES];
+        }
+        self.draw(Dim::bounce(depth, event))
+    }
 }
 
 /// Events of one bounce, for [`Dim::bounce`]: glossy reflection, glossy refraction, then lights.
@@ -239,7 +266,7 @@ pub fn camera_packet(
     scene: &Scene,
     p: &RayPacket,
     opts: &Options,
-    ctx: &[SampleCtx; LANES],
+    ctx: &LaneCtx,
     stats: &mut RayStats,
 ) -> [Vec3; LANES] {
     stats.rays += p.active.count_ones() as u64;
@@ -266,7 +293,7 @@ pub fn camera_packet(
         let mut time = [0.0; LANES];
         let mut mask = 0u32;
         let points = match light {
-            Light::Area(_) => get_lanes(ctx, 0, FIRST_LIGHT + li as u32),
+            Light::Area(_) => ctx.get(0, FIRST_LIGHT + li as u32),
             Light::Point { .. } => [Vec2::ZERO; LANES],
         };
         for i in lanes(lit) {
@@ -302,7 +329,7 @@ pub fn camera_packet(
     for i in lanes(p.active) {
         if let Some(s) = &surfaces[i] {
             out[i] += direct[i];
-            bounces(scene, &p.rays[i], s, &mut out[i], 0, None, opts, &ctx[i], stats);
+            bounces(scene, &p.rays[i], s, &mut out[i], 0, None, opts, &ctx.lane(i), stats);
         }
     }
     out

@@ -147,6 +147,19 @@ impl Sampler {
     /// with the integer hashing of the default kind done a lane per SIMD slot.
     #[inline(always)]
     pub fn get_2d_lanes(&self, pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+        self.lanes(pixel_keys, false, s, dim)
+    }
+
+    /// [`Sampler::get_2d_lanes`] for eight samples of one pixel: the keys of the pixel's
+    /// dimension are hashed once instead of once per lane.
+    #[inline(always)]
+    pub fn get_2d_pixel_lanes(&self, pixel_key: u32, s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+        self.lanes(&[pixel_key; LANES], true, s, dim)
+    }
+
+    /// Lanes of `pixel_keys`, all equal when `one_pixel`.
+    #[inline(always)]
+    fn lanes(&self, pixel_keys: &[u32; LANES], one_pixel: bool, s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
         if self.kind != SamplerKind::Sobol {
             return std::array::from_fn(|l| self.get_2d_keyed(pixel_keys[l], s[l], dim));
         }
@@ -155,14 +168,14 @@ impl Sampler {
             use std::arch::is_x86_feature_detected as has;
             if has!("avx2") {
                 // SAFETY: the CPU has AVX2.
-                return unsafe { sobol_2d_lanes_avx2(pixel_keys, s, dim) };
+                return unsafe { sobol_2d_lanes_avx2(pixel_keys, one_pixel, s, dim) };
             }
             if has!("sse4.1") {
                 // SAFETY: the CPU has SSE4.1.
-                return unsafe { sobol_2d_lanes_sse41(pixel_keys, s, dim) };
+                return unsafe { sobol_2d_lanes_sse41(pixel_keys, one_pixel, s, dim) };
             }
         }
-        sobol_2d_lanes(pixel_keys, s, dim)
+        sobol_2d_lanes(pixel_keys, one_pixel, s, dim)
     }
 
     /// A 1D sample (the first coordinate of a 2D one).
@@ -209,26 +222,39 @@ fn sobol_2d(s: u32, key: u32) -> Vec2 {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn sobol_2d_lanes_avx2(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
-    sobol_2d_lanes(pixel_keys, s, dim)
+unsafe fn sobol_2d_lanes_avx2(keys: &[u32; LANES], one_pixel: bool, s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+    sobol_2d_lanes(keys, one_pixel, s, dim)
 }
 
 /// [`sobol_2d_lanes`] compiled for SSE4.1, which multiplies four 32-bit lanes in one instruction.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "sse4.1")]
 #[inline]
-unsafe fn sobol_2d_lanes_sse41(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
-    sobol_2d_lanes(pixel_keys, s, dim)
+unsafe fn sobol_2d_lanes_sse41(keys: &[u32; LANES], one_pixel: bool, s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+    sobol_2d_lanes(keys, one_pixel, s, dim)
 }
 
-/// [`Sampler::get_2d_keyed`]'s Sobol points lane by lane, written as loops over the lanes so that they vectorise.
+/// [`Sampler::get_2d_keyed`]'s Sobol points lane by lane, written as loops over the lanes so
+/// that they vectorise; `one_pixel` says that every lane has the same pixel key.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
-fn sobol_2d_lanes(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
-    let (mut key, mut i, mut x, mut y) = ([0u32; LANES], [0u32; LANES], [0u32; LANES], [0u32; LANES]);
-    for l in 0..LANES {
-        key[l] = dim_key(pixel_keys[l], dim);
+fn sobol_2d_lanes(pixel_keys: &[u32; LANES], one_pixel: bool, s: &[u32; LANES], dim: u32) -> [Vec2; LANES] {
+    // The keys of a pixel's dimension and of its two coordinates' scrambles, hashed once for
+    // lanes of one pixel.
+    let keys = |k: u32| {
+        let key = dim_key(k, dim);
+        (key, mix32(key ^ SCRAMBLE_X), mix32(key ^ SCRAMBLE_Y))
+    };
+    let (mut key, mut kx, mut ky) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
+    if one_pixel {
+        let (a, b, c) = keys(pixel_keys[0]);
+        (key, kx, ky) = ([a; LANES], [b; LANES], [c; LANES]);
+    } else {
+        for l in 0..LANES {
+            (key[l], kx[l], ky[l]) = keys(pixel_keys[l]);
+        }
     }
+    let (mut i, mut x, mut y) = ([0u32; LANES], [0u32; LANES], [0u32; LANES]);
     for l in 0..LANES {
         i[l] = owen_scramble(s[l], key[l]);
     }
@@ -236,8 +262,8 @@ fn sobol_2d_lanes(pixel_keys: &[u32; LANES], s: &[u32; LANES], dim: u32) -> [Vec
         y[l] = sobol_dim1_reversed(i[l]);
     }
     for l in 0..LANES {
-        x[l] = owen_scramble_reversed(i[l], mix32(key[l] ^ SCRAMBLE_X)).reverse_bits();
-        y[l] = owen_scramble_reversed(y[l], mix32(key[l] ^ SCRAMBLE_Y)).reverse_bits();
+        x[l] = owen_scramble_reversed(i[l], kx[l]).reverse_bits();
+        y[l] = owen_scramble_reversed(y[l], ky[l]).reverse_bits();
     }
     std::array::from_fn(|l| Vec2::new(to_unit(x[l]), to_unit(y[l])))
 }
@@ -266,50 +292,21 @@ fn sobol_dim1(mut i: u32) -> u32 {
     x
 }
 
-/// `sobol_dim1(i).reverse_bits()`, a byte of the index at a time: the map is linear over GF(2),
-/// so it is the XOR of four table lookups.
-#[inline]
+/// `sobol_dim1(i).reverse_bits()` in five shift-and-XOR steps, with no tables, so that it
+/// vectorises. Dimension 1's direction numbers are the rows of Pascal's triangle mod 2:
+/// bit-reversed, direction number k has bit j set exactly when the bits of j are a subset of
+/// those of k (Lucas' theorem). So bit j of the result is the XOR of the index bits k that are
+/// supersets of j, a superset-sum transform: one step per bit b of the bit position, folding
+/// each position with bit b set into the one without it.
+#[inline(always)]
 fn sobol_dim1_reversed(i: u32) -> u32 {
-    let t = &SOBOL1_REVERSED;
-    t[0][(i & 0xff) as usize]
-        ^ t[1][((i >> 8) & 0xff) as usize]
-        ^ t[2][((i >> 16) & 0xff) as usize]
-        ^ t[3][(i >> 24) as usize]
-}
-
-/// For byte `b` of the index and its value `x`: the XOR of the bit-reversed direction numbers
-/// of the bits set in `x`.
-static SOBOL1_REVERSED: [[u32; 256]; 4] = sobol1_tables();
-
-const fn sobol1_tables() -> [[u32; 256]; 4] {
-    // Direction numbers v_k (v_0 = 2^31, v_k = v_{k-1} ^ (v_{k-1} >> 1)), bit-reversed.
-    let mut dirs = [0u32; 32];
-    let mut v = 1u32 << 31;
-    let mut k = 0;
-    while k < 32 {
-        dirs[k] = v.reverse_bits();
-        v ^= v >> 1;
-        k += 1;
-    }
-    let mut t = [[0u32; 256]; 4];
-    let mut b = 0;
-    while b < 4 {
-        let mut x = 0;
-        while x < 256 {
-            let mut acc = 0;
-            let mut bit = 0;
-            while bit < 8 {
-                if x & (1 << bit) != 0 {
-                    acc ^= dirs[8 * b + bit];
-                }
-                bit += 1;
-            }
-            t[b][x] = acc;
-            x += 1;
-        }
-        b += 1;
-    }
-    t
+    let mut y = i;
+    y ^= (y >> 1) & 0x5555_5555;
+    y ^= (y >> 2) & 0x3333_3333;
+    y ^= (y >> 4) & 0x0f0f_0f0f;
+    y ^= (y >> 8) & 0x00ff_00ff;
+    y ^= y >> 16;
+    y
 }
 
 #[cfg(test)]
@@ -407,8 +404,14 @@ mod tests {
     }
 
     #[test]
-    fn sobol_tables_match_the_direction_numbers() {
-        for i in [0u32, 1, 2, 3, 255, 256, 1000, 0xdead_beef, u32::MAX] {
+    fn sobol_dimension_one_matches_the_direction_numbers() {
+        let mut x = 0x1234_5678u32;
+        let fixed = [0u32, 1, 2, 3, 255, 256, 1000, 0xdead_beef, u32::MAX];
+        let random = (0..10_000).map(|_| {
+            x = mix32(x.wrapping_add(0x9e37_79b9));
+            x
+        });
+        for i in fixed.into_iter().chain(0..4096).chain(random) {
             assert_eq!(sobol_dim1_reversed(i), sobol_dim1(i).reverse_bits(), "{i}");
         }
     }
@@ -420,8 +423,10 @@ mod tests {
             let keys: [u32; LANES] = std::array::from_fn(|l| s.pixel_key(l as u32 * 977));
             let idx: [u32; LANES] = std::array::from_fn(|l| (l as u32 * 13) % 64);
             let got = s.get_2d_lanes(&keys, &idx, Dim::LENS);
+            let one = s.get_2d_pixel_lanes(keys[5], &idx, Dim::LENS);
             for l in 0..LANES {
                 assert_eq!(got[l], s.get_2d_keyed(keys[l], idx[l], Dim::LENS), "{kind:?} lane {l}");
+                assert_eq!(one[l], s.get_2d_keyed(keys[5], idx[l], Dim::LENS), "{kind:?} lane {l} of one pixel");
             }
         }
     }
