@@ -11,7 +11,7 @@
 //! alone gives, so the image does not depend on how samples are grouped either.
 
 use crate::camera::Camera;
-use crate::geometry::packet::{LANES, V8};
+use crate::geometry::packet::{F8, LANES, V8};
 use crate::image::{RgbImage, to_u8};
 use crate::integrator::whitted::{LaneCtx, Options};
 use crate::integrator::{RayStats, whitted};
@@ -260,14 +260,19 @@ impl<'a> Batch<'a> {
         let (film, lens, time) = self.positions();
         let packet = cam.ray_packet(&film, &lens, &time, (1 << n) - 1);
         let colours = whitted::camera_packet(scene, &packet, opts, &self.ctx, stats);
-        // Which lanes are finite, found for all lanes at once (checking each `Vec3` on its own
-        // made the compiler reload its parts across the stores that wrote them, a stall).
-        let finite = V8::from_lanes(&colours).finite().bits();
-        for (i, mut c) in colours.into_iter().enumerate().take(n) {
-            if finite & (1 << i) == 0 {
+        // The colours in SoA form, and which are finite, for all lanes at once: taking each
+        // `Vec3` as it came made the compiler reload its parts across the stores that wrote
+        // them, a store-forwarding stall per sample.
+        let colours = V8::from_lanes(&colours);
+        let finite = colours.finite().bits();
+        let [r, g, b] = colours.0.map(F8::to_array);
+        for i in 0..n {
+            let c = if finite & (1 << i) != 0 {
+                Vec3::new(r[i], g[i], b[i])
+            } else {
                 stats.bad_samples += 1;
-                c = Vec3::ZERO;
-            }
+                Vec3::ZERO
+            };
             buf.add_sample(self.pixel[i], film[i], c);
         }
     }
