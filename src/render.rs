@@ -8,7 +8,9 @@
 //! Within a tile, samples are queued in pixel then sample order and traced eight at a time
 //! ([`whitted::camera_packet`]): a pixel's samples, or at one sample per pixel eight neighbouring
 //! pixels, travel through the scene together. A packet gives each sample exactly what tracing it
-//! alone gives, so the image does not depend on how samples are grouped either.
+//! alone gives, with one exception: where a ray meets two primitives at exactly the same
+//! distance (on a shared edge), it keeps the one its traversal reached first, and a packet may
+//! reach the other one first (one pixel of cornellbox_boxes_dynamic at 4 spp).
 
 use crate::camera::Camera;
 use crate::geometry::packet::{F8, LANES, V8};

@@ -2,6 +2,7 @@
 //! optional transform (absent for the identity, so untransformed objects pay nothing per ray).
 
 use super::mesh::Mesh;
+use super::packet::{F8, PacketHits, RayPacket, lanes};
 use super::sphere::{intersect_sphere, sphere_normal};
 use super::transform::Transform;
 use super::{Ray, Tolerance};
@@ -101,6 +102,44 @@ impl Object {
         }
     }
 
+    /// The lanes `live` of `p` in the object's space, or `None` when that is world space (the
+    /// object neither moves nor is transformed). Each lane goes through [`Object::local_ray`],
+    /// so a lane's local ray is its single ray's bit for bit.
+    #[inline(always)]
+    fn local_packet(&self, p: &RayPacket, live: u32) -> Option<RayPacket> {
+        if self.motion == Vec3::ZERO && self.transform.is_none() {
+            return None;
+        }
+        let mut rays = p.rays;
+        for i in lanes(live) {
+            (rays[i].o, rays[i].d) = self.local_ray(&p.rays[i]);
+        }
+        Some(RayPacket::new(&rays, live))
+    }
+
+    /// [`Object::intersect`] for the lanes `live` of a packet, each before its `tmax`.
+    #[inline(always)]
+    pub fn intersect_packet(&self, p: &RayPacket, live: u32, tmax: F8, tol: Tolerance) -> PacketHits {
+        let local = self.local_packet(p, live);
+        let q = local.as_ref().unwrap_or(p);
+        match &self.shape {
+            Shape::Mesh(m) => m.intersect_packet(q, live, tmax, tol),
+            Shape::Sphere { center, radius } => sphere_packet(*center, *radius, q, live, tmax, tol),
+        }
+    }
+
+    /// The mask of the lanes `live` of a packet that [`Object::occluded`] finds blocked before
+    /// their `tmax`.
+    #[inline(always)]
+    pub fn occluded_packet(&self, p: &RayPacket, live: u32, tmax: F8, tol: Tolerance) -> u32 {
+        let local = self.local_packet(p, live);
+        let q = local.as_ref().unwrap_or(p);
+        match &self.shape {
+            Shape::Mesh(m) => m.occluded_packet(q, live, tmax, tol),
+            Shape::Sphere { center, radius } => sphere_packet(*center, *radius, q, live, tmax, tol).mask,
+        }
+    }
+
     /// World-space unit geometric and shading normals at a hit point `p_world` of `ray`.
     #[inline(always)]
     pub fn normals(&self, ray: &Ray, hit: &ObjectHit) -> (Vec3, Vec3) {
@@ -120,6 +159,18 @@ impl Object {
             Some(x) => (x.normal_to_world(ng).normalize_or_zero(), x.normal_to_world(ns).normalize_or_zero()),
         }
     }
+}
+
+/// The hits of the lanes `live` of `q` on a sphere, lane by lane.
+#[inline(always)]
+fn sphere_packet(center: Vec3, radius: f32, q: &RayPacket, live: u32, tmax: F8, tol: Tolerance) -> PacketHits {
+    let (mut h, tmax) = (PacketHits::NONE, tmax.to_array());
+    for i in lanes(live) {
+        if let Some(t) = intersect_sphere(center, radius, q.rays[i].o, q.rays[i].d, tmax[i], tol) {
+            (h.t[i], h.mask) = (t, h.mask | 1 << i);
+        }
+    }
+    h
 }
 
 #[cfg(test)]

@@ -520,15 +520,25 @@ mod tests {
         use crate::geometry::packet::{LANES, RayPacket};
         use crate::geometry::plane::Plane;
         let mut r = Lcg(99);
-        for round in 0..4 {
+        for round in 0..6 {
             let mut desc = random_scene(&mut r);
-            if round % 2 == 0 {
+            let moving = round >= 4;
+            if moving {
+                // Motion blur: every third mesh and sphere moves, and each lane has its own time.
+                for m in desc.meshes.iter_mut().step_by(3) {
+                    m.motion = r.v(3.0);
+                }
+                for s in desc.spheres.iter_mut().step_by(3) {
+                    s.motion = r.v(3.0);
+                }
+            }
+            if round % 2 == 0 && !moving {
                 // Without ellipsoids the scene merges into one mesh: the packet traversal.
                 desc.spheres.retain(|s| s.material % 2 == 0);
                 desc.planes.push(Plane { point: Vec3::new(0.0, -3.0, 0.0), normal: Vec3::Y, material: 7 });
             }
             let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
-            assert_eq!(scene.objects.len() == 1, round % 2 == 0);
+            assert_eq!(scene.objects.len() == 1, round % 2 == 0 && !moving);
             let mut hits = 0;
             for k in 0..300 {
                 // Nearly parallel rays from nearby origins (a pixel's samples), or any rays.
@@ -537,7 +547,9 @@ mod tests {
                 let rays: Vec<Ray> = (0..LANES)
                     .map(|_| {
                         let o = o + r.v(spread * 0.1);
-                        Ray::new(o, (aim + r.v(spread) - o).normalize())
+                        let mut ray = Ray::new(o, (aim + r.v(spread) - o).normalize());
+                        ray.time = if moving { r.f() } else { 0.0 };
+                        ray
                     })
                     .collect();
                 let active = if k % 5 == 0 { 0b1011_0110 } else { 0xff };
