@@ -98,15 +98,8 @@ pub fn render_with(
     let (w, h) = (cam.width, cam.height);
     let spp = opts.spp.unwrap_or(cam.samples).max(1);
     let sampler = Sampler::new(opts.sampler, spp, opts.seed);
-    let filter = opts.filter;
-    // How far beyond its own pixel a sample can reach.
-    let margin = (filter.radius() - 0.5).max(0.0).ceil() as i64;
-    // The default box filter adds each sample, with weight 1, to its own pixel only.
-    let own_pixel_box = matches!(filter, Filter::Box { radius } if radius == 0.5);
-    let thin_lens = cam.aperture_size > 0.0;
-    let moving = scene.objects.iter().any(|o| o.motion != Vec3::ZERO);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let job = TileJob { scene, cam, opts, sampler: &sampler, filter, margin, own_pixel_box, thin_lens, moving };
+    let job = TileJob::new(scene, cam, opts, &sampler);
     let tiles: Vec<(TileBuffer, RayStats)> = (0..tx * ty)
         .into_par_iter()
         .map(|t| {
@@ -143,7 +136,22 @@ struct TileJob<'a> {
     moving: bool,
 }
 
-impl TileJob<'_> {
+impl<'a> TileJob<'a> {
+    fn new(scene: &'a Scene, cam: &'a Camera, opts: &'a RenderOptions, sampler: &'a Sampler) -> Self {
+        let filter = opts.filter;
+        TileJob {
+            scene,
+            cam,
+            opts,
+            sampler,
+            filter,
+            margin: (filter.radius() - 0.5).max(0.0).ceil() as i64,
+            own_pixel_box: matches!(filter, Filter::Box { radius } if radius == 0.5),
+            thin_lens: cam.aperture_size > 0.0,
+            moving: scene.objects.iter().any(|o| o.motion != Vec3::ZERO),
+        }
+    }
+
     /// Renders the pixels from `(x0, y0)` up to, not including, `(x1, y1)`: with the tile loop
     /// compiled for AVX2 where the CPU has it (see [`TileJob::render_avx2`]), else for the
     /// target's baseline.
@@ -382,19 +390,8 @@ mod tests {
                 ..Default::default()
             };
             let sampler = Sampler::new(opts.sampler, spp, opts.seed);
-            let own_pixel_box = matches!(filter, Filter::Box { radius } if radius == 0.5);
-            let margin = (filter.radius() - 0.5).max(0.0).ceil() as i64;
-            let job = TileJob {
-                scene: &scene,
-                cam: &scene.cameras[0],
-                opts: &opts,
-                sampler: &sampler,
-                filter,
-                margin,
-                own_pixel_box,
-                thin_lens: true,
-                moving: false,
-            };
+            let job = TileJob::new(&scene, &scene.cameras[0], &opts, &sampler);
+            assert!(job.thin_lens);
             let (base, base_stats) = job.render_tile((0, 0), (40, 24));
             // SAFETY: the CPU has AVX2 (checked above).
             let (avx2, avx2_stats) = unsafe { job.render_avx2((0, 0), (40, 24)) };
