@@ -126,11 +126,11 @@ struct TileJob<'a> {
     cam: &'a Camera,
     opts: &'a RenderOptions,
     sampler: &'a Sampler,
-    filter: Filter,
+    /// The filter samples are splatted with; `None` for the default box filter, which adds
+    /// each sample with weight 1 to its own pixel only.
+    splat: Option<Filter>,
     /// How far beyond its own pixel a sample can reach.
     margin: i64,
-    /// Whether each sample counts, with weight 1, in its own pixel only (the default box filter).
-    own_pixel_box: bool,
     /// Whether the camera has a lens and the scene moves: only then are lens and time drawn.
     thin_lens: bool,
     moving: bool,
@@ -144,9 +144,8 @@ impl<'a> TileJob<'a> {
             cam,
             opts,
             sampler,
-            filter,
+            splat: (!matches!(filter, Filter::Box { radius } if radius == 0.5)).then_some(filter),
             margin: (filter.radius() - 0.5).max(0.0).ceil() as i64,
-            own_pixel_box: matches!(filter, Filter::Box { radius } if radius == 0.5),
             thin_lens: cam.aperture_size > 0.0,
             moving: scene.objects.iter().any(|o| o.motion != Vec3::ZERO),
         }
@@ -182,7 +181,7 @@ impl<'a> TileJob<'a> {
         let mut buf = TileBuffer::new(
             (x0 as i64 - margin, y0 as i64 - margin),
             (x1 - x0 + 2 * margin as u32, y1 - y0 + 2 * margin as u32),
-            (!self.own_pixel_box).then_some(self.filter),
+            self.splat,
             margin,
         );
         let mut stats = RayStats::default();
@@ -228,8 +227,7 @@ struct Batch<'a> {
 
 impl<'a> Batch<'a> {
     fn new(sampler: &'a Sampler, thin_lens: bool, moving: bool) -> Self {
-        let ctx = LaneCtx { sampler, pixel_key: [0; LANES], index: [0; LANES], one_pixel: true };
-        Batch { sampler, thin_lens, moving, len: 0, ctx, pixel: [(0, 0); LANES] }
+        Batch { sampler, thin_lens, moving, len: 0, ctx: LaneCtx::pixel(sampler, 0, 0), pixel: [(0, 0); LANES] }
     }
 
     /// Queues sample `index` of the pixel `pixel` (whose [`Sampler::pixel_key`] is `pixel_key`).
