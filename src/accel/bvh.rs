@@ -2,36 +2,50 @@
 //! of glint, used both inside each mesh (over triangles, in object space) and over the scene's
 //! objects and instances (the top level).
 //!
-//! The binary SAH tree of [`super::sah`] is collapsed into 4-wide nodes (each node keeps opening
-//! its largest child until it has four), laid out so that one node tests its four child boxes at
-//! once with SIMD. Traversal is ordered (nearest child first), with early exit for any-hit queries,
+//! The binary SAH tree of [`super::sah`] is collapsed into 8-wide nodes (each node keeps opening
+//! its largest child until it has eight), laid out so that one node tests its eight child boxes
+//! at once with SIMD: on the 1.6M-triangle mesh of bench-rays a ray then meets a third fewer
+//! levels, each of them a cache miss on incoherent rays. Traversal is ordered (nearest child first), with early exit for any-hit queries,
 //! on a fixed-size stack: no allocation per ray. The BVH stores a permutation of the primitives;
 //! callers reorder their primitive arrays by [`Bvh::order`] so that leaves address contiguous slots.
 
 use super::aabb::Aabb;
 use super::sah::{BuildNode, MAX_DEPTH, build_tree};
-use glam::{BVec4A, Vec3, Vec4};
+use crate::geometry::packet::F8;
+use glam::{Vec3, Vec4};
+use lanes::Lanes;
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
+mod lanes;
 mod packet;
 
-/// Four child boxes, structure of arrays: `b[0..3]` are the minimum x, y, z of the four children
+/// Children per node.
+pub const WIDTH: usize = 8;
+
+/// `WIDTH` child boxes, structure of arrays: `b[0..3]` are the minimum x, y, z of the children
 /// and `b[3..6]` the maxima. A child is an inner node (`count == 0`, `child` = node index), a leaf
 /// (`count` primitives from slot `child`), or empty (inverted box, never entered).
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
-pub struct Node4 {
-    b: [[f32; 4]; 6],
-    child: [u32; 4],
-    count: [u32; 4],
+pub struct Node {
+    b: [[f32; WIDTH]; 6],
+    child: [u32; WIDTH],
+    count: [u32; WIDTH],
 }
 
-impl Node4 {
-    const EMPTY: Node4 = Node4 {
-        b: [[f32::MAX; 4], [f32::MAX; 4], [f32::MAX; 4], [-f32::MAX; 4], [-f32::MAX; 4], [-f32::MAX; 4]],
-        child: [0; 4],
-        count: [0; 4],
+impl Node {
+    const EMPTY: Node = Node {
+        b: [
+            [f32::MAX; WIDTH],
+            [f32::MAX; WIDTH],
+            [f32::MAX; WIDTH],
+            [-f32::MAX; WIDTH],
+            [-f32::MAX; WIDTH],
+            [-f32::MAX; WIDTH],
+        ],
+        child: [0; WIDTH],
+        count: [0; WIDTH],
     };
 
     fn set(&mut self, i: usize, b: &Aabb, child: u32, count: u32) {
@@ -61,15 +75,15 @@ impl Node4 {
 /// A built hierarchy: wide nodes (the root first) and the primitive order its leaves refer to.
 #[derive(Debug, Clone, Default)]
 pub struct Bvh {
-    pub nodes: Vec<Node4>,
+    pub nodes: Vec<Node>,
     /// `order[slot]` is the caller's index of the primitive stored at `slot`.
     pub order: Vec<u32>,
     bounds: Option<Aabb>,
 }
 
-/// Entries the traversal stack can hold: up to three pushes per level of a tree at most
+/// Entries the traversal stack can hold: up to `WIDTH - 1` pushes per level of a tree at most
 /// `MAX_DEPTH` deep.
-const STACK: usize = 3 * MAX_DEPTH + 8;
+const STACK: usize = (WIDTH - 1) * MAX_DEPTH + 8;
 
 impl Bvh {
     /// Builds a BVH over primitives with the given boxes, tested one at a time in leaves.
@@ -94,22 +108,22 @@ impl Bvh {
         }
         let mut order: Vec<u32> = vec![0; n];
         let root = build_tree(n, box_of, block, alone, &mut order);
-        let mut nodes = Vec::with_capacity(n / 4 + 1);
+        let mut nodes = Vec::with_capacity(n / WIDTH + 1);
         collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }
 
     /// Every leaf's `(first slot, count)`, in node order. The leaves tile the slots `0..len()`.
     pub fn leaves(&self) -> Vec<(u32, u32)> {
-        let leaf = |n: &Node4, i: usize| n.slot(i).filter(|&(_, count)| count > 0);
-        self.nodes.iter().flat_map(|n| (0..4).filter_map(move |i| leaf(n, i))).collect()
+        let leaf = |n: &Node, i: usize| n.slot(i).filter(|&(_, count)| count > 0);
+        self.nodes.iter().flat_map(|n| (0..WIDTH).filter_map(move |i| leaf(n, i))).collect()
     }
 
     /// Rewrites every leaf's `(first, count)` through `f`, nodes in parallel (the mesh turns
     /// slot ranges into ranges of triangle packets).
     pub fn map_leaves(&mut self, f: impl Fn(u32, u32) -> (u32, u32) + Sync) {
         self.nodes.par_iter_mut().for_each(|n| {
-            for i in 0..4 {
+            for i in 0..WIDTH {
                 if n.slot(i).is_some() && n.count[i] > 0 {
                     (n.child[i], n.count[i]) = f(n.child[i], n.count[i]);
                 }
@@ -139,7 +153,12 @@ impl Bvh {
     where
         F: FnMut(usize, usize, &mut f32) -> bool,
     {
-        self.walk::<true, F>(org, dir, tmax, leaf)
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU has AVX2.
+            return unsafe { self.walk_avx2::<true, F>(org, dir, tmax, leaf) };
+        }
+        self.walk::<true, F8, F>(org, dir, tmax, leaf)
     }
 
     /// [`Bvh::traverse`] for any-hit queries, where `leaf` returns `true` at the first hit and
@@ -151,11 +170,28 @@ impl Bvh {
     where
         F: FnMut(usize, usize, &mut f32) -> bool,
     {
-        self.walk::<false, F>(org, dir, tmax, leaf)
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU has AVX2.
+            return unsafe { self.walk_avx2::<false, F>(org, dir, tmax, leaf) };
+        }
+        self.walk::<false, F8, F>(org, dir, tmax, leaf)
+    }
+
+    /// The walk compiled for AVX2, its node tests eight lanes in one register (and the leaf
+    /// tests of `leaf`, inlined into it, in three-operand form): the same results as the
+    /// baseline build, bit for bit.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn walk_avx2<const NEAREST_FIRST: bool, F>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: F)
+    where
+        F: FnMut(usize, usize, &mut f32) -> bool,
+    {
+        self.walk::<NEAREST_FIRST, lanes::Avx8, F>(org, dir, tmax, leaf)
     }
 
     #[inline(always)]
-    fn walk<const NEAREST_FIRST: bool, F>(&self, org: Vec3, dir: Vec3, mut tmax: f32, mut leaf: F)
+    fn walk<const NEAREST_FIRST: bool, L: Lanes, F>(&self, org: Vec3, dir: Vec3, mut tmax: f32, mut leaf: F)
     where
         F: FnMut(usize, usize, &mut f32) -> bool,
     {
@@ -173,8 +209,8 @@ impl Bvh {
         let (ny, fy) = if inv.y >= 0.0 { (1, 4) } else { (4, 1) };
         let (nz, fz) = if inv.z >= 0.0 { (2, 5) } else { (5, 2) };
         let (near_row, far_row) = ([nx, ny, nz], [fx, fy, fz]);
-        let (ox, oy, oz) = (Vec4::splat(org.x), Vec4::splat(org.y), Vec4::splat(org.z));
-        let (ix, iy, iz) = (Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z));
+        let (ox, oy, oz) = (L::splat(org.x), L::splat(org.y), L::splat(org.z));
+        let (ix, iy, iz) = (L::splat(inv.x), L::splat(inv.y), L::splat(inv.z));
         let nodes = &self.nodes[..];
         // Stack entries: (child, count, entry distance). The stack is left uninitialised:
         // zeroing 2 KiB per traversal cost more than the traversal itself.
@@ -189,16 +225,16 @@ impl Bvh {
                 }
             } else {
                 let n = &nodes[child as usize];
-                let tx0 = (Vec4::from_array(n.b[near_row[0]]) - ox) * ix;
-                let ty0 = (Vec4::from_array(n.b[near_row[1]]) - oy) * iy;
-                let tz0 = (Vec4::from_array(n.b[near_row[2]]) - oz) * iz;
-                let tx1 = (Vec4::from_array(n.b[far_row[0]]) - ox) * ix;
-                let ty1 = (Vec4::from_array(n.b[far_row[1]]) - oy) * iy;
-                let tz1 = (Vec4::from_array(n.b[far_row[2]]) - oz) * iz;
-                let t_enter = tx0.max(ty0).max(tz0.max(Vec4::ZERO));
-                let t_exit = tx1.min(ty1).min(tz1.min(Vec4::splat(tmax)));
-                let hit: BVec4A = t_enter.cmple(t_exit);
-                let mut mask = hit.bitmask();
+                let row = |r: usize| L::load(&n.b[r]);
+                let tx0 = row(near_row[0]).sub(ox).mul(ix);
+                let ty0 = row(near_row[1]).sub(oy).mul(iy);
+                let tz0 = row(near_row[2]).sub(oz).mul(iz);
+                let tx1 = row(far_row[0]).sub(ox).mul(ix);
+                let ty1 = row(far_row[1]).sub(oy).mul(iy);
+                let tz1 = row(far_row[2]).sub(oz).mul(iz);
+                let t_enter = tx0.max(ty0).max(tz0.max(L::splat(0.0)));
+                let t_exit = tx1.min(ty1).min(tz1.min(L::splat(tmax)));
+                let mut mask = t_enter.le_bits(t_exit);
                 // Fetch the inner children the ray enters while this node's work goes on: on
                 // incoherent rays, whose next nodes are rarely cached, this hides part of the
                 // memory latency (bench-rays' random_incoherent 15% faster).
@@ -245,7 +281,7 @@ impl Bvh {
                         continue;
                     }
                     // More: push all but the nearest, farthest first; visit the nearest.
-                    let mut hits = [(0usize, 0.0f32); 4];
+                    let mut hits = [(0usize, 0.0f32); WIDTH];
                     hits[0] = (first, te[first]);
                     let mut k = 1;
                     while mask != 0 {
@@ -289,18 +325,26 @@ impl Bvh {
     }
 }
 
-/// Asks the CPU to bring both cache lines of `nodes[i]` into its cache (a hint: no effect on
+/// Whether the CPU runs [`Bvh::walk_avx2`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// Asks the CPU to bring the cache lines of `nodes[i]` into its cache (a hint: no effect on
 /// results, and none at all off x86_64).
 #[inline(always)]
-fn prefetch(nodes: &[Node4], i: usize) {
+fn prefetch(nodes: &[Node], i: usize) {
     #[cfg(target_arch = "x86_64")]
     if let Some(n) = nodes.get(i) {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let p = (n as *const Node4).cast::<i8>();
-        // SAFETY: prefetching reads nothing and cannot fault; both addresses lie in the node.
+        let p = (n as *const Node).cast::<i8>();
+        // SAFETY: prefetching reads nothing and cannot fault; every address lies in the node.
         unsafe {
-            _mm_prefetch(p, _MM_HINT_T0);
-            _mm_prefetch(p.add(64), _MM_HINT_T0);
+            for line in 0..size_of::<Node>() / 64 {
+                _mm_prefetch(p.add(64 * line), _MM_HINT_T0);
+            }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -308,12 +352,12 @@ fn prefetch(nodes: &[Node4], i: usize) {
 }
 
 /// Writes the wide node for binary subtree `node` (and everything below it) and returns its index.
-fn collapse(node: &BuildNode, out: &mut Vec<Node4>) -> u32 {
+fn collapse(node: &BuildNode, out: &mut Vec<Node>) -> u32 {
     let at = out.len();
-    out.push(Node4::EMPTY);
-    // Gather up to four children by opening the largest inner child, as long as that fits (in a
+    out.push(Node::EMPTY);
+    // Gather up to `WIDTH` children by opening the largest inner child, as long as that fits (in a
     // fixed array: this runs once per node of million-triangle meshes).
-    let mut kids: [&BuildNode; 4] = [node; 4];
+    let mut kids: [&BuildNode; WIDTH] = [node; WIDTH];
     let mut len = match node {
         BuildNode::Leaf { .. } => 1,
         BuildNode::Inner { children, .. } => {
@@ -321,7 +365,7 @@ fn collapse(node: &BuildNode, out: &mut Vec<Node4>) -> u32 {
             2
         }
     };
-    while len < 4 {
+    while len < WIDTH {
         let open = kids[..len]
             .iter()
             .enumerate()
@@ -334,7 +378,7 @@ fn collapse(node: &BuildNode, out: &mut Vec<Node4>) -> u32 {
         kids[len] = &children[1];
         len += 1;
     }
-    let mut n = Node4::EMPTY;
+    let mut n = Node::EMPTY;
     for (i, k) in kids[..len].iter().enumerate() {
         match k {
             BuildNode::Leaf { bounds, start, count } => n.set(i, bounds, *start as u32, *count as u32),
@@ -399,7 +443,7 @@ mod tests {
         let mut seen = vec![0u32; boxes.len()];
         fn walk(bvh: &Bvh, boxes: &[Aabb], node: usize, seen: &mut [u32]) {
             let n = &bvh.nodes[node];
-            for i in 0..4 {
+            for i in 0..WIDTH {
                 let Some((child, count)) = n.slot(i) else { continue };
                 let b = n.child_bounds(i);
                 if count > 0 {
@@ -410,7 +454,7 @@ mod tests {
                     }
                 } else {
                     let c = &bvh.nodes[child as usize];
-                    for j in 0..4 {
+                    for j in 0..WIDTH {
                         if c.slot(j).is_some() {
                             assert!(b.contains(&c.child_bounds(j)));
                         }
@@ -463,5 +507,52 @@ mod tests {
             });
             assert_eq!(best, brute);
         }
+    }
+
+    /// The AVX2 walk visits the same leaves, in the same order, with the same `tmax`, as the
+    /// baseline walk, for closest-hit and any-hit queries alike.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_walk_visits_what_the_baseline_walk_visits() {
+        if !has_avx2() {
+            eprintln!("skipped: this CPU has no AVX2");
+            return;
+        }
+        let boxes = random_boxes(3000, 21);
+        let bvh = Bvh::build(&boxes);
+        let mut r = Lcg(5);
+        let mut total = 0;
+        for k in 0..400 {
+            // Rays from inside and outside the boxes, some along an axis (zero direction parts).
+            let org = Vec3::new(r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0);
+            let mut dir = Vec3::new(r.next() - 0.5, r.next() - 0.5, r.next() - 0.5);
+            if k % 7 == 0 {
+                dir.x = 0.0;
+            }
+            let visits = |avx: bool, nearest: bool| {
+                let mut seen = Vec::new();
+                let leaf = |first: usize, count: usize, tmax: &mut f32| {
+                    seen.push((first, count, tmax.to_bits()));
+                    // Shrink tmax the way a closest-hit query does.
+                    *tmax = (*tmax * 0.9).min(20.0);
+                    false
+                };
+                // SAFETY: the CPU has AVX2 (checked above).
+                match (avx, nearest) {
+                    (false, true) => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
+                    (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
+                    (true, true) => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
+                    (true, false) => unsafe { bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf) },
+                }
+                seen
+            };
+            for nearest in [true, false] {
+                let base = visits(false, nearest);
+                total += base.len();
+                assert_eq!(base, visits(true, nearest), "ray {k}, nearest first {nearest}");
+            }
+        }
+        // The rays reach leaves (the test compares something).
+        assert!(total > 500, "{total} leaf visits");
     }
 }

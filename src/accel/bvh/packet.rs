@@ -1,9 +1,9 @@
-//! Packet traversal: the rays of a [`RayPacket`] walk the BVH together. A node's four boxes are
+//! Packet traversal: the rays of a [`RayPacket`] walk the BVH together. A node's eight boxes are
 //! tested against every lane still in play; a child is entered when any lane enters it, carrying
 //! the mask of the lanes that do, so that leaves test only those. Each lane's slab test is the
 //! single-ray test's arithmetic, so a lane enters exactly the boxes its own ray would.
 
-use super::{Bvh, STACK};
+use super::{Bvh, STACK, WIDTH};
 use crate::geometry::packet::{F8, RayPacket, V8};
 use std::mem::MaybeUninit;
 
@@ -37,10 +37,10 @@ impl Bvh {
             } else {
                 let n = &nodes[child as usize];
                 // Entered children: (slot, lanes, entry distance of the first of them).
-                let mut hits = [(0usize, 0u32, 0.0f32); 4];
-                let mut enters = [F8::ZERO; 4];
+                let mut hits = [(0usize, 0u32, 0.0f32); WIDTH];
+                let mut enters = [F8::ZERO; WIDTH];
                 let mut k = 0;
-                for i in 0..4 {
+                for i in 0..WIDTH {
                     if n.b[0][i] > n.b[3][i] {
                         continue; // empty slot
                     }
@@ -62,7 +62,7 @@ impl Bvh {
                 }
                 if k > 0 {
                     // Sort the entered children by decreasing distance; visit the last.
-                    let mut order = [0usize, 1, 2, 3];
+                    let mut order: [usize; WIDTH] = std::array::from_fn(|i| i);
                     if NEAREST_FIRST {
                         for a in 1..k {
                             let mut j = a;
