@@ -24,14 +24,26 @@ mod packet;
 pub const WIDTH: usize = 8;
 
 /// `WIDTH` child boxes, structure of arrays: `b[0..3]` are the minimum x, y, z of the children
-/// and `b[3..6]` the maxima. A child is an inner node (`count == 0`, `child` = node index), a leaf
-/// (`count` primitives from slot `child`), or empty (inverted box, never entered).
+/// and `b[3..6]` the maxima, then what each child is. An empty slot has an inverted box and is
+/// never entered. 256 bytes: four cache lines.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 pub struct Node {
     b: [[f32; WIDTH]; 6],
-    child: [u32; WIDTH],
-    count: [u32; WIDTH],
+    kids: [Child; WIDTH],
+}
+
+/// A child of a node: an inner node (`count == 0`, `index` = node index) or a leaf (`count`
+/// primitives from slot `index`). Eight bytes, moved as one word to and from the stack.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(C, align(8))]
+struct Child {
+    index: u32,
+    count: u32,
+}
+
+impl Child {
+    const ROOT: Child = Child { index: 0, count: 0 };
 }
 
 impl Node {
@@ -44,8 +56,7 @@ impl Node {
             [-f32::MAX; WIDTH],
             [-f32::MAX; WIDTH],
         ],
-        child: [0; WIDTH],
-        count: [0; WIDTH],
+        kids: [Child::ROOT; WIDTH],
     };
 
     fn set(&mut self, i: usize, b: &Aabb, child: u32, count: u32) {
@@ -54,8 +65,7 @@ impl Node {
             self.b[axis][i] = b.min[axis];
             self.b[axis + 3][i] = b.max[axis];
         }
-        self.child[i] = child;
-        self.count[i] = count;
+        self.kids[i] = Child { index: child, count };
     }
 
     /// The box of child `i` (inverted for an empty slot).
@@ -68,7 +78,23 @@ impl Node {
 
     /// `(child, count)` of slot `i`, or `None` for an empty slot.
     pub fn slot(&self, i: usize) -> Option<(u32, u32)> {
-        (self.b[0][i] <= self.b[3][i]).then_some((self.child[i], self.count[i]))
+        (self.b[0][i] <= self.b[3][i]).then_some((self.kids[i].index, self.kids[i].count))
+    }
+}
+
+/// What a walk does at each leaf it enters: tests the primitives in slots `first..first +
+/// count`, may shrink `tmax` (closest hit), and returns `true` to end the walk. Closures
+/// `FnMut(first, count, &mut tmax) -> bool` are leaves; the meshes implement it on their own
+/// types, whose `#[inline(always)]` visit puts the triangle tests inside the walk's loop (and in
+/// its AVX2 build) rather than behind a call.
+pub trait Leaf {
+    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool;
+}
+
+impl<F: FnMut(usize, usize, &mut f32) -> bool> Leaf for F {
+    #[inline(always)]
+    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+        self(first, count, tmax)
     }
 }
 
@@ -108,7 +134,7 @@ impl Bvh {
         }
         let mut order: Vec<u32> = vec![0; n];
         let root = build_tree(n, box_of, block, alone, &mut order);
-        let mut nodes = Vec::with_capacity(n / WIDTH + 1);
+        let mut nodes = super::pages::vec_with_capacity(n / WIDTH + 1);
         collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }
@@ -124,8 +150,9 @@ impl Bvh {
     pub fn map_leaves(&mut self, f: impl Fn(u32, u32) -> (u32, u32) + Sync) {
         self.nodes.par_iter_mut().for_each(|n| {
             for i in 0..WIDTH {
-                if n.slot(i).is_some() && n.count[i] > 0 {
-                    (n.child[i], n.count[i]) = f(n.child[i], n.count[i]);
+                let k = &mut n.kids[i];
+                if n.b[0][i] <= n.b[3][i] && k.count > 0 {
+                    (k.index, k.count) = f(k.index, k.count);
                 }
             }
         });
@@ -146,13 +173,10 @@ impl Bvh {
     }
 
     /// Visits, nearest box first, every leaf the ray `org + t*dir, t in [0, tmax]` enters;
-    /// `leaf(first_slot, count, &mut tmax)` tests the primitives there and may shrink `tmax`
-    /// (closest hit). Returning `true` from `leaf` stops the traversal.
+    /// `leaf.visit(first_slot, count, &mut tmax)` tests the primitives there and may shrink
+    /// `tmax` (closest hit). Returning `true` from it stops the traversal.
     #[inline]
-    pub fn traverse<F>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: F)
-    where
-        F: FnMut(usize, usize, &mut f32) -> bool,
-    {
+    pub fn traverse<F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU has AVX2.
@@ -166,10 +190,7 @@ impl Bvh {
     /// by distance, since the first blocker found ends the walk wherever it is (Embree's
     /// occlusion traversal does the same).
     #[inline]
-    pub fn traverse_any<F>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: F)
-    where
-        F: FnMut(usize, usize, &mut f32) -> bool,
-    {
+    pub fn traverse_any<F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU has AVX2.
@@ -183,18 +204,12 @@ impl Bvh {
     /// baseline build, bit for bit.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn walk_avx2<const NEAREST_FIRST: bool, F>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: F)
-    where
-        F: FnMut(usize, usize, &mut f32) -> bool,
-    {
+    unsafe fn walk_avx2<const NEAREST_FIRST: bool, F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
         self.walk::<NEAREST_FIRST, lanes::Avx8, F>(org, dir, tmax, leaf)
     }
 
     #[inline(always)]
-    fn walk<const NEAREST_FIRST: bool, L: Lanes, F>(&self, org: Vec3, dir: Vec3, mut tmax: f32, mut leaf: F)
-    where
-        F: FnMut(usize, usize, &mut f32) -> bool,
-    {
+    fn walk<const NEAREST_FIRST: bool, L: Lanes, F: Leaf>(&self, org: Vec3, dir: Vec3, mut tmax: f32, leaf: &mut F) {
         // A NaN direction would enter every box (NaN compares false both ways); it meets nothing.
         // (One SIMD test for both vectors: this runs once per ray and per instance.)
         let finite =
@@ -212,19 +227,18 @@ impl Bvh {
         let (ox, oy, oz) = (L::splat(org.x), L::splat(org.y), L::splat(org.z));
         let (ix, iy, iz) = (L::splat(inv.x), L::splat(inv.y), L::splat(inv.z));
         let nodes = &self.nodes[..];
-        // Stack entries: (child, count, entry distance). The stack is left uninitialised:
-        // zeroing 2 KiB per traversal cost more than the traversal itself.
-        let mut stack = [const { MaybeUninit::<(u32, u32, f32)>::uninit() }; STACK];
-        let mut sp = 0usize;
-        // The node being visited: the root (node 0) first.
-        let (mut child, mut count) = (0u32, 0u32);
+        // Stack entries: (child, entry distance; unused by any-hit walks, where `tmax` never
+        // shrinks).
+        let mut stack = Stack::<(Child, f32)>::new();
+        // The node being visited: the root first.
+        let mut cur = Child::ROOT;
         loop {
-            if count > 0 {
-                if leaf(child as usize, count as usize, &mut tmax) {
+            if cur.count > 0 {
+                if leaf.visit(cur.index as usize, cur.count as usize, &mut tmax) {
                     return;
                 }
             } else {
-                let n = &nodes[child as usize];
+                let n = &nodes[cur.index as usize];
                 let row = |r: usize| L::load(&n.b[r]);
                 let tx0 = row(near_row[0]).sub(ox).mul(ix);
                 let ty0 = row(near_row[1]).sub(oy).mul(iy);
@@ -235,49 +249,43 @@ impl Bvh {
                 let t_enter = tx0.max(ty0).max(tz0.max(L::splat(0.0)));
                 let t_exit = tx1.min(ty1).min(tz1.min(L::splat(tmax)));
                 let mut mask = t_enter.le_bits(t_exit);
-                // Fetch the inner children the ray enters while this node's work goes on: on
-                // incoherent rays, whose next nodes are rarely cached, this hides part of the
-                // memory latency (bench-rays' random_incoherent 15% faster).
-                let mut inner = mask;
-                while inner != 0 {
-                    let i = inner.trailing_zeros() as usize;
-                    inner &= inner - 1;
-                    if n.count[i] == 0 {
-                        prefetch(nodes, n.child[i] as usize);
-                    }
-                }
                 if mask != 0 {
-                    let te = t_enter.to_array();
                     let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    if mask == 0 {
-                        // One child entered: visit it next, no stack traffic.
-                        (child, count) = (n.child[first], n.count[first]);
-                        continue;
+                    // Fetch the inner children the ray enters while this node's work goes on:
+                    // on incoherent rays, whose next nodes are rarely cached, this hides part
+                    // of the memory latency (bench-rays' random_incoherent 15% faster, and
+                    // shadow_occluded 5%).
+                    let mut inner = mask;
+                    prefetch_inner(nodes, n.kids[first]);
+                    while inner != 0 {
+                        let i = inner.trailing_zeros() as usize;
+                        inner &= inner - 1;
+                        prefetch_inner(nodes, n.kids[i]);
                     }
                     if !NEAREST_FIRST {
                         // Visit the first, push the others as they come.
                         while mask != 0 {
                             let i = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
-                            if sp < STACK {
-                                stack[sp].write((n.child[i], n.count[i], te[i]));
-                                sp += 1;
-                            }
+                            stack.push((n.kids[i], 0.0));
                         }
-                        (child, count) = (n.child[first], n.count[first]);
+                        cur = n.kids[first];
                         continue;
                     }
+                    if mask == 0 {
+                        // One child entered: visit it next, no stack traffic.
+                        cur = n.kids[first];
+                        continue;
+                    }
+                    let te = t_enter.to_array();
                     let second = mask.trailing_zeros() as usize;
                     if mask & (mask - 1) == 0 {
                         // Two (the most common case): push the farther, visit the nearer (the
                         // second on a tie, as the general case below does).
                         let (near, far) = if te[first] < te[second] { (first, second) } else { (second, first) };
-                        if sp < STACK {
-                            stack[sp].write((n.child[far], n.count[far], te[far]));
-                            sp += 1;
-                        }
-                        (child, count) = (n.child[near], n.count[near]);
+                        stack.push((n.kids[far], te[far]));
+                        cur = n.kids[near];
                         continue;
                     }
                     // More: push all but the nearest, farthest first; visit the nearest.
@@ -297,31 +305,52 @@ impl Bvh {
                         k += 1;
                     }
                     for &(i, t) in &hits[..k - 1] {
-                        if sp < STACK {
-                            stack[sp].write((n.child[i], n.count[i], t));
-                            sp += 1;
-                        }
+                        stack.push((n.kids[i], t));
                     }
-                    let nearest = hits[k - 1].0;
-                    (child, count) = (n.child[nearest], n.count[nearest]);
+                    cur = n.kids[hits[k - 1].0];
                     continue;
                 }
             }
             // Pop the next entry that may still be in front of the closest hit.
             loop {
-                if sp == 0 {
-                    return;
-                }
-                sp -= 1;
-                // SAFETY: entries below `sp` have all been written: `sp` only grows right
-                // after `stack[sp]` is written.
-                let (c, n, tnear) = unsafe { stack[sp].assume_init() };
-                if tnear <= tmax {
-                    (child, count) = (c, n);
+                let Some((c, tnear)) = stack.pop() else { return };
+                if !NEAREST_FIRST || tnear <= tmax {
+                    cur = c;
                     break;
                 }
             }
         }
+    }
+}
+
+/// A traversal stack of at most [`STACK`] entries (more are dropped: the depth limit of the
+/// build keeps that from happening). Left uninitialised: zeroing it per traversal cost more
+/// than the traversal itself.
+pub(super) struct Stack<T: Copy> {
+    items: [MaybeUninit<T>; STACK],
+    len: usize,
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    pub(super) fn new() -> Self {
+        Stack { items: [const { MaybeUninit::uninit() }; STACK], len: 0 }
+    }
+
+    #[inline(always)]
+    pub(super) fn push(&mut self, v: T) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            slot.write(v);
+            self.len += 1;
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        // SAFETY: entries below `len` have all been written: `len` only grows right after
+        // `items[len]` is written.
+        Some(unsafe { self.items[self.len].assume_init() })
     }
 }
 
@@ -332,23 +361,23 @@ fn has_avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
 }
 
-/// Asks the CPU to bring the cache lines of `nodes[i]` into its cache (a hint: no effect on
-/// results, and none at all off x86_64).
+/// Asks the CPU to bring the cache lines of node `c` into its cache when `c` is an inner node
+/// (a hint: no effect on results, and none at all off x86_64).
 #[inline(always)]
-fn prefetch(nodes: &[Node], i: usize) {
+fn prefetch_inner(nodes: &[Node], c: Child) {
     #[cfg(target_arch = "x86_64")]
-    if let Some(n) = nodes.get(i) {
+    if c.count == 0 {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let p = (n as *const Node).cast::<i8>();
-        // SAFETY: prefetching reads nothing and cannot fault; every address lies in the node.
-        unsafe {
-            for line in 0..size_of::<Node>() / 64 {
-                _mm_prefetch(p.add(64 * line), _MM_HINT_T0);
-            }
+        // Prefetching reads nothing and cannot fault, wherever the address points: no bounds
+        // check needed (the index is in bounds anyway).
+        let p = nodes.as_ptr().wrapping_add(c.index as usize).cast::<i8>();
+        for line in 0..size_of::<Node>() / 64 {
+            // SAFETY: as above.
+            unsafe { _mm_prefetch(p.wrapping_add(64 * line), _MM_HINT_T0) };
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (nodes, i);
+    let _ = (nodes, c);
 }
 
 /// Writes the wide node for binary subtree `node` (and everything below it) and returns its index.
@@ -477,7 +506,7 @@ mod tests {
         let same = vec![Aabb::new(Vec3::ZERO, Vec3::ONE); 1000];
         let bvh = Bvh::build(&same);
         check_invariants(&bvh, &same);
-        assert!(bvh.nodes.iter().flat_map(|n| n.count).all(|c| c as usize <= MAX_LEAF));
+        assert!(bvh.nodes.iter().flat_map(|n| n.kids).all(|c| c.count as usize <= MAX_LEAF));
         assert!(Bvh::build(&[]).is_empty());
     }
 
@@ -493,7 +522,7 @@ mod tests {
             let brute =
                 boxes.iter().filter_map(|b| slab(b.min, b.max, org, inv, f32::INFINITY)).fold(f32::INFINITY, f32::min);
             let mut best = f32::INFINITY;
-            bvh.traverse(org, dir, f32::INFINITY, |first, count, tmax| {
+            bvh.traverse(org, dir, f32::INFINITY, &mut |first: usize, count: usize, tmax: &mut f32| {
                 for s in first..first + count {
                     let b = boxes[bvh.order[s] as usize];
                     if let Some(t) = slab(b.min, b.max, org, inv, *tmax)
@@ -531,7 +560,7 @@ mod tests {
             }
             let visits = |avx: bool, nearest: bool| {
                 let mut seen = Vec::new();
-                let leaf = |first: usize, count: usize, tmax: &mut f32| {
+                let leaf = &mut |first: usize, count: usize, tmax: &mut f32| {
                     seen.push((first, count, tmax.to_bits()));
                     // Shrink tmax the way a closest-hit query does.
                     *tmax = (*tmax * 0.9).min(20.0);

@@ -3,4 +3,5 @@
 
 pub mod aabb;
 pub mod bvh;
+pub mod pages;
 pub mod sah;

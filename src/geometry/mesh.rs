@@ -14,7 +14,8 @@ use super::packet::{F8, M8, PacketHits, RayPacket, lanes};
 use super::sphere::{intersect_sphere, sphere_candidates, sphere_normal};
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
-use crate::accel::bvh::Bvh;
+use crate::accel::bvh::{Bvh, Leaf};
+use crate::accel::pages;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -84,6 +85,61 @@ impl LeafLayout {
 enum Item {
     Triangles(Tri4),
     Sphere { center: Vec3, radius: f32, slot: u32 },
+}
+
+/// A single ray's closest-hit test at the leaves of a mesh's BVH.
+struct Closest<'a> {
+    items: &'a [Item],
+    r: Ray4,
+    o: Vec3,
+    d: Vec3,
+    tol: Tolerance,
+    best: Option<MeshHit>,
+}
+
+impl Leaf for Closest<'_> {
+    #[inline(always)]
+    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+        for item in &self.items[first..first + count] {
+            match item {
+                Item::Triangles(p) => {
+                    if let Some((lane, t, u, v)) = p.intersect(&self.r, *tmax, self.tol) {
+                        *tmax = t;
+                        self.best = Some(MeshHit { t, slot: p.slot[lane], u, v });
+                    }
+                }
+                Item::Sphere { center, radius, slot } => {
+                    if let Some(t) = intersect_sphere(*center, *radius, self.o, self.d, *tmax, self.tol) {
+                        *tmax = t;
+                        self.best = Some(MeshHit { t, slot: *slot, u: 0.0, v: 0.0 });
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
+/// A single ray's any-hit test at the leaves of a mesh's BVH.
+struct Blocked<'a> {
+    items: &'a [Item],
+    r: Ray4,
+    o: Vec3,
+    d: Vec3,
+    tol: Tolerance,
+    hit: bool,
+}
+
+impl Leaf for Blocked<'_> {
+    #[inline(always)]
+    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+        let (r, o, d, tol) = (&self.r, self.o, self.d, self.tol);
+        self.hit = self.items[first..first + count].iter().any(|item| match item {
+            Item::Triangles(p) => p.occludes(r, *tmax, tol),
+            Item::Sphere { center, radius, .. } => intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some(),
+        });
+        self.hit
+    }
 }
 
 /// A hit on a mesh: distance, triangle slot and barycentrics.
@@ -179,7 +235,8 @@ impl Mesh {
             .collect();
         // Item `i` belongs to the last leaf whose items start at or before it; collected by
         // index, so that the packets are written once, in place.
-        let items: Vec<Item> = (0..n_items)
+        let mut items = pages::vec_with_capacity(n_items as usize);
+        (0..n_items)
             .into_par_iter()
             .map(|i| {
                 let l = &layout[layout.partition_point(|l| l.item <= i) - 1];
@@ -200,7 +257,7 @@ impl Mesh {
                     Item::Sphere { center: s.center, radius: s.radius, slot: nt as u32 + l.sphere_slot + k }
                 }
             })
-            .collect();
+            .collect_into_vec(&mut items);
         bvh.map_leaves(|first, _| {
             let l = &layout[layout.partition_point(|l| l.first < first)];
             (l.item, l.items())
@@ -238,43 +295,17 @@ impl Mesh {
     /// The closest hit with `t < tmax`.
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<MeshHit> {
-        let mut best = None;
-        let r = Ray4::new(o, d);
-        self.bvh.traverse(o, d, tmax, |first, count, tmax| {
-            for item in &self.items[first..first + count] {
-                match item {
-                    Item::Triangles(p) => {
-                        if let Some((lane, t, u, v)) = p.intersect(&r, *tmax, tol) {
-                            *tmax = t;
-                            best = Some(MeshHit { t, slot: p.slot[lane], u, v });
-                        }
-                    }
-                    Item::Sphere { center, radius, slot } => {
-                        if let Some(t) = intersect_sphere(*center, *radius, o, d, *tmax, tol) {
-                            *tmax = t;
-                            best = Some(MeshHit { t, slot: *slot, u: 0.0, v: 0.0 });
-                        }
-                    }
-                }
-            }
-            false
-        });
-        best
+        let mut leaf = Closest { items: &self.items, r: Ray4::new(o, d), o, d, tol, best: None };
+        self.bvh.traverse(o, d, tmax, &mut leaf);
+        leaf.best
     }
 
     /// Whether anything lies on the ray before `tmax`.
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
-        let mut hit = false;
-        let r = Ray4::new(o, d);
-        self.bvh.traverse_any(o, d, tmax, |first, count, tmax| {
-            hit = self.items[first..first + count].iter().any(|item| match item {
-                Item::Triangles(p) => p.occludes(&r, *tmax, tol),
-                Item::Sphere { center, radius, .. } => intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some(),
-            });
-            hit
-        });
-        hit
+        let mut leaf = Blocked { items: &self.items, r: Ray4::new(o, d), o, d, tol, hit: false };
+        self.bvh.traverse_any(o, d, tmax, &mut leaf);
+        leaf.hit
     }
 
     /// [`Mesh::intersect`] for the lanes `active` of a packet, each before its `tmax`: every

@@ -295,7 +295,7 @@ impl Scene {
             }
             return best;
         }
-        self.tlas.traverse(ray.o, ray.d, tmax, |first, count, tmax| {
+        self.tlas.traverse(ray.o, ray.d, tmax, &mut |first: usize, count: usize, tmax: &mut f32| {
             for slot in first..first + count {
                 if let Some(h) = self.objects[slot].intersect(ray, *tmax, tol) {
                     *tmax = h.t;
@@ -318,7 +318,7 @@ impl Scene {
             return only.occluded(ray, tmax, tol);
         }
         let mut hit = false;
-        self.tlas.traverse_any(ray.o, ray.d, tmax, |first, count, tmax| {
+        self.tlas.traverse_any(ray.o, ray.d, tmax, &mut |first: usize, count: usize, tmax: &mut f32| {
             hit = (first..first + count).any(|slot| self.objects[slot].occluded(ray, *tmax, tol));
             hit
         });

@@ -3,9 +3,8 @@
 //! the mask of the lanes that do, so that leaves test only those. Each lane's slab test is the
 //! single-ray test's arithmetic, so a lane enters exactly the boxes its own ray would.
 
-use super::{Bvh, STACK, WIDTH};
+use super::{Bvh, Child, Stack, WIDTH};
 use crate::geometry::packet::{F8, RayPacket, V8};
-use std::mem::MaybeUninit;
 
 impl Bvh {
     /// Visits every leaf that some lane of `active` enters (before its `tmax`), calling
@@ -25,17 +24,16 @@ impl Bvh {
         let inv = recip8(&p.d.0);
         let o = p.o.0;
         let nodes = &self.nodes[..];
-        let mut stack = [const { MaybeUninit::<(u32, u32, u32, F8)>::uninit() }; STACK];
-        let mut sp = 0usize;
-        let (mut child, mut count, mut lanes) = (0u32, 0u32, active);
+        let mut stack = Stack::<(Child, u32, F8)>::new();
+        let (mut cur, mut lanes) = (Child::ROOT, active);
         loop {
-            if count > 0 {
-                active &= !leaf(child as usize, count as usize, lanes, tmax);
+            if cur.count > 0 {
+                active &= !leaf(cur.index as usize, cur.count as usize, lanes, tmax);
                 if active == 0 {
                     return;
                 }
             } else {
-                let n = &nodes[child as usize];
+                let n = &nodes[cur.index as usize];
                 // Entered children: (slot, lanes, entry distance of the first of them).
                 let mut hits = [(0usize, 0u32, 0.0f32); WIDTH];
                 let mut enters = [F8::ZERO; WIDTH];
@@ -74,28 +72,19 @@ impl Bvh {
                     }
                     for &h in &order[..k - 1] {
                         let (i, m, _) = hits[h];
-                        if sp < STACK {
-                            stack[sp].write((n.child[i], n.count[i], m, enters[h]));
-                            sp += 1;
-                        }
+                        stack.push((n.kids[i], m, enters[h]));
                     }
                     let (i, m, _) = hits[order[k - 1]];
-                    (child, count, lanes) = (n.child[i], n.count[i], m);
+                    (cur, lanes) = (n.kids[i], m);
                     continue;
                 }
             }
             // Pop the next entry that some lane still reaches before its closest hit.
             loop {
-                if sp == 0 {
-                    return;
-                }
-                sp -= 1;
-                // SAFETY: entries below `sp` have all been written: `sp` only grows right
-                // after `stack[sp]` is written.
-                let (c, n, m, enter) = unsafe { stack[sp].assume_init() };
+                let Some((c, m, enter)) = stack.pop() else { return };
                 let m = m & active & enter.le(*tmax).bits();
                 if m != 0 {
-                    (child, count, lanes) = (c, n, m);
+                    (cur, lanes) = (c, m);
                     break;
                 }
             }
