@@ -89,6 +89,14 @@ impl Node {
 /// its AVX2 build) rather than behind a call.
 pub trait Leaf {
     fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool;
+
+    /// Where the primitives from slot `first` lie in memory, for the walk to prefetch them
+    /// when it enters their leaf; by default the node array (a harmless, useless hint).
+    #[inline(always)]
+    fn primitives_at(&self, first: usize) -> *const u8 {
+        let _ = first;
+        std::ptr::null()
+    }
 }
 
 impl<F: FnMut(usize, usize, &mut f32) -> bool> Leaf for F {
@@ -257,11 +265,11 @@ impl Bvh {
                     // of the memory latency (bench-rays' random_incoherent 15% faster, and
                     // shadow_occluded 5%).
                     let mut inner = mask;
-                    prefetch_inner(nodes, n.kids[first]);
+                    prefetch_child(nodes, leaf, n.kids[first]);
                     while inner != 0 {
                         let i = inner.trailing_zeros() as usize;
                         inner &= inner - 1;
-                        prefetch_inner(nodes, n.kids[i]);
+                        prefetch_child(nodes, leaf, n.kids[i]);
                     }
                     if !NEAREST_FIRST {
                         // Visit the first, push the others as they come.
@@ -361,23 +369,25 @@ fn has_avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
 }
 
-/// Asks the CPU to bring the cache lines of node `c` into its cache when `c` is an inner node
-/// (a hint: no effect on results, and none at all off x86_64).
+/// Asks the CPU to bring the first cache lines of child `c` into its cache: the node, or the
+/// primitives of the leaf (a hint: no effect on results, and none at all off x86_64).
 #[inline(always)]
-fn prefetch_inner(nodes: &[Node], c: Child) {
+fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
     #[cfg(target_arch = "x86_64")]
-    if c.count == 0 {
+    {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         // Prefetching reads nothing and cannot fault, wherever the address points: no bounds
-        // check needed (the index is in bounds anyway).
-        let p = nodes.as_ptr().wrapping_add(c.index as usize).cast::<i8>();
+        // check needed (the index is in bounds anyway). A choice of address, not a branch.
+        let node = nodes.as_ptr().wrapping_add(c.index as usize).cast::<u8>();
+        let prims = leaf.primitives_at(c.index as usize);
+        let p = if c.count == 0 || prims.is_null() { node } else { prims };
         for line in 0..size_of::<Node>() / 64 {
             // SAFETY: as above.
-            unsafe { _mm_prefetch(p.wrapping_add(64 * line), _MM_HINT_T0) };
+            unsafe { _mm_prefetch(p.wrapping_add(64 * line).cast::<i8>(), _MM_HINT_T0) };
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (nodes, c);
+    let _ = (nodes, leaf, c);
 }
 
 /// Writes the wide node for binary subtree `node` (and everything below it) and returns its index.

@@ -90,7 +90,6 @@ enum Item {
 /// A single ray's closest-hit test at the leaves of a mesh's BVH.
 struct Closest<'a> {
     items: &'a [Item],
-    r: Ray4,
     o: Vec3,
     d: Vec3,
     tol: Tolerance,
@@ -100,10 +99,12 @@ struct Closest<'a> {
 impl Leaf for Closest<'_> {
     #[inline(always)]
     fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+        // The ray in four lanes, made here rather than per ray: most rays reach few leaves.
+        let r = Ray4::new(self.o, self.d);
         for item in &self.items[first..first + count] {
             match item {
                 Item::Triangles(p) => {
-                    if let Some((lane, t, u, v)) = p.intersect(&self.r, *tmax, self.tol) {
+                    if let Some((lane, t, u, v)) = p.intersect(&r, *tmax, self.tol) {
                         *tmax = t;
                         self.best = Some(MeshHit { t, slot: p.slot[lane], u, v });
                     }
@@ -118,12 +119,16 @@ impl Leaf for Closest<'_> {
         }
         false
     }
+
+    #[inline(always)]
+    fn primitives_at(&self, first: usize) -> *const u8 {
+        self.items.as_ptr().wrapping_add(first).cast()
+    }
 }
 
 /// A single ray's any-hit test at the leaves of a mesh's BVH.
 struct Blocked<'a> {
     items: &'a [Item],
-    r: Ray4,
     o: Vec3,
     d: Vec3,
     tol: Tolerance,
@@ -133,12 +138,17 @@ struct Blocked<'a> {
 impl Leaf for Blocked<'_> {
     #[inline(always)]
     fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
-        let (r, o, d, tol) = (&self.r, self.o, self.d, self.tol);
+        let (r, o, d, tol) = (&Ray4::new(self.o, self.d), self.o, self.d, self.tol);
         self.hit = self.items[first..first + count].iter().any(|item| match item {
             Item::Triangles(p) => p.occludes(r, *tmax, tol),
             Item::Sphere { center, radius, .. } => intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some(),
         });
         self.hit
+    }
+
+    #[inline(always)]
+    fn primitives_at(&self, first: usize) -> *const u8 {
+        self.items.as_ptr().wrapping_add(first).cast()
     }
 }
 
@@ -295,7 +305,7 @@ impl Mesh {
     /// The closest hit with `t < tmax`.
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<MeshHit> {
-        let mut leaf = Closest { items: &self.items, r: Ray4::new(o, d), o, d, tol, best: None };
+        let mut leaf = Closest { items: &self.items, o, d, tol, best: None };
         self.bvh.traverse(o, d, tmax, &mut leaf);
         leaf.best
     }
@@ -303,7 +313,7 @@ impl Mesh {
     /// Whether anything lies on the ray before `tmax`.
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
-        let mut leaf = Blocked { items: &self.items, r: Ray4::new(o, d), o, d, tol, hit: false };
+        let mut leaf = Blocked { items: &self.items, o, d, tol, hit: false };
         self.bvh.traverse_any(o, d, tmax, &mut leaf);
         leaf.hit
     }
