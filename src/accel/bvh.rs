@@ -10,14 +10,13 @@
 //! callers reorder their primitive arrays by [`Bvh::order`] so that leaves address contiguous slots.
 
 use super::aabb::Aabb;
+use super::lanes::{self, Lanes};
 use super::sah::{BuildNode, MAX_DEPTH, build_tree};
 use crate::geometry::packet::F8;
 use glam::{Vec3, Vec4};
-use lanes::Lanes;
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
-mod lanes;
 mod packet;
 
 /// Children per node.
@@ -88,7 +87,9 @@ impl Node {
 /// types, whose `#[inline(always)]` visit puts the triangle tests inside the walk's loop (and in
 /// its AVX2 build) rather than behind a call.
 pub trait Leaf {
-    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool;
+    /// `L` is the lanes the walk computes in (AVX in its AVX2 build), for leaves that test
+    /// eight primitives at once.
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool;
 
     /// Where the primitives from slot `first` lie in memory, for the walk to prefetch them
     /// when it enters their leaf; by default the node array (a harmless, useless hint).
@@ -101,7 +102,7 @@ pub trait Leaf {
 
 impl<F: FnMut(usize, usize, &mut f32) -> bool> Leaf for F {
     #[inline(always)]
-    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
         self(first, count, tmax)
     }
 }
@@ -242,7 +243,7 @@ impl Bvh {
         let mut cur = Child::ROOT;
         loop {
             if cur.count > 0 {
-                if leaf.visit(cur.index as usize, cur.count as usize, &mut tmax) {
+                if leaf.visit::<L>(cur.index as usize, cur.count as usize, &mut tmax) {
                     return;
                 }
             } else {
@@ -256,7 +257,7 @@ impl Bvh {
                 let tz1 = row(far_row[2]).sub(oz).mul(iz);
                 let t_enter = tx0.max(ty0).max(tz0.max(L::splat(0.0)));
                 let t_exit = tx1.min(ty1).min(tz1.min(L::splat(tmax)));
-                let mut mask = t_enter.le_bits(t_exit);
+                let mut mask = L::bits(t_enter.le(t_exit));
                 if mask != 0 {
                     let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;

@@ -3,5 +3,6 @@
 
 pub mod aabb;
 pub mod bvh;
+pub mod lanes;
 pub mod pages;
 pub mod sah;

@@ -12,9 +12,10 @@
 use super::Tolerance;
 use super::packet::{F8, M8, PacketHits, RayPacket, lanes};
 use super::sphere::{intersect_sphere, sphere_candidates, sphere_normal};
-use super::triangle::{Ray4, Tri4, TriAccel};
+use super::triangle::{Ray4, Ray8, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::{Bvh, Leaf};
+use crate::accel::lanes::Lanes;
 use crate::accel::pages;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -98,24 +99,49 @@ struct Closest<'a> {
 
 impl Leaf for Closest<'_> {
     #[inline(always)]
-    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
-        // The ray in four lanes, made here rather than per ray: most rays reach few leaves.
-        let r = Ray4::new(self.o, self.d);
-        for item in &self.items[first..first + count] {
-            match item {
-                Item::Triangles(p) => {
-                    if let Some((lane, t, u, v)) = p.intersect(&r, *tmax, self.tol) {
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+        // The ray in eight and four lanes, made here rather than per ray: most rays reach few
+        // leaves. Two packets in a row are tested as one, in eight lanes.
+        let (r8, r4) = (Ray8::<L>::new(self.o, self.d), Ray4::new(self.o, self.d));
+        let items = &self.items[first..first + count];
+        let mut k = 0;
+        while let Some(item) = items.get(k) {
+            match (item, items.get(k + 1)) {
+                (Item::Triangles(a), Some(Item::Triangles(b))) => {
+                    let (mut mask, t, u, v) = a.hits_pair(b, &r8, *tmax, self.tol);
+                    if mask != 0 {
+                        // The nearest lane, the first of equals (as two tests in a row pick).
+                        let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
+                        let mut best = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        while mask != 0 {
+                            let i = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            if t[i] < t[best] {
+                                best = i;
+                            }
+                        }
+                        let slot = if best < 4 { a.slot[best] } else { b.slot[best - 4] };
+                        *tmax = t[best];
+                        self.best = Some(MeshHit { t: t[best], slot, u: u[best], v: v[best] });
+                    }
+                    k += 2;
+                    continue;
+                }
+                (Item::Triangles(p), _) => {
+                    if let Some((lane, t, u, v)) = p.intersect(&r4, *tmax, self.tol) {
                         *tmax = t;
                         self.best = Some(MeshHit { t, slot: p.slot[lane], u, v });
                     }
                 }
-                Item::Sphere { center, radius, slot } => {
+                (Item::Sphere { center, radius, slot }, _) => {
                     if let Some(t) = intersect_sphere(*center, *radius, self.o, self.d, *tmax, self.tol) {
                         *tmax = t;
                         self.best = Some(MeshHit { t, slot: *slot, u: 0.0, v: 0.0 });
                     }
                 }
             }
+            k += 1;
         }
         false
     }
@@ -137,13 +163,29 @@ struct Blocked<'a> {
 
 impl Leaf for Blocked<'_> {
     #[inline(always)]
-    fn visit(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
-        let (r, o, d, tol) = (&Ray4::new(self.o, self.d), self.o, self.d, self.tol);
-        self.hit = self.items[first..first + count].iter().any(|item| match item {
-            Item::Triangles(p) => p.occludes(r, *tmax, tol),
-            Item::Sphere { center, radius, .. } => intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some(),
-        });
-        self.hit
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+        let (o, d, tol) = (self.o, self.d, self.tol);
+        let (r8, r4) = (Ray8::<L>::new(o, d), Ray4::new(o, d));
+        let items = &self.items[first..first + count];
+        let mut k = 0;
+        while let Some(item) = items.get(k) {
+            let hit = match (item, items.get(k + 1)) {
+                (Item::Triangles(a), Some(Item::Triangles(b))) => {
+                    k += 1;
+                    a.hits_pair(b, &r8, *tmax, tol).0 != 0
+                }
+                (Item::Triangles(p), _) => p.occludes(&r4, *tmax, tol),
+                (Item::Sphere { center, radius, .. }, _) => {
+                    intersect_sphere(*center, *radius, o, d, *tmax, tol).is_some()
+                }
+            };
+            if hit {
+                self.hit = true;
+                return true;
+            }
+            k += 1;
+        }
+        false
     }
 
     #[inline(always)]

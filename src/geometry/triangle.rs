@@ -2,6 +2,7 @@
 
 use super::Tolerance;
 use super::packet::{F8, M8, RayPacket, V8};
+use crate::accel::lanes::Lanes;
 use glam::{Vec3, Vec4};
 
 /// A triangle laid out for intersection: one vertex and the two edges from it.
@@ -64,6 +65,31 @@ impl Ray4 {
             d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
         }
     }
+}
+
+/// A ray broadcast to eight lanes, for [`Tri4::hits_pair`].
+#[derive(Clone, Copy)]
+pub struct Ray8<L> {
+    o: [L; 3],
+    d: [L; 3],
+}
+
+impl<L: Lanes> Ray8<L> {
+    #[inline(always)]
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        Ray8 { o: [L::splat(o.x), L::splat(o.y), L::splat(o.z)], d: [L::splat(d.x), L::splat(d.y), L::splat(d.z)] }
+    }
+}
+
+#[inline(always)]
+fn cross8<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> [L; 3] {
+    // The operations of `cross4`, in its order.
+    [a[1].mul(b[2]).sub(b[1].mul(a[2])), a[2].mul(b[0]).sub(b[2].mul(a[0])), a[0].mul(b[1]).sub(b[0].mul(a[1]))]
+}
+
+#[inline(always)]
+fn dot8<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> L {
+    a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
 }
 
 /// Four triangles, structure of arrays (vertex and two edges per lane), tested at once with
@@ -129,6 +155,36 @@ impl Tri4 {
         let t = dot4(&self.e2, &q) * inv;
         ok &= v.cmpge(lo) & (u + v).cmple(hi) & t.cmpgt(Vec4::splat(tol.t_min)) & t.cmplt(Vec4::splat(tmax));
         (ok.bitmask(), t, u, v)
+    }
+
+    /// [`Tri4::hits`] for two packets at once, `self` in lanes 0-3 and `other` in 4-7: one
+    /// test of eight triangles where `L` is one AVX register, each lane's arithmetic exactly
+    /// that of [`Tri4::hits`] (and of [`TriAccel::intersect`]).
+    #[inline(always)]
+    pub fn hits_pair<L: Lanes>(&self, other: &Tri4, r: &Ray8<L>, tmax: f32, tol: Tolerance) -> (u32, L, L, L) {
+        let both = |a: &[Vec4; 3], b: &[Vec4; 3]| [L::join(a[0], b[0]), L::join(a[1], b[1]), L::join(a[2], b[2])];
+        let (e1, e2) = (both(&self.e1, &other.e1), both(&self.e2, &other.e2));
+        let p = cross8(&r.d, &e2);
+        let det = dot8(&e1, &p);
+        let inv = L::splat(1.0).div(det);
+        let v0 = both(&self.v0, &other.v0);
+        let s = [r.o[0].sub(v0[0]), r.o[1].sub(v0[1]), r.o[2].sub(v0[2])];
+        let u = dot8(&s, &p).mul(inv);
+        let lo = L::splat(-tol.edge);
+        let hi = L::splat(1.0 + tol.edge);
+        let zero = L::splat(0.0);
+        let mut ok = det.ne(zero) & det.abs().lt(L::splat(f32::INFINITY)) & u.ge(lo) & u.le(hi);
+        if tol.cull_backfaces {
+            ok = ok & det.ge(zero);
+        }
+        if L::bits(ok) == 0 {
+            return (0, zero, zero, zero);
+        }
+        let q = cross8(&s, &e1);
+        let v = dot8(&r.d, &q).mul(inv);
+        let t = dot8(&e2, &q).mul(inv);
+        ok = ok & v.ge(lo) & u.add(v).le(hi) & t.gt(L::splat(tol.t_min)) & t.lt(L::splat(tmax));
+        (L::bits(ok), t, u, v)
     }
 
     /// The nearest hit among the four: (lane, t, u, v).
@@ -284,5 +340,55 @@ mod tests {
                 assert_eq!(packet.occludes(&Ray4::new(o, d), tmax, tol), scalar.is_some());
             }
         }
+    }
+
+    #[test]
+    fn pairs_of_packets_agree_with_two_packet_tests_bit_for_bit() {
+        let mut seed = 11u64;
+        let mut f = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32) / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let mut hits = 0;
+        for round in 0..2000 {
+            let mut packet = |n: usize| {
+                let tris: Vec<(u32, TriAccel)> = (0..n)
+                    .map(|k| {
+                        let v = [(); 3].map(|_| Vec3::new(f(), f(), f()));
+                        (k as u32, TriAccel::new(v[0], v[1], v[2]))
+                    })
+                    .collect();
+                Tri4::new(&tris)
+            };
+            let (a, b) = (packet(4), packet(round % 4 + 1));
+            let (o, d) = (Vec3::new(f(), f(), 3.0), Vec3::new(f() * 0.3, f() * 0.3, -1.0));
+            let tmax = if round % 3 == 0 { 3.0 } else { f32::INFINITY };
+            for tol in [TOL, TOL.culling(true)] {
+                let r4 = Ray4::new(o, d);
+                let (ma, ta, ua, va) = a.hits(&r4, tmax, tol);
+                let (mb, tb, ub, vb) = b.hits(&r4, tmax, tol);
+                let mask = ma | (mb << 4);
+                hits += mask.count_ones();
+                let join = |x: Vec4, y: Vec4| [x.to_array(), y.to_array()].concat();
+                let want = [join(ta, tb), join(ua, ub), join(va, vb)];
+                let check = |(m, t, u, v): (u32, [f32; 8], [f32; 8], [f32; 8])| {
+                    assert_eq!(m, mask, "round {round}");
+                    for (lane, got) in [t, u, v].iter().enumerate() {
+                        for i in (0..8).filter(|i| mask & (1 << i) != 0) {
+                            assert_eq!(got[i].to_bits(), want[lane][i].to_bits(), "round {round}");
+                        }
+                    }
+                };
+                let (m, t, u, v) = a.hits_pair::<F8>(&b, &Ray8::new(o, d), tmax, tol);
+                check((m, t.to_array(), u.to_array(), v.to_array()));
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    use crate::accel::lanes::{Avx8, Lanes};
+                    let (m, t, u, v) = a.hits_pair::<Avx8>(&b, &Ray8::new(o, d), tmax, tol);
+                    check((m, t.to_array(), u.to_array(), v.to_array()));
+                }
+            }
+        }
+        assert!(hits > 200, "{hits} lanes hit");
     }
 }

@@ -1,0 +1,193 @@
+//! Eight `f32` lanes for a single ray's work on eight things at once (a node's child boxes, two
+//! packets of four triangles), in two builds: [`F8`] (two SSE registers, the baseline of every
+//! x86_64 and what other targets get) and [`Avx8`] (one AVX register, for the AVX2 build of the
+//! traversal). Both run the same IEEE operations in the same order, so both give the same bits.
+
+use crate::geometry::packet::{F8, M8};
+use glam::Vec4;
+use std::ops::BitAnd;
+
+/// Eight `f32` lanes and their comparisons.
+pub trait Lanes: Copy {
+    /// A per-lane mask (what comparisons give).
+    type Mask: Copy + BitAnd<Output = Self::Mask>;
+    fn splat(v: f32) -> Self;
+    /// One row of a node's boxes.
+    fn load(row: &[f32; 8]) -> Self;
+    /// Lanes 0-3 from `lo`, 4-7 from `hi`.
+    fn join(lo: Vec4, hi: Vec4) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    fn div(self, o: Self) -> Self;
+    fn min(self, o: Self) -> Self;
+    fn max(self, o: Self) -> Self;
+    fn abs(self) -> Self;
+    /// The ordered comparisons (false where either lane is NaN), and `ne` (true there).
+    fn le(self, o: Self) -> Self::Mask;
+    fn lt(self, o: Self) -> Self::Mask;
+    fn ge(self, o: Self) -> Self::Mask;
+    fn gt(self, o: Self) -> Self::Mask;
+    fn ne(self, o: Self) -> Self::Mask;
+    /// Bit `i` set where lane `i` of `m` is.
+    fn bits(m: Self::Mask) -> u32;
+    fn to_array(self) -> [f32; 8];
+}
+
+impl Lanes for F8 {
+    type Mask = M8;
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        F8::splat(v)
+    }
+    #[inline(always)]
+    fn load(a: &[f32; 8]) -> Self {
+        F8(Vec4::new(a[0], a[1], a[2], a[3]), Vec4::new(a[4], a[5], a[6], a[7]))
+    }
+    #[inline(always)]
+    fn join(lo: Vec4, hi: Vec4) -> Self {
+        F8(lo, hi)
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self + o
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self - o
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self * o
+    }
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        self / o
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        F8::min(self, o)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        F8::max(self, o)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F8::abs(self)
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> M8 {
+        F8::le(self, o)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M8 {
+        F8::lt(self, o)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> M8 {
+        F8::ge(self, o)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> M8 {
+        F8::gt(self, o)
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> M8 {
+        F8::ne(self, o)
+    }
+    #[inline(always)]
+    fn bits(m: M8) -> u32 {
+        m.bits()
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f32; 8] {
+        F8::to_array(self)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub use avx::Avx8;
+
+#[cfg(target_arch = "x86_64")]
+mod avx {
+    use super::Lanes;
+    use glam::Vec4;
+    use std::arch::x86_64::*;
+    use std::ops::BitAnd;
+
+    /// Eight lanes in one AVX register. Only the AVX2 traversal of [`crate::accel::bvh::Bvh`]
+    /// makes these (inside a function compiled for AVX2 and called only where the CPU has it),
+    /// and the type is not visible outside the crate: every method below is inlined there,
+    /// which is what makes its intrinsics sound to call.
+    #[derive(Clone, Copy)]
+    pub struct Avx8(__m256);
+
+    /// A mask of [`Avx8`] lanes (all ones or all zeros per lane).
+    #[derive(Clone, Copy)]
+    pub struct Avx8Mask(__m256);
+
+    impl BitAnd for Avx8Mask {
+        type Output = Avx8Mask;
+        #[inline(always)]
+        fn bitand(self, o: Avx8Mask) -> Avx8Mask {
+            // SAFETY (here and below): an `Avx8` or `Avx8Mask` exists only inside the AVX2
+            // traversal (see the type), so the CPU has AVX.
+            Avx8Mask(unsafe { _mm256_and_ps(self.0, o.0) })
+        }
+    }
+
+    macro_rules! binary {
+        ($($f:ident => $op:ident),*) => {$(
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                Avx8(unsafe { $op(self.0, o.0) })
+            }
+        )*};
+    }
+    macro_rules! compare {
+        ($($f:ident => $pred:ident),*) => {$(
+            #[inline(always)]
+            fn $f(self, o: Self) -> Avx8Mask {
+                Avx8Mask(unsafe { _mm256_cmp_ps::<$pred>(self.0, o.0) })
+            }
+        )*};
+    }
+
+    impl Lanes for Avx8 {
+        type Mask = Avx8Mask;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            Avx8(unsafe { _mm256_set1_ps(v) })
+        }
+        #[inline(always)]
+        fn load(a: &[f32; 8]) -> Self {
+            // SAFETY: as above; `a` holds the eight floats read.
+            Avx8(unsafe { _mm256_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn join(lo: Vec4, hi: Vec4) -> Self {
+            Avx8(unsafe { _mm256_insertf128_ps::<1>(_mm256_castps128_ps256(lo.into()), hi.into()) })
+        }
+        // `minps`/`maxps` return their second operand when either is NaN, as SSE's (and so
+        // glam's) do; the comparisons are the same predicates as SSE's `cmpps`.
+        binary!(add => _mm256_add_ps, sub => _mm256_sub_ps, mul => _mm256_mul_ps, div => _mm256_div_ps,
+                min => _mm256_min_ps, max => _mm256_max_ps);
+        compare!(le => _CMP_LE_OS, lt => _CMP_LT_OS, ge => _CMP_GE_OS, gt => _CMP_GT_OS, ne => _CMP_NEQ_UQ);
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Avx8(unsafe { _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn bits(m: Avx8Mask) -> u32 {
+            unsafe { _mm256_movemask_ps(m.0) as u32 }
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f32; 8] {
+            let mut a = [0.0; 8];
+            // SAFETY: as above; `a` has room for the eight floats written.
+            unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) };
+            a
+        }
+    }
+}
