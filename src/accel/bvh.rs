@@ -143,7 +143,7 @@ impl Bvh {
         }
         let mut order: Vec<u32> = vec![0; n];
         let root = build_tree(n, box_of, block, alone, &mut order);
-        let mut nodes = super::pages::vec_with_capacity(n / WIDTH + 1);
+        let mut nodes = Vec::with_capacity(n / WIDTH + 1);
         collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }

@@ -4,5 +4,4 @@
 pub mod aabb;
 pub mod bvh;
 pub mod lanes;
-pub mod pages;
 pub mod sah;

@@ -16,7 +16,6 @@ use super::triangle::{Ray4, Ray8, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::{Bvh, Leaf};
 use crate::accel::lanes::Lanes;
-use crate::accel::pages;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -287,8 +286,7 @@ impl Mesh {
             .collect();
         // Item `i` belongs to the last leaf whose items start at or before it; collected by
         // index, so that the packets are written once, in place.
-        let mut items = pages::vec_with_capacity(n_items as usize);
-        (0..n_items)
+        let items: Vec<Item> = (0..n_items)
             .into_par_iter()
             .map(|i| {
                 let l = &layout[layout.partition_point(|l| l.item <= i) - 1];
@@ -309,7 +307,7 @@ impl Mesh {
                     Item::Sphere { center: s.center, radius: s.radius, slot: nt as u32 + l.sphere_slot + k }
                 }
             })
-            .collect_into_vec(&mut items);
+            .collect();
         bvh.map_leaves(|first, _| {
             let l = &layout[layout.partition_point(|l| l.first < first)];
             (l.item, l.items())
