@@ -5,9 +5,13 @@
 //! The binary SAH tree of [`super::sah`] is collapsed into 8-wide nodes (each node keeps opening
 //! its largest child until it has eight), laid out so that one node tests its eight child boxes
 //! at once with SIMD: on the 1.6M-triangle mesh of bench-rays a ray then meets a third fewer
-//! levels, each of them a cache miss on incoherent rays. Traversal is ordered (nearest child first), with early exit for any-hit queries,
-//! on a fixed-size stack: no allocation per ray. The BVH stores a permutation of the primitives;
-//! callers reorder their primitive arrays by [`Bvh::order`] so that leaves address contiguous slots.
+//! levels, each of them a cache miss on incoherent rays. Traversal is ordered (nearest child
+//! first), with early exit for any-hit queries, on a fixed-size stack: no allocation per ray. It
+//! prefetches every child a ray enters, and hands each leaf to a [`Leaf`] (the caller's
+//! primitive test, inlined into the walk). The single-ray walk has an AVX2 build, chosen per ray;
+//! packets of rays walk the same nodes (`packet.rs`). The BVH stores a permutation of the
+//! primitives; callers reorder their primitive arrays by [`Bvh::order`] so that leaves address
+//! contiguous slots.
 
 use super::aabb::Aabb;
 use super::lanes::{self, Lanes};

@@ -1,5 +1,5 @@
-//! Acceleration structures: boxes, the binned SAH builder, and the wide BVH shared by both levels
-//! of the scene.
+//! Acceleration structures: boxes, the binned SAH builder, the wide BVH shared by both levels of
+//! the scene, and the eight-lane arithmetic (SSE or AVX) of its single-ray walk.
 
 pub mod aabb;
 pub mod bvh;

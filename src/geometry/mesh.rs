@@ -107,22 +107,10 @@ impl Leaf for Closest<'_> {
         while let Some(item) = items.get(k) {
             match (item, items.get(k + 1)) {
                 (Item::Triangles(a), Some(Item::Triangles(b))) => {
-                    let (mut mask, t, u, v) = a.hits_pair(b, &r8, *tmax, self.tol);
-                    if mask != 0 {
-                        // The nearest lane, the first of equals (as two tests in a row pick).
-                        let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
-                        let mut best = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        while mask != 0 {
-                            let i = mask.trailing_zeros() as usize;
-                            mask &= mask - 1;
-                            if t[i] < t[best] {
-                                best = i;
-                            }
-                        }
-                        let slot = if best < 4 { a.slot[best] } else { b.slot[best - 4] };
-                        *tmax = t[best];
-                        self.best = Some(MeshHit { t: t[best], slot, u: u[best], v: v[best] });
+                    if let Some((lane, t, u, v)) = a.intersect_pair(b, &r8, *tmax, self.tol) {
+                        let slot = if lane < 4 { a.slot[lane] } else { b.slot[lane - 4] };
+                        *tmax = t;
+                        self.best = Some(MeshHit { t, slot, u, v });
                     }
                     k += 2;
                     continue;

@@ -67,6 +67,22 @@ impl Ray4 {
     }
 }
 
+/// The hit lane of `mask` (not empty) with the smallest `t` (the first of equals: what testing
+/// the lanes one after another with a shrinking `tmax` picks), with its t, u, v.
+#[inline(always)]
+fn nearest_lane(mut mask: u32, t: &[f32], u: &[f32], v: &[f32]) -> (usize, f32, f32, f32) {
+    let mut best = mask.trailing_zeros() as usize;
+    mask &= mask - 1;
+    while mask != 0 {
+        let i = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        if t[i] < t[best] {
+            best = i;
+        }
+    }
+    (best, t[best], u[best], v[best])
+}
+
 /// A ray broadcast to eight lanes, for [`Tri4::hits_pair`].
 #[derive(Clone, Copy)]
 pub struct Ray8<L> {
@@ -190,21 +206,27 @@ impl Tri4 {
     /// The nearest hit among the four: (lane, t, u, v).
     #[inline(always)]
     pub fn intersect(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> Option<(usize, f32, f32, f32)> {
-        let (mut mask, t, u, v) = self.hits(r, tmax, tol);
+        let (mask, t, u, v) = self.hits(r, tmax, tol);
         if mask == 0 {
             return None;
         }
-        let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
-        let mut best = mask.trailing_zeros() as usize;
-        mask &= mask - 1;
-        while mask != 0 {
-            let i = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            if t[i] < t[best] {
-                best = i;
-            }
+        Some(nearest_lane(mask, &t.to_array(), &u.to_array(), &v.to_array()))
+    }
+
+    /// [`Tri4::intersect`] over [`Tri4::hits_pair`]: the lane (0-3 `self`'s, 4-7 `other`'s).
+    #[inline(always)]
+    pub fn intersect_pair<L: Lanes>(
+        &self,
+        other: &Tri4,
+        r: &Ray8<L>,
+        tmax: f32,
+        tol: Tolerance,
+    ) -> Option<(usize, f32, f32, f32)> {
+        let (mask, t, u, v) = self.hits_pair(other, r, tmax, tol);
+        if mask == 0 {
+            return None;
         }
-        Some((best, t[best], u[best], v[best]))
+        Some(nearest_lane(mask, &t.to_array(), &u.to_array(), &v.to_array()))
     }
 
     /// Triangle `k` of the four (a used lane: `slot[k] != u32::MAX`).
