@@ -1,7 +1,8 @@
 //! Eight `f32` lanes for a single ray's work on eight things at once (a node's child boxes, two
 //! packets of four triangles), in two builds: [`F8`] (two SSE registers, the baseline of every
 //! x86_64 and what other targets get) and `Avx8` (one AVX register, for the AVX2 build of the
-//! traversal; private to the crate, since its methods are sound only where the CPU has AVX). Both run the same IEEE operations in the same order, so both give the same bits.
+//! traversal; private to the crate, since its methods are sound only where the CPU has AVX).
+//! Both run the same IEEE operations in the same order, so both give the same bits.
 
 use crate::geometry::packet::{F8, M8};
 use glam::Vec4;
