@@ -96,7 +96,8 @@ pub trait Leaf {
     fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool;
 
     /// Where the primitives from slot `first` lie in memory, for the walk to prefetch them
-    /// when it enters their leaf; by default the node array (a harmless, useless hint).
+    /// when it enters their leaf. By default null: the walk then prefetches an entry of the
+    /// node array instead (a harmless, useless hint).
     #[inline(always)]
     fn primitives_at(&self, first: usize) -> *const u8 {
         let _ = first;
@@ -163,9 +164,8 @@ impl Bvh {
     pub fn map_leaves(&mut self, f: impl Fn(u32, u32) -> (u32, u32) + Sync) {
         self.nodes.par_iter_mut().for_each(|n| {
             for i in 0..WIDTH {
-                let k = &mut n.kids[i];
-                if n.b[0][i] <= n.b[3][i] && k.count > 0 {
-                    (k.index, k.count) = f(k.index, k.count);
+                if let Some((first, count)) = n.slot(i).filter(|&(_, count)| count > 0) {
+                    (n.kids[i].index, n.kids[i].count) = f(first, count);
                 }
             }
         });
@@ -190,26 +190,27 @@ impl Bvh {
     /// `tmax` (closest hit). Returning `true` from it stops the traversal.
     #[inline]
     pub fn traverse<F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
-            // SAFETY: the CPU has AVX2.
-            return unsafe { self.walk_avx2::<true, F>(org, dir, tmax, leaf) };
-        }
-        self.walk::<true, F8, F>(org, dir, tmax, leaf)
+        self.walk_fastest::<true, F>(org, dir, tmax, leaf);
     }
 
     /// [`Bvh::traverse`] for any-hit queries, where `leaf` returns `true` at the first hit and
     /// never shrinks `tmax`: the children a ray enters are visited in slot order, not sorted
     /// by distance, since the first blocker found ends the walk wherever it is (Embree's
-    /// occlusion traversal does the same).
+    /// occlusion traversal does the same). Returns whether `leaf` ended the walk.
     #[inline]
-    pub fn traverse_any<F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
+    pub fn traverse_any<F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) -> bool {
+        self.walk_fastest::<false, F>(org, dir, tmax, leaf)
+    }
+
+    /// The walk in the AVX2 build where the CPU has AVX2, else in the baseline build.
+    #[inline(always)]
+    fn walk_fastest<const NEAREST_FIRST: bool, F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) -> bool {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU has AVX2.
-            return unsafe { self.walk_avx2::<false, F>(org, dir, tmax, leaf) };
+            return unsafe { self.walk_avx2::<NEAREST_FIRST, F>(org, dir, tmax, leaf) };
         }
-        self.walk::<false, F8, F>(org, dir, tmax, leaf)
+        self.walk::<NEAREST_FIRST, F8, F>(org, dir, tmax, leaf)
     }
 
     /// The walk compiled for AVX2, its node tests eight lanes in one register (and the leaf
@@ -217,18 +218,31 @@ impl Bvh {
     /// baseline build, bit for bit.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn walk_avx2<const NEAREST_FIRST: bool, F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
+    unsafe fn walk_avx2<const NEAREST_FIRST: bool, F: Leaf>(
+        &self,
+        org: Vec3,
+        dir: Vec3,
+        tmax: f32,
+        leaf: &mut F,
+    ) -> bool {
         self.walk::<NEAREST_FIRST, lanes::Avx8, F>(org, dir, tmax, leaf)
     }
 
+    /// The walk itself; returns whether `leaf` ended it.
     #[inline(always)]
-    fn walk<const NEAREST_FIRST: bool, L: Lanes, F: Leaf>(&self, org: Vec3, dir: Vec3, mut tmax: f32, leaf: &mut F) {
+    fn walk<const NEAREST_FIRST: bool, L: Lanes, F: Leaf>(
+        &self,
+        org: Vec3,
+        dir: Vec3,
+        mut tmax: f32,
+        leaf: &mut F,
+    ) -> bool {
         // A NaN direction would enter every box (NaN compares false both ways); it meets nothing.
         // (One SIMD test for both vectors: this runs once per ray and per instance.)
         let finite =
             Vec4::from((org, 0.0)).abs().cmplt(Vec4::INFINITY) & Vec4::from((dir, 0.0)).abs().cmplt(Vec4::INFINITY);
         if self.nodes.is_empty() || !finite.all() {
-            return;
+            return false;
         }
         let inv = safe_recip(dir);
         // Which row of a node holds the near and the far plane on each axis: written as choices
@@ -248,7 +262,7 @@ impl Bvh {
         loop {
             if cur.count > 0 {
                 if leaf.visit::<L>(cur.index as usize, cur.count as usize, &mut tmax) {
-                    return;
+                    return true;
                 }
             } else {
                 let n = &nodes[cur.index as usize];
@@ -265,15 +279,15 @@ impl Bvh {
                 if mask != 0 {
                     let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    // Fetch the inner children the ray enters while this node's work goes on:
-                    // on incoherent rays, whose next nodes are rarely cached, this hides part
-                    // of the memory latency (bench-rays' random_incoherent 15% faster, and
-                    // shadow_occluded 5%).
-                    let mut inner = mask;
+                    // Fetch the children the ray enters (nodes, and leaves' primitives) while this
+                    // node's work goes on: on incoherent rays, whose next nodes are rarely
+                    // cached, this hides part of the memory latency (bench-rays'
+                    // random_incoherent 15% faster, and shadow_occluded 5%).
                     prefetch_child(nodes, leaf, n.kids[first]);
-                    while inner != 0 {
-                        let i = inner.trailing_zeros() as usize;
-                        inner &= inner - 1;
+                    let mut rest = mask;
+                    while rest != 0 {
+                        let i = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
                         prefetch_child(nodes, leaf, n.kids[i]);
                     }
                     if !NEAREST_FIRST {
@@ -326,7 +340,7 @@ impl Bvh {
             }
             // Pop the next entry that may still be in front of the closest hit.
             loop {
-                let Some((c, tnear)) = stack.pop() else { return };
+                let Some((c, tnear)) = stack.pop() else { return false };
                 if !NEAREST_FIRST || tnear <= tmax {
                     cur = c;
                     break;
@@ -582,12 +596,13 @@ mod tests {
                     false
                 };
                 // SAFETY: the CPU has AVX2 (checked above).
-                match (avx, nearest) {
+                let ended = match (avx, nearest) {
                     (false, true) => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
                     (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
                     (true, true) => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
                     (true, false) => unsafe { bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf) },
-                }
+                };
+                assert!(!ended, "this leaf never ends the walk");
                 seen
             };
             for nearest in [true, false] {

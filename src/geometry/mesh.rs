@@ -145,7 +145,6 @@ struct Blocked<'a> {
     o: Vec3,
     d: Vec3,
     tol: Tolerance,
-    hit: bool,
 }
 
 impl Leaf for Blocked<'_> {
@@ -167,7 +166,6 @@ impl Leaf for Blocked<'_> {
                 }
             };
             if hit {
-                self.hit = true;
                 return true;
             }
             k += 1;
@@ -341,9 +339,7 @@ impl Mesh {
     /// Whether anything lies on the ray before `tmax`.
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
-        let mut leaf = Blocked { items: &self.items, o, d, tol, hit: false };
-        self.bvh.traverse_any(o, d, tmax, &mut leaf);
-        leaf.hit
+        self.bvh.traverse_any(o, d, tmax, &mut Blocked { items: &self.items, o, d, tol })
     }
 
     /// [`Mesh::intersect`] for the lanes `active` of a packet, each before its `tmax`: every

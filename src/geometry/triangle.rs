@@ -284,6 +284,14 @@ mod tests {
 
     const TOL: Tolerance = Tolerance { t_min: 1e-6, edge: 1e-6, cull_backfaces: false };
 
+    /// A deterministic generator of numbers in [-1, 1).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f32 {
+        move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 40) as f32) / (1u64 << 24) as f32 * 2.0 - 1.0
+        }
+    }
+
     fn tri() -> TriAccel {
         TriAccel::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0))
     }
@@ -332,11 +340,7 @@ mod tests {
 
     #[test]
     fn packets_of_four_agree_with_the_scalar_test_bit_for_bit() {
-        let mut seed = 7u64;
-        let mut f = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32) / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut f = uniform(7);
         for round in 0..2000 {
             let n = round % 4 + 1;
             let tris: Vec<(u32, TriAccel)> = (0..n)
@@ -366,11 +370,7 @@ mod tests {
 
     #[test]
     fn pairs_of_packets_agree_with_two_packet_tests_bit_for_bit() {
-        let mut seed = 11u64;
-        let mut f = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 40) as f32) / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut f = uniform(11);
         let mut hits = 0;
         for round in 0..2000 {
             let mut packet = |n: usize| {

@@ -317,12 +317,9 @@ impl Scene {
         if let [only] = &self.objects[..] {
             return only.occluded(ray, tmax, tol);
         }
-        let mut hit = false;
         self.tlas.traverse_any(ray.o, ray.d, tmax, &mut |first: usize, count: usize, tmax: &mut f32| {
-            hit = (first..first + count).any(|slot| self.objects[slot].occluded(ray, *tmax, tol));
-            hit
-        });
-        hit
+            (first..first + count).any(|slot| self.objects[slot].occluded(ray, *tmax, tol))
+        })
     }
 
     /// The closest hit on an infinite plane before `tmax`.
