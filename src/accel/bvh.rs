@@ -115,7 +115,8 @@ impl<F: FnMut(usize, usize, &mut f32) -> bool> Leaf for F {
 /// A built hierarchy: wide nodes (the root first) and the primitive order its leaves refer to.
 #[derive(Debug, Clone, Default)]
 pub struct Bvh {
-    pub nodes: Vec<Node>,
+    /// Private: the walks index it by the child words it holds, unchecked (see [`Bvh::node`]).
+    nodes: Vec<Node>,
     /// `order[slot]` is the caller's index of the primitive stored at `slot`.
     pub order: Vec<u32>,
     bounds: Option<Aabb>,
@@ -169,6 +170,17 @@ impl Bvh {
                 }
             }
         });
+    }
+
+    /// Inner node `c` (`c.count == 0`), the root or a child of a node of this BVH, without a
+    /// bounds check (the walks read one per step).
+    #[inline(always)]
+    fn node(&self, c: Child) -> &Node {
+        debug_assert!(c.count == 0 && (c.index as usize) < self.nodes.len());
+        // SAFETY: the root is read only when `nodes` is not empty, and `collapse` writes every
+        // inner child's index after pushing that node; nothing else writes inner children
+        // (`map_leaves` rewrites leaves only) and `nodes` is private to this module.
+        unsafe { self.nodes.get_unchecked(c.index as usize) }
     }
 
     /// The box around everything; empty for an empty BVH.
@@ -241,22 +253,24 @@ impl Bvh {
         // (One SIMD test for both vectors: this runs once per ray and per instance.)
         let finite =
             Vec4::from((org, 0.0)).abs().cmplt(Vec4::INFINITY) & Vec4::from((dir, 0.0)).abs().cmplt(Vec4::INFINITY);
-        if self.nodes.is_empty() || !finite.all() {
+        if self.nodes.is_empty() || !finite.all() || tmax.is_nan() {
             return false;
         }
         let inv = safe_recip(dir);
-        // Which row of a node holds the near and the far plane on each axis: written as choices
-        // between constants so that the row indices need no bounds checks.
-        let (nx, fx) = if inv.x >= 0.0 { (0, 3) } else { (3, 0) };
-        let (ny, fy) = if inv.y >= 0.0 { (1, 4) } else { (4, 1) };
-        let (nz, fz) = if inv.z >= 0.0 { (2, 5) } else { (5, 2) };
-        let (near_row, far_row) = ([nx, ny, nz], [fx, fy, fz]);
+        // Which row of a node holds the near and the far plane on each axis: the minima where
+        // the direction is positive, else the maxima (from the sign bits in one go; the row
+        // indices are below 6 by construction, so they need no bounds checks).
+        let neg = Vec4::from((inv, 0.0)).is_negative_bitmask() as usize;
+        let near = |axis: usize| axis + 3 * ((neg >> axis) & 1);
+        let near_row = [near(0), near(1), near(2)];
+        let far_row = near_row.map(|r| (r + 3) % 6);
         let (ox, oy, oz) = (L::splat(org.x), L::splat(org.y), L::splat(org.z));
         let (ix, iy, iz) = (L::splat(inv.x), L::splat(inv.y), L::splat(inv.z));
         let nodes = &self.nodes[..];
         // Stack entries: (child, entry distance; unused by any-hit walks, where `tmax` never
         // shrinks).
-        let mut stack = Stack::<(Child, f32)>::new();
+        let mut room = Stack::storage();
+        let mut stack = Stack::<(Child, f32)>::new(&mut room);
         // The node being visited: the root first.
         let mut cur = Child::ROOT;
         loop {
@@ -265,7 +279,7 @@ impl Bvh {
                     return true;
                 }
             } else {
-                let n = &nodes[cur.index as usize];
+                let n = self.node(cur);
                 let row = |r: usize| L::load(&n.b[r]);
                 let tx0 = row(near_row[0]).sub(ox).mul(ix);
                 let ty0 = row(near_row[1]).sub(oy).mul(iy);
@@ -273,9 +287,17 @@ impl Bvh {
                 let tx1 = row(far_row[0]).sub(ox).mul(ix);
                 let ty1 = row(far_row[1]).sub(oy).mul(iy);
                 let tz1 = row(far_row[2]).sub(oz).mul(iz);
-                let t_enter = tx0.max(ty0).max(tz0.max(L::splat(0.0)));
-                let t_exit = tx1.min(ty1).min(tz1.min(L::splat(tmax)));
-                let mut mask = L::bits(t_enter.le(t_exit));
+                // The slab test's maxima, minima and comparison on the distances' bits read as
+                // integers (as Embree does), which is shorter in latency, the cost of a walk
+                // down a tree: the entry distance includes `+0`, so it is exactly the float
+                // maximum, and it is `+0` or above; wherever it matters, the exit distance is
+                // exactly the float minimum (all four candidates `+0` or above), and otherwise
+                // negative, so the box is missed either way. The one difference from floats: an
+                // exit at `-0` misses, where floats would enter a box that the ray meets only at
+                // its origin.
+                let t_enter = tx0.max_bits(ty0).max_bits(tz0.max_bits(L::splat(0.0)));
+                let t_exit = tx1.min_bits(ty1).min_bits(tz1.min_bits(L::splat(tmax)));
+                let mut mask = !L::bits(t_enter.gt_bits(t_exit)) & 0xff;
                 if mask != 0 {
                     let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
@@ -351,17 +373,25 @@ impl Bvh {
 }
 
 /// A traversal stack of at most [`STACK`] entries (more are dropped: the depth limit of the
-/// build keeps that from happening). Left uninitialised: zeroing it per traversal cost more
-/// than the traversal itself.
-pub(super) struct Stack<T: Copy> {
-    items: [MaybeUninit<T>; STACK],
+/// build keeps that from happening), over storage the walk owns ([`Stack::storage`]): the
+/// stack itself is a pointer and a length, which stay in registers (kept beside a large array
+/// in one value, the length went through memory at every push and pop). The storage is left
+/// uninitialised: zeroing it per traversal cost more than the traversal itself.
+pub(super) struct Stack<'a, T: Copy> {
+    items: &'a mut [MaybeUninit<T>; STACK],
     len: usize,
 }
 
-impl<T: Copy> Stack<T> {
+impl<'a, T: Copy> Stack<'a, T> {
+    /// Room for a stack, uninitialised.
     #[inline(always)]
-    pub(super) fn new() -> Self {
-        Stack { items: [const { MaybeUninit::uninit() }; STACK], len: 0 }
+    pub(super) fn storage() -> [MaybeUninit<T>; STACK] {
+        [const { MaybeUninit::uninit() }; STACK]
+    }
+
+    #[inline(always)]
+    pub(super) fn new(items: &'a mut [MaybeUninit<T>; STACK]) -> Self {
+        Stack { items, len: 0 }
     }
 
     #[inline(always)]
@@ -375,9 +405,9 @@ impl<T: Copy> Stack<T> {
     #[inline(always)]
     pub(super) fn pop(&mut self) -> Option<T> {
         self.len = self.len.checked_sub(1)?;
-        // SAFETY: entries below `len` have all been written: `len` only grows right after
-        // `items[len]` is written.
-        Some(unsafe { self.items[self.len].assume_init() })
+        // SAFETY: `len < STACK` (it only grows when `items[len]` exists) and entries below
+        // `len` have all been written: `len` only grows right after `items[len]` is written.
+        Some(unsafe { self.items.get_unchecked(self.len).assume_init() })
     }
 }
 

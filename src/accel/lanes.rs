@@ -1,7 +1,7 @@
 //! Eight `f32` lanes for a single ray's work on eight things at once (a node's child boxes, two
 //! packets of four triangles), in two builds: [`F8`] (two SSE registers, the baseline of every
 //! x86_64 and what other targets get) and `Avx8` (one AVX register, for the AVX2 build of the
-//! traversal; private to the crate, since its methods are sound only where the CPU has AVX).
+//! traversal; private to the crate, since its methods are sound only where the CPU has AVX2).
 //! Both run the same IEEE operations in the same order, so both give the same bits.
 
 use crate::geometry::packet::{F8, M8};
@@ -30,6 +30,13 @@ pub trait Lanes: Copy {
     fn ge(self, o: Self) -> Self::Mask;
     fn gt(self, o: Self) -> Self::Mask;
     fn ne(self, o: Self) -> Self::Mask;
+    /// The larger and the smaller of each pair of lanes read as signed integers (their bits),
+    /// and where `self`'s lane is the greater so read: for floats that are not NaN, the same
+    /// as the float maximum, minimum and `>` wherever one of the two is `+0` or above, and a
+    /// negative value wherever both are below (one cycle each, against four for floats).
+    fn max_bits(self, o: Self) -> Self;
+    fn min_bits(self, o: Self) -> Self;
+    fn gt_bits(self, o: Self) -> Self::Mask;
     /// Bit `i` set where lane `i` of `m` is.
     fn bits(m: Self::Mask) -> u32;
     fn to_array(self) -> [f32; 8];
@@ -98,6 +105,23 @@ impl Lanes for F8 {
         F8::ne(self, o)
     }
     #[inline(always)]
+    fn max_bits(self, o: Self) -> Self {
+        let gt = self.gt_bits(o);
+        F8::select(gt, self, o)
+    }
+    #[inline(always)]
+    fn min_bits(self, o: Self) -> Self {
+        let gt = self.gt_bits(o);
+        F8::select(gt, o, self)
+    }
+    #[inline(always)]
+    fn gt_bits(self, o: Self) -> M8 {
+        // Lane by lane: this build runs only where the CPU lacks AVX2.
+        let (a, b) = (self.to_array(), o.to_array());
+        let greater = |i: usize| (a[i].to_bits() as i32 > b[i].to_bits() as i32) as u32;
+        M8::from_bits((0..8).map(|i| greater(i) << i).sum())
+    }
+    #[inline(always)]
     fn bits(m: M8) -> u32 {
         m.bits()
     }
@@ -133,7 +157,7 @@ mod avx {
         #[inline(always)]
         fn bitand(self, o: Avx8Mask) -> Avx8Mask {
             // SAFETY (here and below): an `Avx8` or `Avx8Mask` exists only inside the AVX2
-            // traversal (see the type), so the CPU has AVX.
+            // traversal (see the type), so the CPU has AVX2.
             Avx8Mask(unsafe { _mm256_and_ps(self.0, o.0) })
         }
     }
@@ -178,6 +202,24 @@ mod avx {
         #[inline(always)]
         fn abs(self) -> Self {
             Avx8(unsafe { _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0) })
+        }
+        #[inline(always)]
+        fn max_bits(self, o: Self) -> Self {
+            Avx8(unsafe {
+                _mm256_castsi256_ps(_mm256_max_epi32(_mm256_castps_si256(self.0), _mm256_castps_si256(o.0)))
+            })
+        }
+        #[inline(always)]
+        fn min_bits(self, o: Self) -> Self {
+            Avx8(unsafe {
+                _mm256_castsi256_ps(_mm256_min_epi32(_mm256_castps_si256(self.0), _mm256_castps_si256(o.0)))
+            })
+        }
+        #[inline(always)]
+        fn gt_bits(self, o: Self) -> Avx8Mask {
+            Avx8Mask(unsafe {
+                _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_castps_si256(self.0), _mm256_castps_si256(o.0)))
+            })
         }
         #[inline(always)]
         fn bits(m: Avx8Mask) -> u32 {

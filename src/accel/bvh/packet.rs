@@ -23,8 +23,8 @@ impl Bvh {
         }
         let inv = recip8(&p.d.0);
         let o = p.o.0;
-        let nodes = &self.nodes[..];
-        let mut stack = Stack::<(Child, u32, F8)>::new();
+        let mut room = Stack::storage();
+        let mut stack = Stack::<(Child, u32, F8)>::new(&mut room);
         let (mut cur, mut lanes) = (Child::ROOT, active);
         loop {
             if cur.count > 0 {
@@ -33,7 +33,7 @@ impl Bvh {
                     return;
                 }
             } else {
-                let n = &nodes[cur.index as usize];
+                let n = self.node(cur);
                 // Entered children: (slot, lanes, entry distance of the first of them).
                 let mut hits = [(0usize, 0u32, 0.0f32); WIDTH];
                 let mut enters = [F8::ZERO; WIDTH];
