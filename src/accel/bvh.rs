@@ -2,8 +2,8 @@
 //! of glint, used both inside each mesh (over triangles, in object space) and over the scene's
 //! objects and instances (the top level).
 //!
-//! The binary SAH tree of [`super::sah`] is collapsed into 8-wide nodes (each node keeps opening
-//! its largest child until it has eight), laid out so that one node tests its eight child boxes
+//! The binary SAH tree of [`super::sah`] is collapsed into 8-wide nodes ([`super::collapse`]:
+//! the cheapest grouping by the wide tree's SAH), laid out so that one node tests its eight child boxes
 //! at once with SIMD: on the 1.6M-triangle mesh of bench-rays a ray then meets a third fewer
 //! levels, each of them a cache miss on incoherent rays. Traversal is ordered (nearest child
 //! first), with early exit for any-hit queries, on a fixed-size stack: no allocation per ray. It
@@ -15,7 +15,7 @@
 
 use super::aabb::Aabb;
 use super::lanes::{self, Lanes};
-use super::sah::{BuildNode, MAX_DEPTH, build_tree};
+use super::sah::{MAX_DEPTH, build_tree};
 use crate::geometry::packet::F8;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
@@ -50,7 +50,7 @@ impl Child {
 }
 
 impl Node {
-    const EMPTY: Node = Node {
+    pub(super) const EMPTY: Node = Node {
         b: [
             [f32::MAX; WIDTH],
             [f32::MAX; WIDTH],
@@ -62,7 +62,7 @@ impl Node {
         kids: [Child::ROOT; WIDTH],
     };
 
-    fn set(&mut self, i: usize, b: &Aabb, child: u32, count: u32) {
+    pub(super) fn set(&mut self, i: usize, b: &Aabb, child: u32, count: u32) {
         let b = padded(b);
         for axis in 0..3 {
             self.b[axis][i] = b.min[axis];
@@ -150,7 +150,7 @@ impl Bvh {
         let mut order: Vec<u32> = vec![0; n];
         let root = build_tree(n, box_of, block, alone, &mut order);
         let mut nodes = Vec::with_capacity(n / WIDTH + 1);
-        collapse(&root, &mut nodes);
+        super::collapse::collapse(&root, &mut nodes);
         Bvh { nodes, order, bounds: Some(*root.bounds()) }
     }
 
@@ -186,6 +186,11 @@ impl Bvh {
     /// The box around everything; empty for an empty BVH.
     pub fn bounds(&self) -> Aabb {
         self.bounds.unwrap_or(Aabb::EMPTY)
+    }
+
+    /// Number of wide nodes.
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
     }
 
     /// Number of primitive slots.
@@ -437,47 +442,6 @@ fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (nodes, leaf, c);
-}
-
-/// Writes the wide node for binary subtree `node` (and everything below it) and returns its index.
-fn collapse(node: &BuildNode, out: &mut Vec<Node>) -> u32 {
-    let at = out.len();
-    out.push(Node::EMPTY);
-    // Gather up to `WIDTH` children by opening the largest inner child, as long as that fits (in a
-    // fixed array: this runs once per node of million-triangle meshes).
-    let mut kids: [&BuildNode; WIDTH] = [node; WIDTH];
-    let mut len = match node {
-        BuildNode::Leaf { .. } => 1,
-        BuildNode::Inner { children, .. } => {
-            kids[..2].copy_from_slice(&[&children[0], &children[1]]);
-            2
-        }
-    };
-    while len < WIDTH {
-        let open = kids[..len]
-            .iter()
-            .enumerate()
-            .filter(|(_, k)| matches!(k, BuildNode::Inner { .. }))
-            .max_by(|a, b| a.1.bounds().half_area().total_cmp(&b.1.bounds().half_area()))
-            .map(|(i, _)| i);
-        let Some(i) = open else { break };
-        let BuildNode::Inner { children, .. } = kids[i] else { break };
-        kids[i] = &children[0];
-        kids[len] = &children[1];
-        len += 1;
-    }
-    let mut n = Node::EMPTY;
-    for (i, k) in kids[..len].iter().enumerate() {
-        match k {
-            BuildNode::Leaf { bounds, start, count } => n.set(i, bounds, *start as u32, *count as u32),
-            BuildNode::Inner { bounds, .. } => {
-                let child = collapse(k, out);
-                n.set(i, bounds, child, 0);
-            }
-        }
-    }
-    out[at] = n;
-    at as u32
 }
 
 /// `1 / dir` with infinities replaced by the largest finite value of the same sign, so that a ray

@@ -1,6 +1,6 @@
 //! The binned SAH (surface area heuristic) builder: a binary hierarchy over primitive boxes,
-//! subtrees built in parallel with rayon for large inputs. [`super::bvh`] collapses it into the
-//! wide nodes that traversal reads.
+//! subtrees built in parallel with rayon for large inputs. [`super::collapse`] turns it into the
+//! wide nodes that traversal reads, from costs each node gets as it is made.
 //!
 //! Primitive references (box + index, 32 bytes) are partitioned in place, so every pass over a
 //! node's primitives is sequential; all three axes are binned in one pass (SIMD on the centroid),
@@ -9,6 +9,8 @@
 //! triangles four at a time (one packet), the top level tests its objects one by one.
 
 use super::aabb::Aabb;
+use super::bvh::WIDTH;
+use super::collapse::{Costs, inner_costs};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -25,16 +27,42 @@ const PARALLEL_BINNING: usize = 256 * 1024;
 /// Depth limit of the binary tree (the wide tree is no deeper).
 pub const MAX_DEPTH: usize = 60;
 
-/// A node of the binary build tree; `start` indexes the permuted primitive order.
+/// A node of the binary build tree over the primitives in slots `start..start + count` of
+/// the permuted order, with what testing them all as one leaf costs (`leaf_cost`: infinite for
+/// an inner node of more than [`MAX_LEAF`]) and, for inner nodes, the costs of standing for the
+/// subtree with up to `WIDTH` children of a wide node (see [`super::collapse`]), worked out as
+/// the tree is built.
 pub enum BuildNode {
-    Leaf { bounds: Aabb, start: usize, count: usize },
-    Inner { bounds: Aabb, children: Box<[BuildNode; 2]> },
+    Leaf { bounds: Aabb, start: usize, count: usize, leaf_cost: f32 },
+    Inner { bounds: Aabb, start: usize, count: usize, leaf_cost: f32, wide: Costs, children: Box<[BuildNode; 2]> },
 }
 
 impl BuildNode {
     pub fn bounds(&self) -> &Aabb {
         match self {
             BuildNode::Leaf { bounds, .. } | BuildNode::Inner { bounds, .. } => bounds,
+        }
+    }
+
+    /// Slots `start..start + count`.
+    pub fn slots(&self) -> (usize, usize) {
+        match self {
+            BuildNode::Leaf { start, count, .. } | BuildNode::Inner { start, count, .. } => (*start, *count),
+        }
+    }
+
+    pub fn leaf_cost(&self) -> f32 {
+        match self {
+            BuildNode::Leaf { leaf_cost, .. } | BuildNode::Inner { leaf_cost, .. } => *leaf_cost,
+        }
+    }
+
+    /// `costs()[i - 1]`: the cheapest way to stand for this subtree with at most `i` children
+    /// of a wide node (a leaf can only be itself).
+    pub fn costs(&self) -> Costs {
+        match self {
+            BuildNode::Leaf { leaf_cost, .. } => [*leaf_cost; WIDTH],
+            BuildNode::Inner { wide, .. } => *wide,
         }
     }
 }
@@ -258,7 +286,8 @@ pub fn build_tree(
 fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth: usize) -> BuildNode {
     let n = refs.len();
     let bounds = info.bounds.aabb();
-    let leaf = BuildNode::Leaf { bounds, start: offset, count: n };
+    let leaf_cost = bounds.half_area() * cost.blocks(info.weight);
+    let leaf = BuildNode::Leaf { bounds, start: offset, count: n, leaf_cost };
     // A lone primitive always stops here: no weight exceeds a block.
     if info.weight <= cost.min_split() || depth >= MAX_DEPTH {
         return leaf;
@@ -279,7 +308,9 @@ fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth:
     } else {
         (build(l, left, cost, offset, depth + 1), build(r, right, cost, offset + mid, depth + 1))
     };
-    BuildNode::Inner { bounds, children: Box::new([a, b]) }
+    let leaf_cost = if n <= MAX_LEAF { leaf_cost } else { f32::INFINITY };
+    let wide = inner_costs(&a.costs(), &b.costs(), bounds.half_area(), leaf_cost);
+    BuildNode::Inner { bounds, start: offset, count: n, leaf_cost, wide, children: Box::new([a, b]) }
 }
 
 /// Finds the best binned SAH split and partitions `refs` by it; returns the split point and the
