@@ -14,7 +14,7 @@
 //! contiguous slots.
 
 use super::aabb::Aabb;
-use super::lanes::{self, Lanes};
+use super::lanes::{self, Lanes, Ray8};
 use super::sah::{MAX_DEPTH, build_tree};
 use crate::geometry::packet::F8;
 use glam::{Vec3, Vec4};
@@ -92,8 +92,8 @@ impl Node {
 /// its AVX2 build) rather than behind a call.
 pub trait Leaf {
     /// `L` is the lanes the walk computes in (AVX in its AVX2 build), for leaves that test
-    /// eight primitives at once.
-    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool;
+    /// eight primitives at once; `ray` is the walk's ray (origin and direction) in them.
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32, ray: &Ray8<L>) -> bool;
 
     /// Where the primitives from slot `first` lie in memory, for the walk to prefetch them
     /// when it enters their leaf. By default null: the walk then prefetches an entry of the
@@ -107,7 +107,7 @@ pub trait Leaf {
 
 impl<F: FnMut(usize, usize, &mut f32) -> bool> Leaf for F {
     #[inline(always)]
-    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32, _: &Ray8<L>) -> bool {
         self(first, count, tmax)
     }
 }
@@ -256,20 +256,24 @@ impl Bvh {
     ) -> bool {
         // A NaN direction would enter every box (NaN compares false both ways); it meets nothing.
         // (One SIMD test for both vectors: this runs once per ray and per instance.)
-        let finite =
-            Vec4::from((org, 0.0)).abs().cmplt(Vec4::INFINITY) & Vec4::from((dir, 0.0)).abs().cmplt(Vec4::INFINITY);
-        if self.nodes.is_empty() || !finite.all() || tmax.is_nan() {
+        // (`x - x` is 0 for finite `x` and NaN otherwise: one test for both vectors, in the lanes
+        // that the reciprocal below uses too.)
+        let (o4, d4) = (Vec4::from((org, 0.0)), Vec4::from((dir, 1.0)));
+        #[allow(clippy::eq_op, reason = "x - x tells finite x from infinities and NaN")]
+        let finite = ((o4 - o4) + (d4 - d4)).cmpeq(Vec4::ZERO).all();
+        if self.nodes.is_empty() || !finite || tmax.is_nan() {
             return false;
         }
-        let inv = safe_recip(dir);
+        let inv = recip4(d4);
         // Which row of a node holds the near and the far plane on each axis: the minima where
         // the direction is positive, else the maxima (from the sign bits in one go; the row
         // indices are below 6 by construction, so they need no bounds checks).
-        let neg = Vec4::from((inv, 0.0)).is_negative_bitmask() as usize;
+        let neg = inv.is_negative_bitmask() as usize;
         let near = |axis: usize| axis + 3 * ((neg >> axis) & 1);
         let near_row = [near(0), near(1), near(2)];
         let far_row = near_row.map(|r| (r + 3) % 6);
-        let (ox, oy, oz) = (L::splat(org.x), L::splat(org.y), L::splat(org.z));
+        let ray = Ray8::<L>::new(org, dir);
+        let [ox, oy, oz] = ray.o;
         let (ix, iy, iz) = (L::splat(inv.x), L::splat(inv.y), L::splat(inv.z));
         let nodes = &self.nodes[..];
         // Stack entries: (child, entry distance; unused by any-hit walks, where `tmax` never
@@ -280,7 +284,7 @@ impl Bvh {
         let mut cur = Child::ROOT;
         loop {
             if cur.count > 0 {
-                if leaf.visit::<L>(cur.index as usize, cur.count as usize, &mut tmax) {
+                if leaf.visit::<L>(cur.index as usize, cur.count as usize, &mut tmax, &ray) {
                     return true;
                 }
             } else {
@@ -448,9 +452,13 @@ fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
 /// lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than `0 * inf = NaN`.
 #[inline]
 pub fn safe_recip(dir: Vec3) -> Vec3 {
-    // In four lanes: one SIMD division instead of glam's lane-by-lane `Vec3::recip`.
-    let r = (Vec4::ONE / Vec4::from((dir, 1.0))).clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX));
-    r.truncate()
+    recip4(Vec4::from((dir, 1.0))).truncate()
+}
+
+/// [`safe_recip`] in four lanes: one SIMD division instead of glam's lane-by-lane `Vec3::recip`.
+#[inline(always)]
+fn recip4(d: Vec4) -> Vec4 {
+    (Vec4::ONE / d).clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX))
 }
 
 /// Node boxes are grown by a relative hair so that no box is flat: a ray with a zero direction

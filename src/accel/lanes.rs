@@ -5,7 +5,7 @@
 //! Both run the same IEEE operations in the same order, so both give the same bits.
 
 use crate::geometry::packet::{F8, M8};
-use glam::Vec4;
+use glam::{Vec3, Vec4};
 use std::ops::BitAnd;
 
 /// Eight `f32` lanes and their comparisons.
@@ -37,9 +37,26 @@ pub trait Lanes: Copy {
     fn max_bits(self, o: Self) -> Self;
     fn min_bits(self, o: Self) -> Self;
     fn gt_bits(self, o: Self) -> Self::Mask;
+    /// Lanes 0-3.
+    fn low(self) -> Vec4;
     /// Bit `i` set where lane `i` of `m` is.
     fn bits(m: Self::Mask) -> u32;
     fn to_array(self) -> [f32; 8];
+}
+
+/// A ray broadcast to eight lanes: what a single ray's walk computes with, handed to the leaves
+/// it visits (so that they need no broadcasts of their own).
+#[derive(Clone, Copy)]
+pub struct Ray8<L> {
+    pub o: [L; 3],
+    pub d: [L; 3],
+}
+
+impl<L: Lanes> Ray8<L> {
+    #[inline(always)]
+    pub fn new(o: Vec3, d: Vec3) -> Self {
+        Ray8 { o: [L::splat(o.x), L::splat(o.y), L::splat(o.z)], d: [L::splat(d.x), L::splat(d.y), L::splat(d.z)] }
+    }
 }
 
 impl Lanes for F8 {
@@ -120,6 +137,10 @@ impl Lanes for F8 {
         let (a, b) = (self.to_array(), o.to_array());
         let greater = |i: usize| (a[i].to_bits() as i32 > b[i].to_bits() as i32) as u32;
         M8::from_bits((0..8).map(|i| greater(i) << i).sum())
+    }
+    #[inline(always)]
+    fn low(self) -> Vec4 {
+        self.0
     }
     #[inline(always)]
     fn bits(m: M8) -> u32 {
@@ -220,6 +241,10 @@ mod avx {
             Avx8Mask(unsafe {
                 _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_castps_si256(self.0), _mm256_castps_si256(o.0)))
             })
+        }
+        #[inline(always)]
+        fn low(self) -> Vec4 {
+            Vec4::from(unsafe { _mm256_castps256_ps128(self.0) })
         }
         #[inline(always)]
         fn bits(m: Avx8Mask) -> u32 {

@@ -12,10 +12,10 @@
 use super::Tolerance;
 use super::packet::{F8, M8, PacketHits, RayPacket, lanes};
 use super::sphere::{intersect_sphere, sphere_candidates, sphere_normal};
-use super::triangle::{Ray4, Ray8, Tri4, TriAccel};
+use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::{Bvh, Leaf};
-use crate::accel::lanes::Lanes;
+use crate::accel::lanes::{Lanes, Ray8};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -98,16 +98,16 @@ struct Closest<'a> {
 
 impl Leaf for Closest<'_> {
     #[inline(always)]
-    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
-        // The ray in eight and four lanes, made here rather than per ray: most rays reach few
-        // leaves. Two packets in a row are tested as one, in eight lanes.
-        let (r8, r4) = (Ray8::<L>::new(self.o, self.d), Ray4::new(self.o, self.d));
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32, r8: &Ray8<L>) -> bool {
+        // Two packets in a row are tested as one, in eight lanes; the ray in four lanes is the
+        // lower half of the walk's.
+        let r4 = Ray4::from_lanes(r8);
         let items = &self.items[first..first + count];
         let mut k = 0;
         while let Some(item) = items.get(k) {
             match (item, items.get(k + 1)) {
                 (Item::Triangles(a), Some(Item::Triangles(b))) => {
-                    if let Some((lane, t, u, v)) = a.intersect_pair(b, &r8, *tmax, self.tol) {
+                    if let Some((lane, t, u, v)) = a.intersect_pair(b, r8, *tmax, self.tol) {
                         let slot = if lane < 4 { a.slot[lane] } else { b.slot[lane - 4] };
                         *tmax = t;
                         self.best = Some(MeshHit { t, slot, u, v });
@@ -149,16 +149,16 @@ struct Blocked<'a> {
 
 impl Leaf for Blocked<'_> {
     #[inline(always)]
-    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32) -> bool {
+    fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32, r8: &Ray8<L>) -> bool {
         let (o, d, tol) = (self.o, self.d, self.tol);
-        let (r8, r4) = (Ray8::<L>::new(o, d), Ray4::new(o, d));
+        let r4 = Ray4::from_lanes(r8);
         let items = &self.items[first..first + count];
         let mut k = 0;
         while let Some(item) = items.get(k) {
             let hit = match (item, items.get(k + 1)) {
                 (Item::Triangles(a), Some(Item::Triangles(b))) => {
                     k += 1;
-                    a.hits_pair(b, &r8, *tmax, tol).0 != 0
+                    a.hits_pair(b, r8, *tmax, tol).0 != 0
                 }
                 (Item::Triangles(p), _) => p.occludes(&r4, *tmax, tol),
                 (Item::Sphere { center, radius, .. }, _) => {

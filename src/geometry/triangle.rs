@@ -2,7 +2,7 @@
 
 use super::Tolerance;
 use super::packet::{F8, M8, RayPacket, V8};
-use crate::accel::lanes::Lanes;
+use crate::accel::lanes::{Lanes, Ray8};
 use glam::{Vec3, Vec4};
 
 /// A triangle laid out for intersection: one vertex and the two edges from it.
@@ -65,6 +65,12 @@ impl Ray4 {
             d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
         }
     }
+
+    /// The ray of `r` in four lanes (its lower four: no new broadcasts).
+    #[inline(always)]
+    pub fn from_lanes<L: Lanes>(r: &Ray8<L>) -> Self {
+        Ray4 { o: r.o.map(L::low), d: r.d.map(L::low) }
+    }
 }
 
 /// The hit lane of `mask` (not empty) with the smallest `t` (the first of equals: what testing
@@ -81,20 +87,6 @@ fn nearest_lane(mut mask: u32, t: &[f32], u: &[f32], v: &[f32]) -> (usize, f32, 
         }
     }
     (best, t[best], u[best], v[best])
-}
-
-/// A ray broadcast to eight lanes, for [`Tri4::hits_pair`].
-#[derive(Clone, Copy)]
-pub struct Ray8<L> {
-    o: [L; 3],
-    d: [L; 3],
-}
-
-impl<L: Lanes> Ray8<L> {
-    #[inline(always)]
-    pub fn new(o: Vec3, d: Vec3) -> Self {
-        Ray8 { o: [L::splat(o.x), L::splat(o.y), L::splat(o.z)], d: [L::splat(d.x), L::splat(d.y), L::splat(d.z)] }
-    }
 }
 
 #[inline(always)]
