@@ -151,7 +151,9 @@ impl Bvh {
         let root = build_tree(n, box_of, block, alone, &mut order);
         let mut nodes = Vec::with_capacity(n / WIDTH + 1);
         super::collapse::collapse(&root, &mut nodes);
-        Bvh { nodes, order, bounds: Some(*root.bounds()) }
+        let bounds = Some(*root.bounds());
+        root.drop_in_parallel();
+        Bvh { nodes, order, bounds }
     }
 
     /// Every leaf's `(first slot, count)`, in node order. The leaves tile the slots `0..len()`.

@@ -57,6 +57,19 @@ impl BuildNode {
         }
     }
 
+    /// Frees the tree, its top levels in parallel (a million-triangle tree is a million boxes).
+    pub fn drop_in_parallel(self) {
+        fn go(node: BuildNode, depth: usize) {
+            if let BuildNode::Inner { children, .. } = node {
+                let [a, b] = *children;
+                if depth < 6 {
+                    rayon::join(|| go(a, depth + 1), || go(b, depth + 1));
+                }
+            }
+        }
+        go(self, 0);
+    }
+
     /// `costs()[i - 1]`: the cheapest way to stand for this subtree with at most `i` children
     /// of a wide node (a leaf can only be itself).
     pub fn costs(&self) -> Costs {
