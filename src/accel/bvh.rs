@@ -3,15 +3,15 @@
 //! objects and instances (the top level).
 //!
 //! The binary SAH tree of [`super::sah`] is collapsed into 8-wide nodes ([`super::collapse`]:
-//! the cheapest grouping by the wide tree's SAH), laid out so that one node tests its eight child boxes
-//! at once with SIMD: on the 1.6M-triangle mesh of bench-rays a ray then meets a third fewer
-//! levels, each of them a cache miss on incoherent rays. Traversal is ordered (nearest child
-//! first), with early exit for any-hit queries, on a fixed-size stack: no allocation per ray. It
-//! prefetches every child a ray enters, and hands each leaf to a [`Leaf`] (the caller's
-//! primitive test, inlined into the walk). The single-ray walk has an AVX2 build, chosen per ray;
-//! packets of rays walk the same nodes (`packet.rs`). The BVH stores a permutation of the
-//! primitives; callers reorder their primitive arrays by [`Bvh::order`] so that leaves address
-//! contiguous slots.
+//! the cheapest grouping by the wide tree's SAH), laid out so that one node tests its eight
+//! child boxes at once with SIMD: on the 1.6M-triangle mesh of bench-rays a ray then meets a
+//! third fewer levels, each of them a cache miss on incoherent rays. Traversal is ordered
+//! (nearest child first), with early exit for any-hit queries, on a fixed-size stack: no
+//! allocation per ray. It prefetches every child a ray enters, and hands each leaf to a [`Leaf`]
+//! (the caller's primitive test, inlined into the walk). The single-ray walk has an AVX2 build,
+//! chosen per ray; packets of rays walk the same nodes (`packet.rs`). The BVH stores a
+//! permutation of the primitives; callers reorder their primitive arrays by [`Bvh::order`] so
+//! that leaves address contiguous slots.
 
 use super::aabb::Aabb;
 use super::lanes::{self, Lanes, Ray8};
@@ -179,9 +179,9 @@ impl Bvh {
     #[inline(always)]
     fn node(&self, c: Child) -> &Node {
         debug_assert!(c.count == 0 && (c.index as usize) < self.nodes.len());
-        // SAFETY: the root is read only when `nodes` is not empty, and `collapse` writes every
-        // inner child's index after pushing that node; nothing else writes inner children
-        // (`map_leaves` rewrites leaves only) and `nodes` is private to this module.
+        // SAFETY: the root is read only when `nodes` is not empty, and `collapse::collapse`
+        // writes every inner child's index after pushing that node; nothing else writes inner
+        // children (`map_leaves` rewrites leaves only) and `nodes` is private to this module.
         unsafe { self.nodes.get_unchecked(c.index as usize) }
     }
 
@@ -257,9 +257,8 @@ impl Bvh {
         leaf: &mut F,
     ) -> bool {
         // A NaN direction would enter every box (NaN compares false both ways); it meets nothing.
-        // (One SIMD test for both vectors: this runs once per ray and per instance.)
-        // (`x - x` is 0 for finite `x` and NaN otherwise: one test for both vectors, in the lanes
-        // that the reciprocal below uses too.)
+        // (`x - x` is 0 for finite `x` and NaN otherwise: one SIMD test for both vectors, this
+        // runs once per ray and per instance, in the lanes that the reciprocal uses too.)
         let (o4, d4) = (Vec4::from((org, 0.0)), Vec4::from((dir, 1.0)));
         #[allow(clippy::eq_op, reason = "x - x tells finite x from infinities and NaN")]
         let finite = ((o4 - o4) + (d4 - d4)).cmpeq(Vec4::ZERO).all();

@@ -259,3 +259,69 @@ mod avx {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Floats of every kind the slab test meets: signed zeros, infinities, tiny and huge.
+    fn samples() -> Vec<f32> {
+        let mut v = vec![0.0, -0.0, 1.0, -1.0, 0.5, -2.5, 1e-30, -1e-30, 3e38, -3e38, f32::INFINITY, -f32::INFINITY];
+        let mut x = 0x9e37_79b9u32;
+        for _ in 0..52 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            v.push((x as f32 / u32::MAX as f32 - 0.5) * 200.0);
+        }
+        v
+    }
+
+    #[test]
+    fn integer_min_max_agree_with_floats_where_the_slab_test_relies_on_them() {
+        let s = samples();
+        for &a in &s {
+            for &b in &s {
+                let (fa, fb) = (F8::splat(a), F8::splat(b));
+                let max = fa.max_bits(fb).to_array()[0];
+                let min = fa.min_bits(fb).to_array()[0];
+                let gt = F8::bits(fa.gt_bits(fb)) != 0;
+                if a >= 0.0 && b >= 0.0 && !(a == 0.0 && b == 0.0) {
+                    assert_eq!((max, min, gt), (a.max(b), a.min(b), a > b), "{a} {b}");
+                }
+                if a.is_sign_positive() || b.is_sign_positive() {
+                    assert!(max >= 0.0 && max == a.max(b), "max {a} {b}: {max}");
+                } else {
+                    assert!(max < 0.0 || max == 0.0 && max.is_sign_negative(), "max {a} {b}: {max}");
+                }
+                if a < 0.0 || b < 0.0 || a.is_sign_negative() || b.is_sign_negative() {
+                    assert!(min.is_sign_negative(), "min {a} {b}: {min}");
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx_lanes_give_the_baseline_lanes_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: this CPU has no AVX2");
+            return;
+        }
+        #[target_feature(enable = "avx2")]
+        fn check(s: &[f32]) {
+            for w in s.windows(16) {
+                let (a, b) = (<[f32; 8]>::try_from(&w[..8]).unwrap(), <[f32; 8]>::try_from(&w[8..]).unwrap());
+                let (fa, fb) = (F8::load(&a), F8::load(&b));
+                let (va, vb) = (Avx8::load(&a), Avx8::load(&b));
+                let bits = |x: [f32; 8]| x.map(f32::to_bits);
+                assert_eq!(bits(fa.max_bits(fb).to_array()), bits(va.max_bits(vb).to_array()));
+                assert_eq!(bits(fa.min_bits(fb).to_array()), bits(va.min_bits(vb).to_array()));
+                assert_eq!(F8::bits(fa.gt_bits(fb)), Avx8::bits(va.gt_bits(vb)));
+                assert_eq!(fa.low().to_array().map(f32::to_bits), va.low().to_array().map(f32::to_bits));
+            }
+        }
+        // SAFETY: the CPU has AVX2.
+        unsafe { check(&samples()) };
+    }
+}
