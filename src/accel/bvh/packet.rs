@@ -1,7 +1,9 @@
 //! Packet traversal: the rays of a [`RayPacket`] walk the BVH together. A node's eight boxes are
 //! tested against every lane still in play; a child is entered when any lane enters it, carrying
 //! the mask of the lanes that do, so that leaves test only those. Each lane's slab test is the
-//! single-ray test's arithmetic, so a lane enters exactly the boxes its own ray would.
+//! single-ray test's arithmetic in floats, so a lane enters the boxes its own ray would, and
+//! also those it meets only at its origin (an exit at exactly `-0`), which the single-ray walk's
+//! integer comparison skips and where no hit can lie.
 
 use super::{Bvh, Child, Stack, WIDTH};
 use crate::geometry::packet::{F8, RayPacket, V8};
