@@ -95,9 +95,13 @@ pub trait Leaf {
     /// eight primitives at once; `ray` is the walk's ray (origin and direction) in them.
     fn visit<L: Lanes>(&mut self, first: usize, count: usize, tmax: &mut f32, ray: &Ray8<L>) -> bool;
 
+    /// Whether [`Leaf::primitives_at`] says where primitives lie; where not (the default), the
+    /// walk prefetches an entry of the node array instead, a harmless, useless hint. (A
+    /// constant, so that the walk's choice of address costs nothing when it is known.)
+    const LOCATES_PRIMITIVES: bool = false;
+
     /// Where the primitives from slot `first` lie in memory, for the walk to prefetch them
-    /// when it enters their leaf. By default null: the walk then prefetches an entry of the
-    /// node array instead (a harmless, useless hint).
+    /// when it enters their leaf (read only where `LOCATES_PRIMITIVES`).
     #[inline(always)]
     fn primitives_at(&self, first: usize) -> *const u8 {
         let _ = first;
@@ -438,8 +442,7 @@ fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
         // Prefetching reads nothing and cannot fault, wherever the address points: no bounds
         // check needed (the index is in bounds anyway). A choice of address, not a branch.
         let node = nodes.as_ptr().wrapping_add(c.index as usize).cast::<u8>();
-        let prims = leaf.primitives_at(c.index as usize);
-        let p = if c.count == 0 || prims.is_null() { node } else { prims };
+        let p = if F::LOCATES_PRIMITIVES && c.count != 0 { leaf.primitives_at(c.index as usize) } else { node };
         for line in 0..size_of::<Node>() / 64 {
             // SAFETY: as above.
             unsafe { _mm_prefetch(p.wrapping_add(64 * line).cast::<i8>(), _MM_HINT_T0) };

@@ -133,6 +133,8 @@ impl Leaf for Closest<'_> {
         false
     }
 
+    const LOCATES_PRIMITIVES: bool = true;
+
     #[inline(always)]
     fn primitives_at(&self, first: usize) -> *const u8 {
         self.items.as_ptr().wrapping_add(first).cast()
@@ -172,6 +174,8 @@ impl Leaf for Blocked<'_> {
         }
         false
     }
+
+    const LOCATES_PRIMITIVES: bool = true;
 
     #[inline(always)]
     fn primitives_at(&self, first: usize) -> *const u8 {
