@@ -209,8 +209,8 @@ impl Bvh {
     }
 
     /// Visits, nearest box first, every leaf the ray `org + t*dir, t in [0, tmax]` enters;
-    /// `leaf.visit(first_slot, count, &mut tmax)` tests the primitives there and may shrink
-    /// `tmax` (closest hit). Returning `true` from it stops the traversal.
+    /// `leaf.visit(first_slot, count, &mut tmax, ray)` tests the primitives there and may
+    /// shrink `tmax` (closest hit). Returning `true` from it stops the traversal.
     #[inline]
     pub fn traverse<F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) {
         self.walk_fastest::<true, F>(org, dir, tmax, leaf);
@@ -452,14 +452,9 @@ fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
     let _ = (nodes, leaf, c);
 }
 
-/// `1 / dir` with infinities replaced by the largest finite value of the same sign, so that a ray
-/// lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than `0 * inf = NaN`.
-#[inline]
-pub fn safe_recip(dir: Vec3) -> Vec3 {
-    recip4(Vec4::from((dir, 1.0))).truncate()
-}
-
-/// [`safe_recip`] in four lanes: one SIMD division instead of glam's lane-by-lane `Vec3::recip`.
+/// `1 / d` with infinities replaced by the largest finite value of the same sign, so that a ray
+/// lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than
+/// `0 * inf = NaN`; in four lanes, one SIMD division.
 #[inline(always)]
 fn recip4(d: Vec4) -> Vec4 {
     (Vec4::ONE / d).clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX))

@@ -57,17 +57,15 @@ impl BuildNode {
         }
     }
 
-    /// Frees the tree, its top levels in parallel (a million-triangle tree is a million boxes).
+    /// Frees the tree, the subtrees that were built in parallel in parallel again (a
+    /// million-triangle tree is a million boxes).
     pub fn drop_in_parallel(self) {
-        fn go(node: BuildNode, depth: usize) {
-            if let BuildNode::Inner { children, .. } = node {
-                let [a, b] = *children;
-                if depth < 6 {
-                    rayon::join(|| go(a, depth + 1), || go(b, depth + 1));
-                }
-            }
+        if let BuildNode::Inner { count, children, .. } = self
+            && count >= PARALLEL_THRESHOLD
+        {
+            let [a, b] = *children;
+            rayon::join(|| a.drop_in_parallel(), || b.drop_in_parallel());
         }
-        go(self, 0);
     }
 
     /// `costs()[i - 1]`: the cheapest way to stand for this subtree with at most `i` children

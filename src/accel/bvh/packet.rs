@@ -94,7 +94,8 @@ impl Bvh {
     }
 }
 
-/// [`super::safe_recip`] of every lane's direction.
+/// `super::recip4` of every lane's direction: `1 / d`, infinities clamped to the largest
+/// finite value.
 #[inline(always)]
 fn recip8(d: &[F8; 3]) -> V8 {
     let big = F8::splat(f32::MAX);
