@@ -36,8 +36,12 @@ pub struct Node {
     kids: [Child; WIDTH],
 }
 
-/// A child of a node: an inner node (`count == 0`, `index` = node index) or a leaf (`count`
-/// primitives from slot `index`). Eight bytes, moved as one word to and from the stack.
+/// A child of a node: an inner node (`count == 0`) or a leaf (`count` primitives from slot
+/// `index`). An inner node's `index` is its offset in the node array in 8-byte units (node
+/// index times [`Child::SCALE`]): the walk then finds a row of it at `row + 8 * index`, an
+/// address the load computes itself (8 is the largest scale of x86's addressing), where a node
+/// index would cost a shift on the chain from one node to the next. Eight bytes, moved as one
+/// word to and from the stack.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(C, align(8))]
 struct Child {
@@ -47,6 +51,19 @@ struct Child {
 
 impl Child {
     const ROOT: Child = Child { index: 0, count: 0 };
+    const SCALE: u32 = (size_of::<Node>() / 8) as u32;
+
+    /// Inner node number `node`.
+    fn inner(node: u32) -> Child {
+        let index = node.checked_mul(Child::SCALE).expect("a BVH of more than 2^27 nodes (over 32 GiB)");
+        Child { index, count: 0 }
+    }
+
+    /// The index in the node array of an inner node.
+    #[inline(always)]
+    fn node(self) -> usize {
+        (self.index / Child::SCALE) as usize
+    }
 }
 
 impl Node {
@@ -68,7 +85,7 @@ impl Node {
             self.b[axis][i] = b.min[axis];
             self.b[axis + 3][i] = b.max[axis];
         }
-        self.kids[i] = Child { index: child, count };
+        self.kids[i] = if count == 0 { Child::inner(child) } else { Child { index: child, count } };
     }
 
     /// The box of child `i` (inverted for an empty slot).
@@ -79,9 +96,12 @@ impl Node {
         )
     }
 
-    /// `(child, count)` of slot `i`, or `None` for an empty slot.
+    /// `(child, count)` of slot `i` (`child` a node index where `count == 0`, else the first
+    /// primitive slot), or `None` for an empty slot.
     pub fn slot(&self, i: usize) -> Option<(u32, u32)> {
-        (self.b[0][i] <= self.b[3][i]).then_some((self.kids[i].index, self.kids[i].count))
+        let k = self.kids[i];
+        let child = if k.count == 0 { k.node() as u32 } else { k.index };
+        (self.b[0][i] <= self.b[3][i]).then_some((child, k.count))
     }
 }
 
@@ -182,11 +202,12 @@ impl Bvh {
     /// bounds check (the walks read one per step).
     #[inline(always)]
     fn node(&self, c: Child) -> &Node {
-        debug_assert!(c.count == 0 && (c.index as usize) < self.nodes.len());
+        debug_assert!(c.count == 0 && c.node() < self.nodes.len());
         // SAFETY: the root is read only when `nodes` is not empty, and `collapse::collapse`
         // writes every inner child's index after pushing that node; nothing else writes inner
         // children (`map_leaves` rewrites leaves only) and `nodes` is private to this module.
-        unsafe { self.nodes.get_unchecked(c.index as usize) }
+        // `8 * c.index` is the node's byte offset (`Child::index`): no division on the way.
+        unsafe { &*self.nodes.as_ptr().cast::<u8>().add(8 * c.index as usize).cast::<Node>() }
     }
 
     /// The box around everything; empty for an empty BVH.
@@ -225,7 +246,7 @@ impl Bvh {
         self.walk_fastest::<false, F>(org, dir, tmax, leaf)
     }
 
-    /// The walk in the AVX2 build where the CPU has AVX2, else in the baseline build.
+    /// The walk in the AVX2 build where the CPU has AVX2 and FMA, else in the baseline build.
     #[inline(always)]
     fn walk_fastest<const NEAREST_FIRST: bool, F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) -> bool {
         #[cfg(target_arch = "x86_64")]
@@ -236,11 +257,14 @@ impl Bvh {
         self.walk::<NEAREST_FIRST, F8, F>(org, dir, tmax, leaf)
     }
 
-    /// The walk compiled for AVX2, its node tests eight lanes in one register (and the leaf
-    /// tests of `leaf`, inlined into it, in three-operand form): the same results as the
-    /// baseline build, bit for bit.
+    /// The walk compiled for AVX2 and FMA, its node tests eight lanes in one register with
+    /// fused multiply-subtracts (and the leaf tests of `leaf`, inlined into it, in
+    /// three-operand form). The leaves' results are the baseline build's bit for bit; the node
+    /// tests' distances may differ from the baseline's in the last bit (both stay conservative),
+    /// so the two builds may order two children whose entry distances agree to an ulp the
+    /// other way round (which matters only to primitives hit at exactly the same distance).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn walk_avx2<const NEAREST_FIRST: bool, F: Leaf>(
         &self,
         org: Vec3,
@@ -269,7 +293,7 @@ impl Bvh {
         if self.nodes.is_empty() || !finite || tmax.is_nan() {
             return false;
         }
-        let inv = recip4(d4);
+        let Slabs { inv, near_origin, far_origin } = Slabs::new(o4, d4);
         // Which row of a node holds the near and the far plane on each axis: the minima where
         // the direction is positive, else the maxima (from the sign bits in one go; the row
         // indices are below 6 by construction, so they need no bounds checks).
@@ -278,9 +302,13 @@ impl Bvh {
         let near_row = [near(0), near(1), near(2)];
         let far_row = near_row.map(|r| (r + 3) % 6);
         let ray = Ray8::<L>::new(org, dir);
-        let [ox, oy, oz] = ray.o;
         let (ix, iy, iz) = (L::splat(inv.x), L::splat(inv.y), L::splat(inv.z));
+        let [onx, ony, onz] = [0, 1, 2].map(|a| L::splat(near_origin[a]));
+        let [ofx, ofy, ofz] = [0, 1, 2].map(|a| L::splat(far_origin[a]));
         let nodes = &self.nodes[..];
+        // Where row `r` of node 0 starts: row `r` of the node of child `c` is 8 * `c.index`
+        // bytes on.
+        let rows: [*const u8; 6] = std::array::from_fn(|r| nodes.as_ptr().cast::<u8>().wrapping_add(32 * r));
         // Stack entries: (child, entry distance; unused by any-hit walks, where `tmax` never
         // shrinks).
         let mut room = Stack::storage();
@@ -294,13 +322,16 @@ impl Bvh {
                 }
             } else {
                 let n = self.node(cur);
-                let row = |r: usize| L::load(&n.b[r]);
-                let tx0 = row(near_row[0]).sub(ox).mul(ix);
-                let ty0 = row(near_row[1]).sub(oy).mul(iy);
-                let tz0 = row(near_row[2]).sub(oz).mul(iz);
-                let tx1 = row(far_row[0]).sub(ox).mul(ix);
-                let ty1 = row(far_row[1]).sub(oy).mul(iy);
-                let tz1 = row(far_row[2]).sub(oz).mul(iz);
+                let at = 8 * cur.index as usize;
+                // SAFETY: `n` is node `cur` (a reference to it in `nodes`) and its row `r` is the
+                // eight floats `at` bytes past `rows[r]` (`Child::index`).
+                let row = |r: usize| L::load(unsafe { &*rows[r].wrapping_add(at).cast::<[f32; 8]>() });
+                let tx0 = row(near_row[0]).mul_sub(ix, onx);
+                let ty0 = row(near_row[1]).mul_sub(iy, ony);
+                let tz0 = row(near_row[2]).mul_sub(iz, onz);
+                let tx1 = row(far_row[0]).mul_sub(ix, ofx);
+                let ty1 = row(far_row[1]).mul_sub(iy, ofy);
+                let tz1 = row(far_row[2]).mul_sub(iz, ofz);
                 // The slab test's maxima, minima and comparison on the distances' bits read as
                 // integers (as Embree does), which is shorter in latency, the cost of a walk
                 // down a tree: the entry distance includes `+0`, so it is exactly the float
@@ -429,7 +460,7 @@ impl<'a, T: Copy> Stack<'a, T> {
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn has_avx2() -> bool {
-    std::arch::is_x86_feature_detected!("avx2")
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// Asks the CPU to bring the first cache lines of child `c` into its cache: the node, or the
@@ -441,7 +472,7 @@ fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         // Prefetching reads nothing and cannot fault, wherever the address points: no bounds
         // check needed (the index is in bounds anyway). A choice of address, not a branch.
-        let node = nodes.as_ptr().wrapping_add(c.index as usize).cast::<u8>();
+        let node = nodes.as_ptr().cast::<u8>().wrapping_add(8 * c.index as usize);
         let p = if F::LOCATES_PRIMITIVES && c.count != 0 { leaf.primitives_at(c.index as usize) } else { node };
         for line in 0..size_of::<Node>() / 64 {
             // SAFETY: as above.
@@ -452,12 +483,33 @@ fn prefetch_child<F: Leaf>(nodes: &[Node], leaf: &F, c: Child) {
     let _ = (nodes, leaf, c);
 }
 
-/// `1 / d` with infinities replaced by the largest finite value of the same sign, so that a ray
-/// lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than
-/// `0 * inf = NaN`; in four lanes, one SIMD division.
-#[inline(always)]
-fn recip4(d: Vec4) -> Vec4 {
-    (Vec4::ONE / d).clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX))
+/// What the single-ray walk's slab test needs of its ray: it computes the distance to a plane
+/// `p` on an axis as `p * inv - org * inv`, one fused multiply-subtract in the AVX2 build (four
+/// cycles on the chain from one node to the next, where subtracting then multiplying takes
+/// six).
+struct Slabs {
+    /// `1 / d`, its magnitude at most `f32::MAX / 4 / max(|org|, 1)`: finite where `d` is zero
+    /// (so that a ray lying exactly in a box's face plane gives a distance of about `0 * big`
+    /// there rather than `0 * inf = NaN`), and such that `org * inv` is finite too.
+    inv: Vec4,
+    /// `org * inv`, rounded (by at most half an ulp), plus and minus `2^-22` of itself: the near
+    /// planes subtract the larger, the far planes the smaller, so every entry distance can only
+    /// come out lower and every exit distance higher than with the exact product. The other
+    /// roundings (the product `p * inv` where it is not fused, the difference) are covered by
+    /// the boxes' padding (see [`padded`]), as they were when the test subtracted first.
+    near_origin: Vec4,
+    far_origin: Vec4,
+}
+
+impl Slabs {
+    #[inline(always)]
+    fn new(org: Vec4, dir: Vec4) -> Slabs {
+        let bound = Vec4::splat(f32::MAX / 4.0) / org.abs().max(Vec4::ONE);
+        let inv = (Vec4::ONE / dir).clamp(-bound, bound);
+        let product = org * inv;
+        let slack = product.abs() * (1.0 / (1u32 << 22) as f32);
+        Slabs { inv, near_origin: product + slack, far_origin: product - slack }
+    }
 }
 
 /// Node boxes are grown by a relative hair so that no box is flat: a ray with a zero direction
@@ -551,65 +603,122 @@ mod tests {
             let inv = dir.recip();
             let brute =
                 boxes.iter().filter_map(|b| slab(b.min, b.max, org, inv, f32::INFINITY)).fold(f32::INFINITY, f32::min);
-            let mut best = f32::INFINITY;
-            bvh.traverse(org, dir, f32::INFINITY, &mut |first: usize, count: usize, tmax: &mut f32| {
-                for s in first..first + count {
-                    let b = boxes[bvh.order[s] as usize];
-                    if let Some(t) = slab(b.min, b.max, org, inv, *tmax)
-                        && t < best
-                    {
-                        best = t;
+            // Both builds of the walk.
+            for avx in [false, true] {
+                let mut best = f32::INFINITY;
+                let leaf = &mut |first: usize, count: usize, tmax: &mut f32| {
+                    for s in first..first + count {
+                        let b = boxes[bvh.order[s] as usize];
+                        if let Some(t) = slab(b.min, b.max, org, inv, *tmax)
+                            && t < best
+                        {
+                            best = t;
+                        }
                     }
-                }
-                *tmax = tmax.min(best);
-                false
-            });
-            assert_eq!(best, brute);
+                    *tmax = tmax.min(best);
+                    false
+                };
+                match avx {
+                    false => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: the CPU has AVX2 and FMA (checked first).
+                    true if has_avx2() => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
+                    _ => continue,
+                };
+                assert_eq!(best, brute, "AVX2 {avx}");
+            }
         }
     }
 
-    /// The AVX2 walk visits the same leaves, in the same order, with the same `tmax`, as the
-    /// baseline walk, for closest-hit and any-hit queries alike.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn the_avx2_walk_visits_what_the_baseline_walk_visits() {
-        if !has_avx2() {
-            eprintln!("skipped: this CPU has no AVX2");
-            return;
+    /// Whether the ray meets box `b` grown by `grow` (a fraction of its coordinates' size and of
+    /// the ray origin's) at some `t` in `[0, tmax]`, in exact arithmetic (f64 holds every
+    /// difference and quotient of these floats closely enough: the test's margins are far
+    /// wider).
+    fn meets(b: &Aabb, org: Vec3, dir: Vec3, tmax: f32, grow: f64) -> bool {
+        let (mut near, mut far) = (0.0f64, tmax as f64);
+        for a in 0..3 {
+            let size = (b.min[a].abs().max(b.max[a].abs()) + org[a].abs() + (b.max[a] - b.min[a])) as f64;
+            let (lo, hi) = (b.min[a] as f64 - grow * size, b.max[a] as f64 + grow * size);
+            let (o, d) = (org[a] as f64, dir[a] as f64);
+            if d == 0.0 {
+                if o < lo || o > hi {
+                    return false;
+                }
+                continue;
+            }
+            let (t0, t1) = ((lo - o) / d, (hi - o) / d);
+            near = near.max(t0.min(t1));
+            far = far.min(t0.max(t1));
         }
+        near <= far
+    }
+
+    /// The leaves `(first, count)` whose boxes, and those of all the nodes above them, the ray
+    /// meets by [`meets`] with the boxes grown by `grow`: what a walk must visit (`grow` = 0)
+    /// and at most may (a small `grow`).
+    fn leaves_met(bvh: &Bvh, org: Vec3, dir: Vec3, grow: f64) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        let mut todo = vec![0];
+        while let Some(node) = todo.pop() {
+            for i in 0..WIDTH {
+                let Some((child, count)) = bvh.nodes[node].slot(i) else { continue };
+                if !meets(&bvh.nodes[node].child_bounds(i), org, dir, f32::INFINITY, grow) {
+                    continue;
+                }
+                if count > 0 { out.push((child as usize, count as usize)) } else { todo.push(child as usize) }
+            }
+        }
+        out.sort();
+        out
+    }
+
+    /// Both builds of the walk, closest hit and any hit, enter every box the ray meets (exactly
+    /// computed) and little more: the fused slab test of the AVX2 build and the baseline's
+    /// subtract-then-multiply stay conservative, the ray along an axis and from inside boxes
+    /// included.
+    #[test]
+    fn both_walks_enter_every_box_the_ray_meets_and_little_more() {
         let boxes = random_boxes(3000, 21);
         let bvh = Bvh::build(&boxes);
         let mut r = Lcg(5);
         let mut total = 0;
         for k in 0..400 {
-            // Rays from inside and outside the boxes, some along an axis (zero direction parts).
-            let org = Vec3::new(r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0);
+            // Rays from inside and outside the boxes, some along an axis (zero direction parts),
+            // some far from the world origin.
+            let far_away = if k % 5 == 0 { 1e4 } else { 1.0 };
+            let org = Vec3::new(r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0) * far_away;
             let mut dir = Vec3::new(r.next() - 0.5, r.next() - 0.5, r.next() - 0.5);
             if k % 7 == 0 {
                 dir.x = 0.0;
             }
-            let visits = |avx: bool, nearest: bool| {
+            if k % 5 == 0 {
+                dir = (Vec3::splat(5.0) + dir - org).normalize();
+            }
+            let must = leaves_met(&bvh, org, dir, 0.0);
+            let may = leaves_met(&bvh, org, dir, 1e-5);
+            total += must.len();
+            for (avx, nearest) in [(false, true), (false, false), (true, true), (true, false)] {
                 let mut seen = Vec::new();
-                let leaf = &mut |first: usize, count: usize, tmax: &mut f32| {
-                    seen.push((first, count, tmax.to_bits()));
-                    // Shrink tmax the way a closest-hit query does.
-                    *tmax = (*tmax * 0.9).min(20.0);
+                let leaf = &mut |first: usize, count: usize, _: &mut f32| {
+                    seen.push((first, count));
                     false
                 };
-                // SAFETY: the CPU has AVX2 (checked above).
                 let ended = match (avx, nearest) {
                     (false, true) => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
                     (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
-                    (true, true) => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
-                    (true, false) => unsafe { bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf) },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: the CPU has AVX2 and FMA (checked first).
+                    (true, true) if has_avx2() => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: as above.
+                    (true, false) if has_avx2() => unsafe { bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf) },
+                    _ => continue,
                 };
                 assert!(!ended, "this leaf never ends the walk");
-                seen
-            };
-            for nearest in [true, false] {
-                let base = visits(false, nearest);
-                total += base.len();
-                assert_eq!(base, visits(true, nearest), "ray {k}, nearest first {nearest}");
+                seen.sort();
+                let what = format!("ray {k} ({org}, {dir}), AVX2 {avx}, nearest first {nearest}");
+                assert!(must.iter().all(|l| seen.binary_search(l).is_ok()), "{what}: a leaf met is not visited");
+                assert!(seen.iter().all(|l| may.binary_search(l).is_ok()), "{what}: a leaf not met is visited");
             }
         }
         // The rays reach leaves (the test compares something).

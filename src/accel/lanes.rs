@@ -1,8 +1,9 @@
 //! Eight `f32` lanes for a single ray's work on eight things at once (a node's child boxes, two
 //! packets of four triangles), in two builds: [`F8`] (two SSE registers, the baseline of every
 //! x86_64 and what other targets get) and `Avx8` (one AVX register, for the AVX2 build of the
-//! traversal; private to the crate, since its methods are sound only where the CPU has AVX2).
-//! Both run the same IEEE operations in the same order, so both give the same bits.
+//! traversal; private to the crate, since its methods are sound only where the CPU has AVX2 and
+//! FMA). Both run the same IEEE operations in the same order, so both give the same bits, except
+//! [`Lanes::mul_sub`]: fused in `Avx8`, rounded twice in `F8`.
 
 use crate::geometry::packet::{F8, M8};
 use glam::{Vec3, Vec4};
@@ -21,6 +22,11 @@ pub trait Lanes: Copy {
     fn sub(self, o: Self) -> Self;
     fn mul(self, o: Self) -> Self;
     fn div(self, o: Self) -> Self;
+    /// `self * m - c`: fused (rounded once) where the lanes have a fused multiply-subtract
+    /// (`Avx8`), else rounded twice (`F8`: baseline x86_64 has none, and emulating one costs
+    /// dozens of instructions a lane). So the two builds may differ in the last bit here, and
+    /// a caller that needs one answer from both must allow for that error (the slab test does).
+    fn mul_sub(self, m: Self, c: Self) -> Self;
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
     fn abs(self) -> Self;
@@ -88,6 +94,10 @@ impl Lanes for F8 {
     #[inline(always)]
     fn div(self, o: Self) -> Self {
         self / o
+    }
+    #[inline(always)]
+    fn mul_sub(self, m: Self, c: Self) -> Self {
+        self * m - c
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
@@ -163,7 +173,8 @@ mod avx {
     use std::ops::BitAnd;
 
     /// Eight lanes in one AVX register. Only the AVX2 traversal of [`crate::accel::bvh::Bvh`]
-    /// makes these (inside a function compiled for AVX2 and called only where the CPU has it),
+    /// makes these (inside a function compiled for AVX2 and FMA and called only where the CPU
+    /// has both),
     /// and the type is not visible outside the crate: every method below is inlined there,
     /// which is what makes its intrinsics sound to call.
     #[derive(Clone, Copy)]
@@ -178,7 +189,7 @@ mod avx {
         #[inline(always)]
         fn bitand(self, o: Avx8Mask) -> Avx8Mask {
             // SAFETY (here and below): an `Avx8` or `Avx8Mask` exists only inside the AVX2
-            // traversal (see the type), so the CPU has AVX2.
+            // traversal (see the type), so the CPU has AVX2 and FMA.
             Avx8Mask(unsafe { _mm256_and_ps(self.0, o.0) })
         }
     }
@@ -220,6 +231,11 @@ mod avx {
         binary!(add => _mm256_add_ps, sub => _mm256_sub_ps, mul => _mm256_mul_ps, div => _mm256_div_ps,
                 min => _mm256_min_ps, max => _mm256_max_ps);
         compare!(le => _CMP_LE_OS, lt => _CMP_LT_OS, ge => _CMP_GE_OS, gt => _CMP_GT_OS, ne => _CMP_NEQ_UQ);
+        #[inline(always)]
+        fn mul_sub(self, m: Self, c: Self) -> Self {
+            // Fused: the one method whose bits differ from `F8`'s.
+            Avx8(unsafe { _mm256_fmsub_ps(self.0, m.0, c.0) })
+        }
         #[inline(always)]
         fn abs(self) -> Self {
             Avx8(unsafe { _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0) })
@@ -303,25 +319,34 @@ mod tests {
 
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn the_avx_lanes_give_the_baseline_lanes_bits() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
-            eprintln!("skipped: this CPU has no AVX2");
+    fn the_avx_lanes_give_the_baseline_bits_but_fuse_mul_sub() {
+        use std::arch::is_x86_feature_detected as has;
+        if !has!("avx2") || !has!("fma") {
+            eprintln!("skipped: this CPU has no AVX2 and FMA");
             return;
         }
-        #[target_feature(enable = "avx2")]
+        #[target_feature(enable = "avx2,fma")]
         fn check(s: &[f32]) {
-            for w in s.windows(16) {
-                let (a, b) = (<[f32; 8]>::try_from(&w[..8]).unwrap(), <[f32; 8]>::try_from(&w[8..]).unwrap());
+            for w in s.windows(24) {
+                let lanes = |k: usize| <[f32; 8]>::try_from(&w[8 * k..8 * k + 8]).unwrap();
+                let (a, b, c) = (lanes(0), lanes(1), lanes(2));
                 let (fa, fb) = (F8::load(&a), F8::load(&b));
                 let (va, vb) = (Avx8::load(&a), Avx8::load(&b));
-                let bits = |x: [f32; 8]| x.map(f32::to_bits);
+                // (NaNs as one: which NaN a library's fused multiply-add returns is its own.)
+                let bits = |x: [f32; 8]| x.map(|v| if v.is_nan() { u32::MAX } else { v.to_bits() });
+                // The fused multiply-subtract is the exact one of every lane, and F8's the
+                // product rounded, then the difference.
+                let fused: [f32; 8] = std::array::from_fn(|i| a[i].mul_add(b[i], -c[i]));
+                let twice: [f32; 8] = std::array::from_fn(|i| a[i] * b[i] - c[i]);
+                assert_eq!(bits(va.mul_sub(vb, Avx8::load(&c)).to_array()), bits(fused));
+                assert_eq!(bits(fa.mul_sub(fb, F8::load(&c)).to_array()), bits(twice));
                 assert_eq!(bits(fa.max_bits(fb).to_array()), bits(va.max_bits(vb).to_array()));
                 assert_eq!(bits(fa.min_bits(fb).to_array()), bits(va.min_bits(vb).to_array()));
                 assert_eq!(F8::bits(fa.gt_bits(fb)), Avx8::bits(va.gt_bits(vb)));
                 assert_eq!(fa.low().to_array().map(f32::to_bits), va.low().to_array().map(f32::to_bits));
             }
         }
-        // SAFETY: the CPU has AVX2.
+        // SAFETY: the CPU has AVX2 and FMA.
         unsafe { check(&samples()) };
     }
 }

@@ -94,8 +94,9 @@ impl Bvh {
     }
 }
 
-/// `super::recip4` of every lane's direction: `1 / d`, infinities clamped to the largest
-/// finite value.
+/// `1 / d` of every lane's direction, infinities clamped to the largest finite value (so that
+/// a ray lying exactly in a box's face plane gives `0 * big = 0` in the slab test rather than
+/// `0 * inf = NaN`).
 #[inline(always)]
 fn recip8(d: &[F8; 3]) -> V8 {
     let big = F8::splat(f32::MAX);
