@@ -4,8 +4,8 @@
 //!
 //! Primitive references (box + index, 32 bytes) are partitioned in place, so every pass over a
 //! node's primitives is sequential; all three axes are binned in one pass (SIMD on the centroid),
-//! a node's bounds and centroid bounds come from its parent's partition, and the top levels bin
-//! in parallel. The SAH counts a leaf's cost in blocks of `block` primitives: meshes test their
+//! a node's bounds come from its parent's bins and its centroid bounds from its parent's
+//! partition, and the top levels bin in parallel. The SAH counts a leaf's cost in blocks of `block` primitives: meshes test their
 //! triangles four at a time (one packet), the top level tests its objects one by one.
 
 use super::aabb::Aabb;
@@ -24,6 +24,8 @@ const TRAVERSAL_COST: f32 = 1.0;
 const PARALLEL_THRESHOLD: usize = 16 * 1024;
 /// Nodes with at least this many primitives are binned in parallel.
 const PARALLEL_BINNING: usize = 256 * 1024;
+/// Nodes with at least this many primitives bin into two sets of bins (see [`Binner::bin`]).
+const TWO_BIN_SETS: usize = 128;
 /// Depth limit of the binary tree (the wide tree is no deeper).
 pub const MAX_DEPTH: usize = 60;
 
@@ -177,18 +179,25 @@ impl Info {
 
 /// Per-axis bins: boxes and summed weights.
 #[derive(Clone, Copy)]
-struct Bins {
-    boxes: [[Box4; BINS]; 3],
-    counts: [[u32; BINS]; 3],
+struct Bins<const N: usize> {
+    boxes: [[Box4; N]; 3],
+    counts: [[u32; N]; 3],
 }
 
-impl Bins {
-    fn empty() -> Bins {
-        Bins { boxes: [[Box4::EMPTY; BINS]; 3], counts: [[0; BINS]; 3] }
+impl<const N: usize> Bins<N> {
+    fn empty() -> Bins<N> {
+        Bins { boxes: [[Box4::EMPTY; N]; 3], counts: [[0; N]; 3] }
     }
-    fn merge(mut self, o: Bins) -> Bins {
+    #[inline]
+    fn add(&mut self, bins: [usize; 3], r: &PrimRef) {
+        for (a, &b) in bins.iter().enumerate() {
+            self.boxes[a][b].grow(r.lo, r.hi);
+            self.counts[a][b] += r.weight();
+        }
+    }
+    fn merge(mut self, o: Bins<N>) -> Bins<N> {
         for a in 0..3 {
-            for b in 0..BINS {
+            for b in 0..N {
                 self.boxes[a][b] = self.boxes[a][b].union(o.boxes[a][b]);
                 self.counts[a][b] += o.counts[a][b];
             }
@@ -199,18 +208,18 @@ impl Bins {
 
 /// Maps a twice-centroid to its bin on each axis.
 #[derive(Clone, Copy)]
-struct Binner {
+struct Binner<const N: usize> {
     lo: Vec4,
     scale: Vec4,
-    /// Bins in use (at most `BINS`).
+    /// Bins in use (at most `N`, a power of two).
     bins: usize,
 }
 
-impl Binner {
+impl<const N: usize> Binner<N> {
     #[inline]
     fn bins(&self, c2: Vec4) -> [usize; 3] {
         let b = ((c2 - self.lo) * self.scale).min(Vec4::splat((self.bins - 1) as f32)).max(Vec4::ZERO);
-        // In [0, BINS - 1] by the clamp: truncate all lanes at once (`as usize` checks each).
+        // In [0, N - 1] by the clamp: truncate all lanes at once (`as usize` checks each).
         #[cfg(target_arch = "x86_64")]
         let i: [i32; 4] = unsafe {
             use std::arch::x86_64::{__m128, _mm_cvttps_epi32};
@@ -218,23 +227,31 @@ impl Binner {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let i = [b.x as i32, b.y as i32, b.z as i32, 0];
-        // A NaN lane truncates to i32::MIN: masking (BINS is a power of two) keeps every index
+        // A NaN lane truncates to i32::MIN: masking (N is a power of two) keeps every index
         // in range, so such a lane can only pick a wrong bin, and does so the same way when
         // binning and when partitioning.
-        let wrap = |v: i32| v as u32 as usize & (BINS - 1);
+        let wrap = |v: i32| v as u32 as usize & (N - 1);
         [wrap(i[0]), wrap(i[1]), wrap(i[2])]
     }
-    fn bin(&self, refs: &[PrimRef]) -> Bins {
+    fn bin(&self, refs: &[PrimRef]) -> Bins<N> {
         let run = |refs: &[PrimRef]| {
             let mut bins = Bins::empty();
-            for r in refs {
-                let b = self.bins(r.c2());
-                for (a, &b) in b.iter().enumerate() {
-                    bins.boxes[a][b].grow(r.lo, r.hi);
-                    bins.counts[a][b] += r.weight();
-                }
+            if refs.len() < TWO_BIN_SETS {
+                refs.iter().for_each(|r| bins.add(self.bins(r.c2()), r));
+                return bins;
             }
-            bins
+            // Neighbouring references mostly fall in the same bins (meshes store nearby
+            // triangles together): growing one set of bins, each reference would wait for the
+            // one before to be stored and loaded again. Two sets, one for even and one for odd
+            // references, halve that chain.
+            let mut odd = Bins::empty();
+            let mut pairs = refs.chunks_exact(2);
+            for p in &mut pairs {
+                bins.add(self.bins(p[0].c2()), &p[0]);
+                odd.add(self.bins(p[1].c2()), &p[1]);
+            }
+            pairs.remainder().iter().for_each(|r| bins.add(self.bins(r.c2()), r));
+            bins.merge(odd)
         };
         if refs.len() >= PARALLEL_BINNING {
             refs.par_chunks(32 * 1024).map(run).reduce(Bins::empty, Bins::merge)
@@ -327,20 +344,38 @@ fn build(refs: &mut [PrimRef], info: Info, cost: LeafCost, offset: usize, depth:
 /// Finds the best binned SAH split and partitions `refs` by it; returns the split point and the
 /// two sides' infos, or `None` when a leaf is cheaper (and small enough) or nothing separates.
 fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, Info, Info)> {
-    let n = refs.len();
-    let extent = (info.cbounds.hi - info.cbounds.lo).max(Vec4::ZERO);
     // Small nodes, the most numerous by far, sweep fewer bins: a quarter as many as they have
     // primitives, at least 4. With n bins (1.22-1.39 s against 1.42-1.54 s for BINS on
     // dump_david16) the sweep still cost more than binning; n / 4 builds dump_david with 10.6%
     // fewer instructions and traces its rays with the same number (callgrind, 0.2% apart).
-    let nbins = (n / 4).clamp(4, BINS);
+    // They also set up only that many bins (rounded up to a power of two), not `BINS`: nine
+    // in ten of the nodes dump_david16's build splits have fewer than 64 primitives, and this
+    // made its binary build 2-3% faster.
+    let nbins = (refs.len() / 4).clamp(4, BINS);
+    match nbins {
+        ..=4 => split_in::<4>(refs, info, leaf, nbins),
+        5..=8 => split_in::<8>(refs, info, leaf, nbins),
+        _ => split_in::<BINS>(refs, info, leaf, nbins),
+    }
+}
+
+/// [`split`] with `nbins` of at most `N` bins.
+#[inline(always)]
+fn split_in<const N: usize>(
+    refs: &mut [PrimRef],
+    info: &Info,
+    leaf: LeafCost,
+    nbins: usize,
+) -> Option<(usize, Info, Info)> {
+    let n = refs.len();
+    let extent = (info.cbounds.hi - info.cbounds.lo).max(Vec4::ZERO);
     let scale = Vec4::new(
         if extent.x > 0.0 { nbins as f32 / extent.x } else { 0.0 },
         if extent.y > 0.0 { nbins as f32 / extent.y } else { 0.0 },
         if extent.z > 0.0 { nbins as f32 / extent.z } else { 0.0 },
         0.0,
     );
-    let binner = Binner { lo: info.cbounds.lo, scale, bins: nbins };
+    let binner = Binner::<N> { lo: info.cbounds.lo, scale, bins: nbins };
     let bins = binner.bin(refs);
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin)
     for axis in 0..3 {
@@ -348,8 +383,8 @@ fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, In
             continue;
         }
         let (boxes, counts) = (&bins.boxes[axis], &bins.counts[axis]);
-        let mut right_area = [0.0f32; BINS];
-        let mut right_count = [0usize; BINS];
+        let mut right_area = [0.0f32; N];
+        let mut right_count = [0usize; N];
         let (mut acc, mut cnt) = (Box4::EMPTY, 0);
         for b in (1..nbins).rev() {
             acc = acc.union(boxes[b]);
@@ -376,17 +411,29 @@ fn split(refs: &mut [PrimRef], info: &Info, leaf: LeafCost) -> Option<(usize, In
     if n <= MAX_LEAF && split_cost >= leaf.blocks(info.weight) {
         return None;
     }
-    // Hoare partition, gathering each side's info on the way.
+    // Each side's bounds and weight are its bins': the union and sum of exactly what the
+    // partition below sends there.
+    let side = |bins_of_side: std::ops::Range<usize>| {
+        let mut info = Info::EMPTY;
+        for b in bins_of_side {
+            info.bounds = info.bounds.union(bins.boxes[axis][b]);
+            info.weight += bins.counts[axis][b] as usize;
+        }
+        info
+    };
+    let (mut left, mut right) = (side(0..bin + 1), side(bin + 1..nbins));
+    // Hoare partition, gathering each side's centroid bounds on the way.
     let goes_left = |r: &PrimRef| binner.bins(r.c2())[axis] <= bin;
-    let (mut left, mut right) = (Info::EMPTY, Info::EMPTY);
     let (mut i, mut j) = (0usize, n);
     loop {
         while i < j && goes_left(&refs[i]) {
-            left.add(&refs[i]);
+            let c = refs[i].c2();
+            left.cbounds.grow(c, c);
             i += 1;
         }
         while i < j && !goes_left(&refs[j - 1]) {
-            right.add(&refs[j - 1]);
+            let c = refs[j - 1].c2();
+            right.cbounds.grow(c, c);
             j -= 1;
         }
         if i >= j {
