@@ -274,30 +274,40 @@ impl Mesh {
                 l
             })
             .collect();
-        // Item `i` belongs to the last leaf whose items start at or before it; collected by
-        // index, so that the packets are written once, in place.
-        let items: Vec<Item> = (0..n_items)
-            .into_par_iter()
-            .map(|i| {
-                let l = &layout[layout.partition_point(|l| l.item <= i) - 1];
-                let j = i - l.item;
-                let packets = l.packets();
-                let leaf = range(l.first, l.count);
-                if j < packets {
-                    let chunk = &leaf[4 * j as usize..(4 * j as usize + 4).min(l.tris as usize)];
-                    let mut lanes = [(0, TriAccel::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)); 4];
-                    for (k, &prim) in chunk.iter().enumerate() {
-                        let [a, b, c] = tris[prim as usize].map(|i| positions[i as usize]);
-                        lanes[k] = (l.tri_slot + 4 * j + k as u32, TriAccel::new(a, b, c));
-                    }
-                    Item::Triangles(Tri4::new(&lanes[..chunk.len()]))
-                } else {
-                    let k = j - packets;
-                    let s = spheres[leaf[(l.tris + k) as usize] as usize - nt];
-                    Item::Sphere { center: s.center, radius: s.radius, slot: nt as u32 + l.sphere_slot + k }
+        // Item `j` of leaf `l`.
+        let item = |l: &LeafLayout, j: u32| {
+            let packets = l.packets();
+            let leaf = range(l.first, l.count);
+            if j < packets {
+                let chunk = &leaf[4 * j as usize..(4 * j as usize + 4).min(l.tris as usize)];
+                let mut lanes = [(0, TriAccel::new(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO)); 4];
+                for (k, &prim) in chunk.iter().enumerate() {
+                    let [a, b, c] = tris[prim as usize].map(|i| positions[i as usize]);
+                    lanes[k] = (l.tri_slot + 4 * j + k as u32, TriAccel::new(a, b, c));
                 }
-            })
-            .collect();
+                Item::Triangles(Tri4::new(&lanes[..chunk.len()]))
+            } else {
+                let k = j - packets;
+                let s = spheres[leaf[(l.tris + k) as usize] as usize - nt];
+                Item::Sphere { center: s.center, radius: s.radius, slot: nt as u32 + l.sphere_slot + k }
+            }
+        };
+        // Written once, in place, in parallel runs of items: each run looks up the leaf of its
+        // first item (the last leaf whose items start at or before it), then walks on.
+        const RUN: usize = 4096;
+        let mut items: Vec<Item> = Vec::with_capacity(n_items as usize);
+        items.spare_capacity_mut()[..n_items as usize].par_chunks_mut(RUN).enumerate().for_each(|(r, out)| {
+            let first = (r * RUN) as u32;
+            let mut l = layout.partition_point(|l| l.item <= first) - 1;
+            for (i, slot) in (first..).zip(out) {
+                while i >= layout[l].item + layout[l].items() {
+                    l += 1;
+                }
+                slot.write(item(&layout[l], i - layout[l].item));
+            }
+        });
+        // SAFETY: the runs cover the first `n_items` slots, each written above.
+        unsafe { items.set_len(n_items as usize) };
         bvh.map_leaves(|first, _| {
             let l = &layout[layout.partition_point(|l| l.first < first)];
             (l.item, l.items())
