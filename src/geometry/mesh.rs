@@ -160,7 +160,7 @@ impl Leaf for Blocked<'_> {
             let hit = match (item, items.get(k + 1)) {
                 (Item::Triangles(a), Some(Item::Triangles(b))) => {
                     k += 1;
-                    a.occludes_pair(b, r8, *tmax, tol)
+                    a.hits_pair(b, r8, *tmax, tol).0 != 0
                 }
                 (Item::Triangles(p), _) => p.occludes(&r4, *tmax, tol),
                 (Item::Sphere { center, radius, .. }, _) => {

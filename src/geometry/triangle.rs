@@ -143,13 +143,6 @@ impl Tri4 {
     /// arithmetic of [`TriAccel::intersect`] lane by lane.
     #[inline(always)]
     pub fn hits(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> (u32, Vec4, Vec4, Vec4) {
-        self.four::<true>(r, tmax, tol)
-    }
-
-    /// [`Tri4::hits`], returning early where no lane passes the first barycentric's test if
-    /// `EARLY_EXIT` (the mask is the same either way).
-    #[inline(always)]
-    fn four<const EARLY_EXIT: bool>(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> (u32, Vec4, Vec4, Vec4) {
         let p = cross4(&r.d, &self.e2);
         let det = dot4(&self.e1, &p);
         let inv = Vec4::ONE / det;
@@ -161,10 +154,9 @@ impl Tri4 {
         if tol.cull_backfaces {
             ok &= det.cmpge(Vec4::ZERO);
         }
-        // Closest-hit queries stop where every lane misses on the first barycentric already.
-        if EARLY_EXIT && ok.bitmask() == 0 {
-            return (0, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
-        }
+        // No early exit where every lane misses on the first barycentric: on bench-rays' shadow
+        // rays some lane of a packet passes it three times in four (and of a pair, below, five
+        // in six), and without the branch every set traced 2-7% faster.
         let q = cross4(&s, &self.e1);
         let v = dot4(&r.d, &q) * inv;
         let t = dot4(&self.e2, &q) * inv;
@@ -177,28 +169,6 @@ impl Tri4 {
     /// that of [`Tri4::hits`] (and of [`TriAccel::intersect`]).
     #[inline(always)]
     pub fn hits_pair<L: Lanes>(&self, other: &Tri4, r: &Ray8<L>, tmax: f32, tol: Tolerance) -> (u32, L, L, L) {
-        self.pair::<true, L>(other, r, tmax, tol)
-    }
-
-    /// Whether any of the eight of [`Tri4::hits_pair`] is hit, computed without its early exit
-    /// after the first barycentric: on bench-rays' shadow rays some lane of a pair passes that
-    /// test five times in six, and the branch cost more than it saved (shadow_occluded 2%
-    /// faster without).
-    #[inline(always)]
-    pub fn occludes_pair<L: Lanes>(&self, other: &Tri4, r: &Ray8<L>, tmax: f32, tol: Tolerance) -> bool {
-        self.pair::<false, L>(other, r, tmax, tol).0 != 0
-    }
-
-    /// [`Tri4::hits_pair`], returning early where no lane passes the first barycentric's test
-    /// if `EARLY_EXIT` (the mask is the same either way).
-    #[inline(always)]
-    fn pair<const EARLY_EXIT: bool, L: Lanes>(
-        &self,
-        other: &Tri4,
-        r: &Ray8<L>,
-        tmax: f32,
-        tol: Tolerance,
-    ) -> (u32, L, L, L) {
         let both = |a: &[Vec4; 3], b: &[Vec4; 3]| [L::join(a[0], b[0]), L::join(a[1], b[1]), L::join(a[2], b[2])];
         let (e1, e2) = (both(&self.e1, &other.e1), both(&self.e2, &other.e2));
         let p = cross8(&r.d, &e2);
@@ -213,9 +183,6 @@ impl Tri4 {
         let mut ok = det.ne(zero) & det.abs().lt(L::splat(f32::INFINITY)) & u.ge(lo) & u.le(hi);
         if tol.cull_backfaces {
             ok = ok & det.ge(zero);
-        }
-        if EARLY_EXIT && L::bits(ok) == 0 {
-            return (0, zero, zero, zero);
         }
         let q = cross8(&s, &e1);
         let v = dot8(&r.d, &q).mul(inv);
@@ -263,12 +230,10 @@ impl Tri4 {
         self.slot.iter().take_while(|&&s| s != u32::MAX).count()
     }
 
-    /// Whether any of the four is hit: [`Tri4::hits`] without the early exit (see
-    /// [`Tri4::occludes_pair`]; on bench-rays' shadow rays a lane of a packet passes the first
-    /// barycentric three times in four).
+    /// Whether any of the four is hit.
     #[inline(always)]
     pub fn occludes(&self, r: &Ray4, tmax: f32, tol: Tolerance) -> bool {
-        self.four::<false>(r, tmax, tol).0 != 0
+        self.hits(r, tmax, tol).0 != 0
     }
 }
 
@@ -426,13 +391,11 @@ mod tests {
                 };
                 let (m, t, u, v) = a.hits_pair::<F8>(&b, &Ray8::new(o, d), tmax, tol);
                 check((m, t.to_array(), u.to_array(), v.to_array()));
-                assert_eq!(a.occludes_pair::<F8>(&b, &Ray8::new(o, d), tmax, tol), mask != 0, "round {round}");
                 #[cfg(target_arch = "x86_64")]
                 if std::arch::is_x86_feature_detected!("avx2") {
                     use crate::accel::lanes::{Avx8, Lanes};
                     let (m, t, u, v) = a.hits_pair::<Avx8>(&b, &Ray8::new(o, d), tmax, tol);
                     check((m, t.to_array(), u.to_array(), v.to_array()));
-                    assert_eq!(a.occludes_pair::<Avx8>(&b, &Ray8::new(o, d), tmax, tol), mask != 0);
                 }
             }
         }
