@@ -168,7 +168,10 @@ impl<'a> TileJob<'a> {
     /// three-operand instructions and wider integer SIMD cut the instructions per sample by
     /// about 15% on the course's HW3 scenes. Floating-point results are those of the baseline
     /// build bit for bit: Rust never fuses a multiply and an add on its own, and the same IEEE
-    /// operations run in the same order, so the images do not depend on the CPU.
+    /// operations run in the same order. (The single-ray BVH walk that secondary rays take is
+    /// chosen apart from this, and its AVX2 build fuses its slab test: see `Bvh::walk_avx2`. So
+    /// on a CPU without AVX2 and FMA, a pixel whose ray meets two primitives at exactly the same
+    /// distance may take the other one; nothing else depends on the CPU.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
     unsafe fn render_avx2(&self, from: (u32, u32), to: (u32, u32)) -> (TileBuffer, RayStats) {

@@ -8,8 +8,8 @@
 //! third fewer levels, each of them a cache miss on incoherent rays. Traversal is ordered
 //! (nearest child first), with early exit for any-hit queries, on a fixed-size stack: no
 //! allocation per ray. It prefetches every child a ray enters, and hands each leaf to a [`Leaf`]
-//! (the caller's primitive test, inlined into the walk). The single-ray walk has an AVX2 build,
-//! chosen per ray; packets of rays walk the same nodes (`packet.rs`). The BVH stores a
+//! (the caller's primitive test, inlined into the walk). The single-ray walk has an AVX2 and
+//! FMA build, chosen per ray; packets of rays walk the same nodes (`packet.rs`). The BVH stores a
 //! permutation of the primitives; callers reorder their primitive arrays by [`Bvh::order`] so
 //! that leaves address contiguous slots.
 
