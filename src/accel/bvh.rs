@@ -250,7 +250,7 @@ impl Bvh {
     #[inline(always)]
     fn walk_fastest<const NEAREST_FIRST: bool, F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
+        if has_avx2_fma() {
             // SAFETY: the CPU has AVX2.
             return unsafe { self.walk_avx2::<NEAREST_FIRST, F>(org, dir, tmax, leaf) };
         }
@@ -459,7 +459,7 @@ impl<'a, T: Copy> Stack<'a, T> {
 /// Whether the CPU runs [`Bvh::walk_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn has_avx2() -> bool {
+fn has_avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
@@ -622,7 +622,7 @@ mod tests {
                     false => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: the CPU has AVX2 and FMA (checked first).
-                    true if has_avx2() => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
+                    true if has_avx2_fma() => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
                     _ => continue,
                 };
                 assert_eq!(best, brute, "AVX2 {avx}");
@@ -708,10 +708,14 @@ mod tests {
                     (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: the CPU has AVX2 and FMA (checked first).
-                    (true, true) if has_avx2() => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
+                    (true, true) if has_avx2_fma() => unsafe {
+                        bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf)
+                    },
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: as above.
-                    (true, false) if has_avx2() => unsafe { bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf) },
+                    (true, false) if has_avx2_fma() => unsafe {
+                        bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf)
+                    },
                     _ => continue,
                 };
                 assert!(!ended, "this leaf never ends the walk");
