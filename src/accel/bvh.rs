@@ -678,51 +678,57 @@ mod tests {
     /// included.
     #[test]
     fn both_walks_enter_every_box_the_ray_meets_and_little_more() {
-        let boxes = random_boxes(3000, 21);
-        let bvh = Bvh::build(&boxes);
+        // The boxes near the world's origin, and the same boxes far from it.
+        let near = random_boxes(3000, 21);
+        let shift = Vec3::new(3e4, -2e4, 1e4);
+        let far: Vec<Aabb> = near.iter().map(|b| Aabb::new(b.min + shift, b.max + shift)).collect();
         let mut r = Lcg(5);
         let mut total = 0;
-        for k in 0..400 {
-            // Rays from inside and outside the boxes, some along an axis (zero direction parts),
-            // some far from the world origin.
-            let far_away = if k % 5 == 0 { 1e4 } else { 1.0 };
-            let org = Vec3::new(r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0) * far_away;
-            let mut dir = Vec3::new(r.next() - 0.5, r.next() - 0.5, r.next() - 0.5);
-            if k % 7 == 0 {
-                dir.x = 0.0;
-            }
-            if k % 5 == 0 {
-                dir = (Vec3::splat(5.0) + dir - org).normalize();
-            }
-            let must = leaves_met(&bvh, org, dir, 0.0);
-            let may = leaves_met(&bvh, org, dir, 1e-5);
-            total += must.len();
-            for (avx, nearest) in [(false, true), (false, false), (true, true), (true, false)] {
-                let mut seen = Vec::new();
-                let leaf = &mut |first: usize, count: usize, _: &mut f32| {
-                    seen.push((first, count));
-                    false
-                };
-                let ended = match (avx, nearest) {
-                    (false, true) => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
-                    (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: the CPU has AVX2 and FMA (checked first).
-                    (true, true) if has_avx2_fma() => unsafe {
-                        bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf)
-                    },
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: as above.
-                    (true, false) if has_avx2_fma() => unsafe {
-                        bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf)
-                    },
-                    _ => continue,
-                };
-                assert!(!ended, "this leaf never ends the walk");
-                seen.sort();
-                let what = format!("ray {k} ({org}, {dir}), AVX2 {avx}, nearest first {nearest}");
-                assert!(must.iter().all(|l| seen.binary_search(l).is_ok()), "{what}: a leaf met is not visited");
-                assert!(seen.iter().all(|l| may.binary_search(l).is_ok()), "{what}: a leaf not met is visited");
+        for (boxes, at) in [(&near, Vec3::ZERO), (&far, shift)] {
+            let bvh = Bvh::build(boxes);
+            for k in 0..400 {
+                // Rays from inside and outside the boxes, some along an axis (zero direction parts),
+                // some from far away.
+                let far_away = if k % 5 == 0 { 1e4 } else { 1.0 };
+                let org =
+                    at + Vec3::new(r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0, r.next() * 14.0 - 2.0) * far_away;
+                let mut dir = Vec3::new(r.next() - 0.5, r.next() - 0.5, r.next() - 0.5);
+                if k % 7 == 0 {
+                    dir.x = 0.0;
+                }
+                if k % 5 == 0 {
+                    dir = (at + Vec3::splat(5.0) + dir - org).normalize();
+                }
+                let must = leaves_met(&bvh, org, dir, 0.0);
+                let may = leaves_met(&bvh, org, dir, 1e-5);
+                total += must.len();
+                for (avx, nearest) in [(false, true), (false, false), (true, true), (true, false)] {
+                    let mut seen = Vec::new();
+                    let leaf = &mut |first: usize, count: usize, _: &mut f32| {
+                        seen.push((first, count));
+                        false
+                    };
+                    let ended = match (avx, nearest) {
+                        (false, true) => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
+                        (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
+                        #[cfg(target_arch = "x86_64")]
+                        // SAFETY: the CPU has AVX2 and FMA (checked first).
+                        (true, true) if has_avx2_fma() => unsafe {
+                            bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf)
+                        },
+                        #[cfg(target_arch = "x86_64")]
+                        // SAFETY: as above.
+                        (true, false) if has_avx2_fma() => unsafe {
+                            bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf)
+                        },
+                        _ => continue,
+                    };
+                    assert!(!ended, "this leaf never ends the walk");
+                    seen.sort();
+                    let what = format!("ray {k} ({org}, {dir}), AVX2 {avx}, nearest first {nearest}");
+                    assert!(must.iter().all(|l| seen.binary_search(l).is_ok()), "{what}: a leaf met is not visited");
+                    assert!(seen.iter().all(|l| may.binary_search(l).is_ok()), "{what}: a leaf not met is visited");
+                }
             }
         }
         // The rays reach leaves (the test compares something).
