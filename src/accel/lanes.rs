@@ -24,8 +24,8 @@ pub trait Lanes: Copy {
     fn div(self, o: Self) -> Self;
     /// `self * m - c`: fused (rounded once) where the lanes have a fused multiply-subtract
     /// (`Avx8`), else rounded twice (`F8`: baseline x86_64 has none, and emulating one costs
-    /// dozens of instructions a lane). So the two builds may differ in the last bit here, and
-    /// a caller that needs one answer from both must allow for that error (the slab test does).
+    /// dozens of instructions a lane). So the two builds may differ in the last bit here: the
+    /// one caller, the slab test, needs only that both err on the side of entering a box.
     fn mul_sub(self, m: Self, c: Self) -> Self;
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
