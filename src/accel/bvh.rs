@@ -251,7 +251,7 @@ impl Bvh {
     fn walk_fastest<const NEAREST_FIRST: bool, F: Leaf>(&self, org: Vec3, dir: Vec3, tmax: f32, leaf: &mut F) -> bool {
         #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
-            // SAFETY: the CPU has AVX2.
+            // SAFETY: the CPU has AVX2 and FMA.
             return unsafe { self.walk_avx2::<NEAREST_FIRST, F>(org, dir, tmax, leaf) };
         }
         self.walk::<NEAREST_FIRST, F8, F>(org, dir, tmax, leaf)
@@ -307,7 +307,9 @@ impl Bvh {
         let [ofx, ofy, ofz] = [0, 1, 2].map(|a| L::splat(far_origin[a]));
         let nodes = &self.nodes[..];
         // Where row `r` of node 0 starts: row `r` of the node of child `c` is 8 * `c.index`
-        // bytes on.
+        // bytes on, an address a load computes from the child word alone (through `&n.b[r]`,
+        // the node's address would be one more addition on the chain from node to node:
+        // primary_coherent 2-5% slower).
         let rows: [*const u8; 6] = std::array::from_fn(|r| nodes.as_ptr().cast::<u8>().wrapping_add(32 * r));
         // Stack entries: (child, entry distance; unused by any-hit walks, where `tmax` never
         // shrinks).
@@ -618,24 +620,37 @@ mod tests {
                     *tmax = tmax.min(best);
                     false
                 };
-                match avx {
-                    false => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: the CPU has AVX2 and FMA (checked first).
-                    true if has_avx2_fma() => unsafe { bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf) },
-                    _ => continue,
-                };
+                if walk_in(&bvh, avx, true, org, dir, leaf).is_none() {
+                    continue;
+                }
                 assert_eq!(best, brute, "AVX2 {avx}");
             }
         }
     }
 
+    /// The walk over `bvh` of the ray `org + t*dir`, `t >= 0`, in the baseline build or (`avx`)
+    /// the AVX2 one, nearest child first or not; what it returns, or `None` where this CPU has
+    /// no AVX2 build to run.
+    fn walk_in<F: Leaf>(bvh: &Bvh, avx: bool, nearest: bool, org: Vec3, dir: Vec3, leaf: &mut F) -> Option<bool> {
+        let t = f32::INFINITY;
+        match (avx, nearest) {
+            (false, true) => Some(bvh.walk::<true, F8, _>(org, dir, t, leaf)),
+            (false, false) => Some(bvh.walk::<false, F8, _>(org, dir, t, leaf)),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX2 and FMA (checked first).
+            (true, true) if has_avx2_fma() => Some(unsafe { bvh.walk_avx2::<true, _>(org, dir, t, leaf) }),
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above.
+            (true, false) if has_avx2_fma() => Some(unsafe { bvh.walk_avx2::<false, _>(org, dir, t, leaf) }),
+            _ => None,
+        }
+    }
+
     /// Whether the ray meets box `b` grown by `grow` (a fraction of its coordinates' size and of
-    /// the ray origin's) at some `t` in `[0, tmax]`, in exact arithmetic (f64 holds every
-    /// difference and quotient of these floats closely enough: the test's margins are far
-    /// wider).
-    fn meets(b: &Aabb, org: Vec3, dir: Vec3, tmax: f32, grow: f64) -> bool {
-        let (mut near, mut far) = (0.0f64, tmax as f64);
+    /// the ray origin's) at some `t >= 0`, in exact arithmetic (f64 holds every difference and
+    /// quotient of these floats closely enough: the test's margins are far wider).
+    fn meets(b: &Aabb, org: Vec3, dir: Vec3, grow: f64) -> bool {
+        let (mut near, mut far) = (0.0f64, f64::INFINITY);
         for a in 0..3 {
             let size = (b.min[a].abs().max(b.max[a].abs()) + org[a].abs() + (b.max[a] - b.min[a])) as f64;
             let (lo, hi) = (b.min[a] as f64 - grow * size, b.max[a] as f64 + grow * size);
@@ -662,7 +677,7 @@ mod tests {
         while let Some(node) = todo.pop() {
             for i in 0..WIDTH {
                 let Some((child, count)) = bvh.nodes[node].slot(i) else { continue };
-                if !meets(&bvh.nodes[node].child_bounds(i), org, dir, f32::INFINITY, grow) {
+                if !meets(&bvh.nodes[node].child_bounds(i), org, dir, grow) {
                     continue;
                 }
                 if count > 0 { out.push((child as usize, count as usize)) } else { todo.push(child as usize) }
@@ -708,21 +723,7 @@ mod tests {
                         seen.push((first, count));
                         false
                     };
-                    let ended = match (avx, nearest) {
-                        (false, true) => bvh.walk::<true, F8, _>(org, dir, f32::INFINITY, leaf),
-                        (false, false) => bvh.walk::<false, F8, _>(org, dir, f32::INFINITY, leaf),
-                        #[cfg(target_arch = "x86_64")]
-                        // SAFETY: the CPU has AVX2 and FMA (checked first).
-                        (true, true) if has_avx2_fma() => unsafe {
-                            bvh.walk_avx2::<true, _>(org, dir, f32::INFINITY, leaf)
-                        },
-                        #[cfg(target_arch = "x86_64")]
-                        // SAFETY: as above.
-                        (true, false) if has_avx2_fma() => unsafe {
-                            bvh.walk_avx2::<false, _>(org, dir, f32::INFINITY, leaf)
-                        },
-                        _ => continue,
-                    };
+                    let Some(ended) = walk_in(&bvh, avx, nearest, org, dir, leaf) else { continue };
                     assert!(!ended, "this leaf never ends the walk");
                     seen.sort();
                     let what = format!("ray {k} ({org}, {dir}), AVX2 {avx}, nearest first {nearest}");

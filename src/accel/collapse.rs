@@ -64,11 +64,17 @@ struct Roots<'a> {
     len: usize,
 }
 
+impl<'a> Roots<'a> {
+    fn push(&mut self, n: &'a BuildNode) {
+        self.items[self.len] = Some(n);
+        self.len += 1;
+    }
+}
+
 /// Appends the roots that stand for `n` with at most `i` of them.
 fn roots<'a>(n: &'a BuildNode, mut i: usize, out: &mut Roots<'a>) {
     let BuildNode::Inner { children, .. } = n else {
-        out.items[out.len] = Some(n);
-        out.len += 1;
+        out.push(n);
         return;
     };
     let costs = n.costs();
@@ -77,8 +83,7 @@ fn roots<'a>(n: &'a BuildNode, mut i: usize, out: &mut Roots<'a>) {
         i -= 1;
     }
     if i == 1 {
-        out.items[out.len] = Some(n);
-        out.len += 1;
+        out.push(n);
         return;
     }
     let k = distribute(&children[0].costs(), &children[1].costs(), i).1;

@@ -5,8 +5,9 @@
 //! Primitive references (box + index, 32 bytes) are partitioned in place, so every pass over a
 //! node's primitives is sequential; all three axes are binned in one pass (SIMD on the centroid),
 //! a node's bounds come from its parent's bins and its centroid bounds from its parent's
-//! partition, and the top levels bin in parallel. The SAH counts a leaf's cost in blocks of `block` primitives: meshes test their
-//! triangles four at a time (one packet), the top level tests its objects one by one.
+//! partition, and the top levels bin in parallel. The SAH counts a leaf's cost in blocks of
+//! `block` primitives: meshes test their triangles four at a time (one packet), the top level
+//! tests its objects one by one.
 
 use super::aabb::Aabb;
 use super::bvh::WIDTH;
