@@ -78,7 +78,7 @@ fn main() -> ExitCode {
             scenes_root: Some(root.clone()),
             images_dir: args.images.as_ref().map(|d| d.join(&folder)),
             out_dir: args.out.join("images").join(&folder),
-            integrator: glint::integrator::whitted::Options { cull_backfaces: cull },
+            trace: glint::integrator::Options { cull_backfaces: cull },
             spp,
             ..Default::default()
         };

@@ -13,6 +13,7 @@
 
 use crate::geometry::Ray;
 use crate::geometry::packet::{F8, LANES, RayPacket, V8};
+use crate::integrator::Integrator;
 use glam::{Vec2, Vec3};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -32,6 +33,8 @@ pub struct Camera {
     pub aperture_size: f32,
     pub aperture: Aperture,
     pub focus_distance: f32,
+    /// How this camera's image is computed (the course's `Renderer`; Whitted until HW6).
+    pub integrator: Integrator,
 }
 
 /// The shape of the lens of a thin-lens camera.
@@ -77,6 +80,7 @@ impl Camera {
             aperture_size: 0.0,
             aperture: Aperture::Square,
             focus_distance: 1.0,
+            integrator: Integrator::Whitted,
         })
     }
 

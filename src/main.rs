@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
 use glint::image::{self, output_file_name, read_png, write_png};
-use glint::integrator::whitted::Options;
+use glint::integrator::{Integrator, Options};
 use glint::render::{Quantize, RenderOptions};
 use glint::report::records::{ImageRecord, Measured, Timings};
 use glint::sampling::SamplerKind;
@@ -177,6 +177,11 @@ struct RenderArgs {
     /// gaussian (sigma 0.5, radius 1.5), tent (radius 1) or mitchell (B = C = 1/3, radius 2).
     #[arg(long, value_enum, default_value_t = FilterArg::Box)]
     filter: FilterArg,
+    /// What each pixel shows: whitted (the course's recursive ray tracing; the default), or a
+    /// debug view of the first surface each camera ray meets: normal (shading normal as RGB),
+    /// albedo (diffuse reflectance) or ao (ambient occlusion within a tenth of the scene's size).
+    #[arg(long, value_enum, value_name = "NAME")]
+    integrator: Option<IntegratorArg>,
     /// Shape of the lens of cameras with an ApertureSize: square (edge ApertureSize, as the
     /// course describes) or disk (diameter ApertureSize).
     #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
@@ -215,6 +220,25 @@ enum FilterArg {
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
+enum IntegratorArg {
+    Whitted,
+    Normal,
+    Albedo,
+    Ao,
+}
+
+impl IntegratorArg {
+    fn integrator(self) -> Integrator {
+        match self {
+            IntegratorArg::Whitted => Integrator::Whitted,
+            IntegratorArg::Normal => Integrator::Normal,
+            IntegratorArg::Albedo => Integrator::Albedo,
+            IntegratorArg::Ao => Integrator::AmbientOcclusion,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
 enum ApertureArg {
     Square,
     Disk,
@@ -237,7 +261,8 @@ impl RenderArgs {
             FilterArg::Mitchell => "mitchell",
         };
         RenderOptions {
-            integrator: Options { cull_backfaces: self.cull_backfaces },
+            trace: Options { cull_backfaces: self.cull_backfaces },
+            integrator: self.integrator.map(IntegratorArg::integrator),
             sampler,
             spp: self.spp,
             seed: self.seed,
@@ -789,7 +814,7 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
         scenes_root: args.scenes_root.clone(),
         images_dir: args.images.clone(),
         out_dir: args.images_out.clone(),
-        integrator: Options { cull_backfaces: args.cull_backfaces },
+        trace: Options { cull_backfaces: args.cull_backfaces },
         spp: args.spp,
         quantize: Quantize::default(),
     };

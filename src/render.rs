@@ -6,7 +6,7 @@
 //! model); more are placed by the sampler and reconstructed with the pixel filter.
 //!
 //! Within a tile, samples are queued in pixel then sample order and traced eight at a time
-//! ([`whitted::camera_packet`]): a pixel's samples, or at one sample per pixel eight neighbouring
+//! ([`Integrator::camera_packet`]): a pixel's samples, or at one sample per pixel eight neighbouring
 //! pixels, travel through the scene together. A packet gives each sample exactly what tracing it
 //! alone gives, with one exception: where a ray meets two primitives at exactly the same
 //! distance (on a shared edge), it keeps the one its traversal reached first, and a packet may
@@ -15,8 +15,7 @@
 use crate::camera::Camera;
 use crate::geometry::packet::{F8, LANES, V8};
 use crate::image::{RgbImage, to_u8};
-use crate::integrator::whitted::{LaneCtx, Options};
-use crate::integrator::{RayStats, whitted};
+use crate::integrator::{Integrator, LaneCtx, Options, RayStats};
 use crate::sampling::filter::Filter;
 use crate::sampling::{Dim, Sampler, SamplerKind};
 use crate::scene::Scene;
@@ -70,7 +69,10 @@ impl Film {
 /// Everything about a render that is not in the scene file.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RenderOptions {
-    pub integrator: Options,
+    /// What every integrator's tracing honours (back-face culling).
+    pub trace: Options,
+    /// The integrator of every camera instead of each camera's own.
+    pub integrator: Option<Integrator>,
     pub sampler: SamplerKind,
     /// Samples per pixel instead of the camera's `NumSamples`.
     pub spp: Option<u32>,
@@ -78,9 +80,9 @@ pub struct RenderOptions {
     pub filter: Filter,
 }
 
-/// Renders camera `camera` of `scene` with default sampling and the integrator's options.
+/// Renders camera `camera` of `scene` with default sampling and the given tracing options.
 pub fn render(scene: &Scene, camera: usize, opts: &Options, progress: &(dyn Fn(u64) + Sync)) -> (Film, RayStats) {
-    render_with(scene, camera, &RenderOptions { integrator: *opts, ..Default::default() }, progress)
+    render_with(scene, camera, &RenderOptions { trace: *opts, ..Default::default() }, progress)
 }
 
 /// Renders camera `camera` of `scene`. `progress(pixels)` is called as tiles finish, from any thread.
@@ -126,6 +128,7 @@ struct TileJob<'a> {
     cam: &'a Camera,
     opts: &'a RenderOptions,
     sampler: &'a Sampler,
+    integrator: Integrator,
     /// The filter samples are splatted with; `None` for the default box filter, which adds
     /// each sample with weight 1 to its own pixel only.
     splat: Option<Filter>,
@@ -144,6 +147,7 @@ impl<'a> TileJob<'a> {
             cam,
             opts,
             sampler,
+            integrator: opts.integrator.unwrap_or(cam.integrator),
             splat: (!matches!(filter, Filter::Box { radius } if radius == 0.5)).then_some(filter),
             margin: (filter.radius() - 0.5).max(0.0).ceil() as i64,
             thin_lens: cam.aperture_size > 0.0,
@@ -191,7 +195,8 @@ impl<'a> TileJob<'a> {
         // Camera samples go in packets of eight, in pixel then sample order: a pixel's samples
         // (or, at one sample per pixel, neighbouring pixels) travel together.
         let mut batch = Batch::new(sampler, self.thin_lens, self.moving);
-        let (scene, cam, opts) = (self.scene, self.cam, &self.opts.integrator);
+        let (scene, cam, opts) = (self.scene, self.cam, &self.opts.trace);
+        let integrator = self.integrator;
         let w = cam.width;
         for y in y0..y1 {
             for x in x0..x1 {
@@ -199,12 +204,12 @@ impl<'a> TileJob<'a> {
                 for s in 0..sampler.spp {
                     batch.push(pixel_key, s, (x, y));
                     if batch.len == LANES {
-                        batch.flush(scene, cam, opts, &mut stats, &mut buf);
+                        batch.flush(scene, cam, integrator, opts, &mut stats, &mut buf);
                     }
                 }
             }
         }
-        batch.flush(scene, cam, opts, &mut stats, &mut buf);
+        batch.flush(scene, cam, integrator, opts, &mut stats, &mut buf);
         (buf, stats)
     }
 }
@@ -263,14 +268,22 @@ impl<'a> Batch<'a> {
     /// Traces the waiting samples and adds each, in the order they came, to `buf`; non-finite
     /// radiance is counted and zeroed.
     #[inline(always)]
-    fn flush(&mut self, scene: &Scene, cam: &Camera, opts: &Options, stats: &mut RayStats, buf: &mut TileBuffer) {
+    fn flush(
+        &mut self,
+        scene: &Scene,
+        cam: &Camera,
+        integrator: Integrator,
+        opts: &Options,
+        stats: &mut RayStats,
+        buf: &mut TileBuffer,
+    ) {
         let n = std::mem::take(&mut self.len);
         if n == 0 {
             return;
         }
         let (film, lens, time) = self.positions();
         let packet = cam.ray_packet(&film, &lens, &time, (1 << n) - 1);
-        let colours = whitted::camera_packet(scene, &packet, opts, &self.ctx, stats);
+        let colours = integrator.camera_packet(scene, &packet, opts, &self.ctx, stats);
         // The colours in SoA form, and which are finite, for all lanes at once: taking each
         // `Vec3` as it came made the compiler reload its parts across the stores that wrote
         // them, a store-forwarding stall per sample.
@@ -384,12 +397,8 @@ mod tests {
         scene.lights.push(Light::Area(light));
         for (spp, filter, cull) in [(1, "box", false), (5, "box", true), (9, "gaussian", false)] {
             let filter = Filter::by_name(filter).unwrap();
-            let opts = RenderOptions {
-                integrator: Options { cull_backfaces: cull },
-                spp: Some(spp),
-                filter,
-                ..Default::default()
-            };
+            let opts =
+                RenderOptions { trace: Options { cull_backfaces: cull }, spp: Some(spp), filter, ..Default::default() };
             let sampler = Sampler::new(opts.sampler, spp, opts.seed);
             let job = TileJob::new(&scene, &scene.cameras[0], &opts, &sampler);
             assert!(job.thin_lens);

@@ -6,7 +6,7 @@
 //! `target/corpus/` and the PSNR and worst pixel are printed.
 
 use glint::image::{compare, diff_image, read_png, write_png};
-use glint::integrator::whitted::Options;
+use glint::integrator::Options;
 use glint::render::{Quantize, RenderOptions, render_with};
 use glint::scene::{GeometryCache, build, load};
 use std::collections::HashMap;
@@ -75,11 +75,8 @@ fn course_scenes_match_their_references() {
             let (scene, _) = build(&desc, &cache).unwrap_or_else(|e| panic!("{}: {e}", row.scene));
             let mut by_name = HashMap::new();
             for (i, cam) in scene.cameras.iter().enumerate() {
-                let opts = RenderOptions {
-                    integrator: Options { cull_backfaces: row.cull },
-                    spp: row.spp,
-                    ..Default::default()
-                };
+                let opts =
+                    RenderOptions { trace: Options { cull_backfaces: row.cull }, spp: row.spp, ..Default::default() };
                 let (film, _) = render_with(&scene, i, &opts, &|_| {});
                 by_name.insert(cam.image_name.clone(), film.to_rgb8(Quantize::default()));
             }

@@ -21,7 +21,7 @@ mod tree;
 
 use glam::Vec3;
 use glint::geometry::mesh::{Mesh, Shading};
-use glint::integrator::whitted::Options;
+use glint::integrator::Options;
 use glint::scene::desc::{GeometrySource, SceneDesc};
 use glint::scene::{GeometryCache, build, load, ply};
 use mutate::{Rng, mutate, mutate_ply_header};

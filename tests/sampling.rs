@@ -92,7 +92,8 @@ fn packets_of_camera_samples_bring_back_what_single_rays_do() {
     use glint::geometry::Ray;
     use glint::geometry::packet::{LANES, RayPacket};
     use glint::integrator::RayStats;
-    use glint::integrator::whitted::{LaneCtx, Options, camera_packet, camera_ray};
+    use glint::integrator::whitted::{camera_packet, camera_ray};
+    use glint::integrator::{LaneCtx, Options};
     use glint::sampling::{Dim, Sampler};
     let mut scene = scene(64, 48);
     // Glossy reflection and refraction too.

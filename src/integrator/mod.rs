@@ -1,7 +1,85 @@
-//! Integrators: what colour a ray brings back. HW1-HW3 use the course's recursive (Whitted-style)
-//! model; path tracing arrives with HW6.
+//! Integrators: what colour a camera ray brings back. A closed set ([`Integrator`]), chosen per
+//! camera (or for every camera with `--integrator`), each in its own file and all reading the
+//! same surfaces ([`surface::Surface`]), reflection models ([`crate::material`]) and lights
+//! ([`crate::light`]).
+//!
+//! - [`whitted`]: the course's recursive model of HW1-HW3 (the default);
+//! - [`debug`]: views for finding what is wrong with a scene: shading normals, albedo, ambient
+//!   occlusion.
+//!
+//! Every integrator traces camera rays in packets of eight ([`Integrator::camera_packet`]);
+//! packets are how rays are traced, not a second copy of the shading.
 
+pub mod ctx;
+pub mod debug;
+pub mod surface;
 pub mod whitted;
+
+pub use ctx::{LaneCtx, SampleCtx};
+
+use crate::geometry::packet::{LANES, RayPacket};
+use crate::scene::Scene;
+use glam::Vec3;
+
+/// Options of every integrator.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Options {
+    /// Ignore back faces for camera rays (never for shadow rays or rays inside dielectrics).
+    pub cull_backfaces: bool,
+}
+
+/// The integrators glint has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// The course's recursive ray tracing model (HW1-HW3).
+    #[default]
+    Whitted,
+    /// The shading normal on the viewer's side, `(n + 1) / 2` as RGB; background black.
+    Normal,
+    /// The material's diffuse reflectance where a camera ray first lands.
+    Albedo,
+    /// The share of a cosine-weighted hemisphere above each first hit that is open within a
+    /// tenth of the scene's size (one direction per camera sample).
+    AmbientOcclusion,
+}
+
+impl Integrator {
+    pub const ALL: [Integrator; 4] =
+        [Integrator::Whitted, Integrator::Normal, Integrator::Albedo, Integrator::AmbientOcclusion];
+
+    /// The name `--integrator` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Whitted => "whitted",
+            Integrator::Normal => "normal",
+            Integrator::Albedo => "albedo",
+            Integrator::AmbientOcclusion => "ao",
+        }
+    }
+
+    pub fn by_name(name: &str) -> Option<Integrator> {
+        Integrator::ALL.into_iter().find(|i| i.name() == name)
+    }
+
+    /// Radiance (in the course's 0-255 units) arriving along each active ray of a packet of
+    /// camera rays.
+    #[inline(always)]
+    pub fn camera_packet(
+        self,
+        scene: &Scene,
+        p: &RayPacket,
+        opts: &Options,
+        ctx: &LaneCtx,
+        stats: &mut RayStats,
+    ) -> [Vec3; LANES] {
+        match self {
+            Integrator::Whitted => whitted::camera_packet(scene, p, opts, ctx, stats),
+            Integrator::Normal => debug::normal_packet(scene, p, opts, stats),
+            Integrator::Albedo => debug::albedo_packet(scene, p, opts, stats),
+            Integrator::AmbientOcclusion => debug::ao_packet(scene, p, opts, ctx, stats),
+        }
+    }
+}
 
 /// Per-thread counters, merged after rendering.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -1,4 +1,9 @@
-//! Materials of the course: Blinn-Phong for all, plus perfect mirrors, conductors and dielectrics.
+//! Materials of the course: a reflection model for light from the lights ([`Brdf`], today the
+//! course's Blinn-Phong), plus the specular part of mirrors, conductors and dielectrics
+//! ([`specular`]).
+//!
+//! A [`Material`] holds what the scene file gives; at a hit, [`Material::bsdf`] resolves its
+//! inputs (constants now, textures later) into the [`Bsdf`] that integrators evaluate and sample.
 //!
 //! Scene format (`Scene.Materials.Material`, `_type` absent = plain):
 //! `AmbientReflectance`, `DiffuseReflectance`, `SpecularReflectance` (r g b, default 0),
@@ -6,10 +11,16 @@
 //! (conductor n, dielectric eta), `AbsorptionIndex` (conductor k), `AbsorptionCoefficient`
 //! (dielectric, per channel, Beer's law), `Roughness` (glossy, later homeworks).
 
+pub mod brdf;
 pub mod fresnel;
+pub mod specular;
+
+pub use brdf::{Brdf, Bsdf, BsdfSample};
+pub use specular::DeltaLobe;
 
 use glam::Vec3;
 
+/// The course's material types: what the specular part does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum MaterialKind {
     Plain,
@@ -27,6 +38,8 @@ pub struct Material {
     pub mirror: Vec3,
     pub roughness: f32,
     pub kind: MaterialKind,
+    /// The reflection model of light from the lights.
+    pub brdf: Brdf,
 }
 
 impl Default for Material {
@@ -39,67 +52,15 @@ impl Default for Material {
             mirror: Vec3::ZERO,
             roughness: 0.0,
             kind: MaterialKind::Plain,
+            brdf: Brdf::default(),
         }
     }
 }
 
 impl Material {
-    /// Blinn-Phong response to a light of irradiance `e` from unit direction `wi`, seen from `wo`,
-    /// with unit normal `n`: `(kd * max(0, n.wi) + ks * max(0, n.h)^p) * E`.
+    /// The material's reflection model around the unit normal `n`.
     #[inline(always)]
-    pub fn blinn_phong(&self, n: Vec3, wo: Vec3, wi: Vec3, e: Vec3) -> Vec3 {
-        let cos = n.dot(wi);
-        if cos <= 0.0 {
-            return Vec3::ZERO;
-        }
-        let mut f = self.diffuse * cos;
-        if self.specular != Vec3::ZERO {
-            let h = (wi + wo).normalize_or_zero();
-            let nh = n.dot(h).max(0.0);
-            f += self.specular * phong_lobe(nh, self.phong_exponent);
-        }
-        f * e
-    }
-}
-
-/// `nh^p`. The course's exponents are whole numbers, for which repeated squaring is several
-/// times cheaper than `powf` (and as accurate to a few ulps).
-#[inline]
-fn phong_lobe(nh: f32, p: f32) -> f32 {
-    if p == p.trunc() && (0.0..=65536.0).contains(&p) { nh.powi(p as i32) } else { nh.powf(p) }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn whole_exponents_take_the_fast_path_and_agree_with_powf() {
-        for p in [0.0f32, 1.0, 2.0, 50.0, 300.0, 1000.0, 2.5, 0.3] {
-            for nh in [0.0f32, 0.1, 0.5, 0.9, 0.999, 1.0] {
-                let (fast, slow) = (phong_lobe(nh, p), nh.powf(p));
-                assert!((fast - slow).abs() <= 1e-5 * slow.max(1e-30), "{nh}^{p}: {fast} vs {slow}");
-            }
-        }
-    }
-
-    #[test]
-    fn blinn_phong_terms() {
-        let m = Material {
-            diffuse: Vec3::splat(0.5),
-            specular: Vec3::splat(1.0),
-            phong_exponent: 10.0,
-            ..Default::default()
-        };
-        // Light and viewer along the normal: h = n, full diffuse and specular.
-        let r = m.blinn_phong(Vec3::Z, Vec3::Z, Vec3::Z, Vec3::ONE);
-        assert!((r - Vec3::splat(1.5)).length() < 1e-6);
-        // Light below the horizon: nothing.
-        assert_eq!(m.blinn_phong(Vec3::Z, Vec3::Z, -Vec3::Z, Vec3::ONE), Vec3::ZERO);
-        // Grazing viewer: specular falls off with the exponent.
-        let wi = Vec3::new(1.0, 0.0, 1.0).normalize();
-        let wo = Vec3::new(-1.0, 0.0, 1.0).normalize();
-        let r = m.blinn_phong(Vec3::Z, wo, wi, Vec3::ONE);
-        assert!((r.x - (0.5 * wi.z + 1.0)).abs() < 1e-5); // h = n here
+    pub fn bsdf(&self, n: Vec3) -> Bsdf {
+        Bsdf { model: self.brdf, kd: self.diffuse, ks: self.specular, exponent: self.phong_exponent, n }
     }
 }

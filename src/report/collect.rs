@@ -11,7 +11,7 @@ use super::records::Timings;
 use super::reference::{find_reference, infer_scenes_root};
 use super::{ReportEntry, error_chain, scene_features};
 use crate::image::{output_file_name, write_png};
-use crate::integrator::whitted::Options;
+use crate::integrator::Options;
 use crate::render::{Quantize, RenderOptions, render_with};
 use crate::scene::desc::SceneDesc;
 use crate::scene::{GeometryCache, Scene, build, load};
@@ -30,7 +30,7 @@ pub struct CollectOptions {
     pub images_dir: Option<PathBuf>,
     /// Where rendered images are written (created when needed).
     pub out_dir: PathBuf,
-    pub integrator: Options,
+    pub trace: Options,
     /// Samples per pixel instead of each camera's own (`None`: the camera's).
     pub spp: Option<u32>,
     pub quantize: Quantize,
@@ -164,7 +164,7 @@ fn render_one(
 ) -> Result<(PathBuf, Timings), String> {
     let (scene, build_s) = built.get()?;
     let t = Instant::now();
-    let render_opts = RenderOptions { integrator: opts.integrator, spp: opts.spp, ..Default::default() };
+    let render_opts = RenderOptions { trace: opts.trace, spp: opts.spp, ..Default::default() };
     let (film, _) = render_with(scene, index, &render_opts, &|_| {});
     let render_s = t.elapsed().as_secs_f64();
     std::fs::create_dir_all(&opts.out_dir).map_err(|e| format!("{}: {e}", opts.out_dir.display()))?;

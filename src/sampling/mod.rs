@@ -8,6 +8,7 @@
 
 pub mod filter;
 pub mod hash;
+pub mod warp;
 
 use crate::geometry::packet::LANES;
 use glam::Vec2;

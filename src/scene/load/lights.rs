@@ -12,7 +12,7 @@
 use super::values::elements;
 use super::{Ctx, Transforms};
 use crate::error::Diagnostic;
-use crate::light::{AreaLight, Light};
+use crate::light::{AreaLight, Light, PointLight};
 use crate::scene::tree::Node;
 use glam::Vec3;
 
@@ -50,7 +50,7 @@ impl Ctx {
                 let d = self.diag(node.get("Intensity"), &format!("{path}.Intensity"), "negative intensity");
                 self.warn(darkens(d));
             }
-            lights.push(Light::Point { position, intensity });
+            lights.push(Light::Point(PointLight { position, intensity }));
         }
         for (node, path) in elements(ls, "Lights", "AreaLight") {
             self.check_keys(node, &path, &["_id", "Position", "Normal", "Size", "Radiance"]);

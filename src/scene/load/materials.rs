@@ -12,7 +12,7 @@
 
 use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, R};
-use crate::material::{Material, MaterialKind};
+use crate::material::{Brdf, Material, MaterialKind};
 use crate::scene::tree::Node;
 use glam::Vec3;
 use std::collections::HashMap;
@@ -68,6 +68,7 @@ impl Ctx {
             mirror: self.opt_vec3(node, path, "MirrorReflectance", Vec3::ZERO)?,
             roughness: self.opt_f32(node, path, "Roughness", 0.0)?,
             kind: MaterialKind::Plain,
+            brdf: Brdf::BlinnPhong,
         };
         let ty = match node.get("_type") {
             Some(t) => self.text(t, &format!("{path}._type"))?.trim().to_ascii_lowercase(),

@@ -1,18 +1,11 @@
-//! Lights: the scene-wide ambient term, point lights and square area lights.
-//!
-//! Format: `Lights.AmbientLight` "r g b"; `Lights.PointLight` with `Position`, `Intensity` and
-//! optional `Transformations` (irradiance I / d^2); `Lights.AreaLight` with `Position`, `Normal`,
-//! `Size` (edge of the square) and `Radiance`. One point of an area light is sampled per shading
-//! point and camera sample, stratified over the square; it contributes as a point light of
-//! intensity `L * A * |n_l . w_i|` (two-sided, as the course's references show).
+//! Square area lights: `Lights.AreaLight` with `Position`, `Normal`, `Size` (edge of the square)
+//! and `Radiance`. One point of the square is sampled per shading point and camera sample
+//! (uniformly by area, stratified by the sampler); it contributes as a point light of intensity
+//! `L * A * |n_l . w_i|` (two-sided, as the course's references show), which is the radiance
+//! over the density of the direction: `pdf = d^2 / (A |n_l . w_i|)`.
 
+use super::{LightSample, towards};
 use glam::{Vec2, Vec3};
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Light {
-    Point { position: Vec3, intensity: Vec3 },
-    Area(AreaLight),
-}
 
 /// A square emitter.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,6 +36,34 @@ impl AreaLight {
 
     pub fn area(&self) -> f32 {
         self.size * self.size
+    }
+
+    /// A uniformly drawn point of the square seen from `from` (see the module doc).
+    #[inline(always)]
+    pub fn sample_li(&self, from: Vec3, u: Vec2) -> Option<LightSample> {
+        let (wi, dist, d2) = towards(from, self.point(u))?;
+        let weight = self.contribution(wi, d2);
+        let pdf = d2 / (self.area() * self.normal.dot(wi).abs());
+        Some(LightSample { wi, dist, weight, pdf, delta: false })
+    }
+
+    /// The density of [`AreaLight::sample_li`] drawing the unit direction `wi` from `from`: zero
+    /// for directions that miss the square.
+    pub fn pdf_li(&self, from: Vec3, wi: Vec3) -> f32 {
+        let cos = self.normal.dot(wi);
+        if cos == 0.0 {
+            return 0.0;
+        }
+        let t = (self.position - from).dot(self.normal) / cos;
+        if !(t > 0.0 && t.is_finite()) {
+            return 0.0;
+        }
+        let q = from + wi * t - self.position;
+        let half = 0.5 * self.size;
+        if q.dot(self.u).abs() > half || q.dot(self.v).abs() > half {
+            return 0.0;
+        }
+        t * t / (self.area() * cos.abs())
     }
 
     /// The irradiance-like factor the course uses for one sample at `light_point` seen from

@@ -1,0 +1,67 @@
+//! Debug integrators: views of a scene that show what its first hits are made of, for finding
+//! why an image looks wrong (flipped normals, a material on the wrong object, light leaks).
+//! Values are in the course's 0-255 units, so PNGs show them directly.
+
+use super::surface::Surface;
+use super::{LaneCtx, Options, RayStats};
+use crate::geometry::packet::{LANES, RayPacket, lanes};
+use crate::sampling::warp::{Frame, cosine_hemisphere};
+use crate::scene::Scene;
+use glam::Vec3;
+
+/// The first hit of every active lane, shaded by `shade` (misses are black).
+#[inline(always)]
+fn first_hits(
+    scene: &Scene,
+    p: &RayPacket,
+    opts: &Options,
+    stats: &mut RayStats,
+    mut shade: impl FnMut(usize, &Surface, &mut RayStats) -> Vec3,
+) -> [Vec3; LANES] {
+    stats.rays += p.active.count_ones() as u64;
+    let hits = scene.intersect_packet(p, opts.cull_backfaces);
+    let mut out = [Vec3::ZERO; LANES];
+    for i in lanes(p.active) {
+        if let Some(h) = &hits[i] {
+            out[i] = shade(i, &Surface::new(scene, &p.rays[i], h), stats);
+        }
+    }
+    out
+}
+
+/// The shading normal on the viewer's side as `255 * (n + 1) / 2`.
+pub fn normal_packet(scene: &Scene, p: &RayPacket, opts: &Options, stats: &mut RayStats) -> [Vec3; LANES] {
+    first_hits(scene, p, opts, stats, |_, s, _| (s.ns + Vec3::ONE) * 127.5)
+}
+
+/// The diffuse reflectance (`DiffuseReflectance`, 0-1) as `255 * kd`.
+pub fn albedo_packet(scene: &Scene, p: &RayPacket, opts: &Options, stats: &mut RayStats) -> [Vec3; LANES] {
+    first_hits(scene, p, opts, stats, |_, s, _| s.bsdf.kd * 255.0)
+}
+
+/// 255 where a cosine-weighted direction above the hit is open for a tenth of the scene's
+/// diagonal, 0 where it is blocked: averaged over a pixel's samples, the open share.
+pub fn ao_packet(scene: &Scene, p: &RayPacket, opts: &Options, ctx: &LaneCtx, stats: &mut RayStats) -> [Vec3; LANES] {
+    let bounds = scene.tlas.bounds();
+    let reach = if bounds.is_empty() { 1.0 } else { 0.1 * (bounds.max - bounds.min).length().max(1e-3) };
+    first_hits(scene, p, opts, stats, |i, s, stats| {
+        let u = ctx.lane(i).get_random(0, 0);
+        let wi = Frame::new(s.ns).to_world(cosine_hemisphere(u));
+        stats.shadow_rays += 1;
+        let ray = s.spawn(scene, &p.rays[i], wi, false);
+        if scene.occluded(&ray, reach) { Vec3::ZERO } else { Vec3::splat(255.0) }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Integrator;
+
+    #[test]
+    fn every_integrator_has_a_name_that_finds_it() {
+        for i in Integrator::ALL {
+            assert_eq!(Integrator::by_name(i.name()), Some(i));
+        }
+        assert_eq!(Integrator::by_name("path"), None);
+    }
+}

@@ -1,0 +1,80 @@
+//! A hit as shading sees it: the surface interaction, its material and reflection model, and
+//! which side of the surface the viewer is on. Every integrator starts from one.
+
+use crate::geometry::Ray;
+use crate::material::{Bsdf, Material, MaterialKind};
+use crate::scene::{Hit, Interaction, Scene};
+use glam::Vec3;
+
+/// What shading needs of a hit.
+pub struct Surface<'a> {
+    pub it: Interaction,
+    pub m: &'a Material,
+    /// Towards the viewer.
+    pub wo: Vec3,
+    /// Whether the viewer is on the surface's front side.
+    pub front: bool,
+    /// Normals on the viewer's side.
+    pub ng: Vec3,
+    pub ns: Vec3,
+    /// Whether the surface separates two media (a dielectric).
+    pub dielectric: bool,
+    /// The reflection model for light from the lights, around [`Surface::light_normal`].
+    pub bsdf: Bsdf,
+}
+
+impl<'a> Surface<'a> {
+    #[inline(always)]
+    pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
+        let it = scene.interaction(ray, hit);
+        let m = &scene.materials[it.material as usize];
+        let wo = -ray.d;
+        let front = it.ng.dot(wo) >= 0.0;
+        let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
+        let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
+        // The normal direct lighting uses: the surface's own shading normal, not one turned
+        // towards the viewer, so that a surface seen from behind is lit by the lights on its
+        // other side, as in the course's renderers (the HW1 references agree by up to 4 dB more
+        // this way). Dielectrics, whose two sides are distinct media, use the normal on the
+        // viewer's side.
+        let light_normal = if dielectric { ns } else { it.ns };
+        let bsdf = m.bsdf(light_normal);
+        Surface { it, m, wo, front, ng, ns, dielectric, bsdf }
+    }
+
+    /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
+    /// match this by 20 dB over adding it); other surfaces a ray meets inside a medium do.
+    #[inline]
+    pub fn ambient(&self, scene: &Scene, medium: Option<Vec3>) -> Vec3 {
+        if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.m.ambient * scene.ambient }
+    }
+
+    /// The normal direct lighting uses (see [`Surface::new`]).
+    #[inline]
+    pub fn light_normal(&self) -> Vec3 {
+        self.bsdf.n
+    }
+
+    /// Where shadow rays leave: `ShadowRayEpsilon` off the surface along the light normal.
+    #[inline]
+    pub fn light_origin(&self, scene: &Scene) -> Vec3 {
+        self.it.p + self.light_normal() * scene.settings.shadow_epsilon
+    }
+
+    /// Whether direct light can reach the viewer from here at all: mirrors and glass usually
+    /// reflect none (zero diffuse and specular), and their shadow rays would only ever be
+    /// multiplied by zero.
+    #[inline]
+    pub fn lit(&self) -> bool {
+        !self.bsdf.is_black()
+    }
+
+    /// A ray leaving the surface along `wi`, `ShadowRayEpsilon` off it on the side `wi` goes to
+    /// (the viewer's side unless `transmitted`).
+    #[inline]
+    pub fn spawn(&self, scene: &Scene, ray: &Ray, wi: Vec3, transmitted: bool) -> Ray {
+        let eps = scene.settings.shadow_epsilon;
+        let o = if transmitted { self.it.p - self.ng * eps } else { self.it.p + self.ng * eps };
+        ray.spawn(o, wi)
+    }
+}
