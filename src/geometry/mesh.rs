@@ -10,13 +10,14 @@
 //! take the slots after the triangles.
 
 use super::Tolerance;
+use super::interaction::{LocalGeometry, triangle_tangents};
 use super::packet::{F8, M8, PacketHits, RayPacket, lanes};
-use super::sphere::{intersect_sphere, sphere_candidates, sphere_normal};
+use super::sphere::{intersect_sphere, sphere_candidates, sphere_geometry, sphere_normal};
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::{Bvh, Leaf};
 use crate::accel::lanes::{Lanes, Ray8};
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 /// How a mesh's shading normal is chosen.
@@ -31,6 +32,8 @@ pub struct Mesh {
     pub positions: Vec<Vec3>,
     /// Per-vertex unit shading normals, when smooth.
     pub normals: Option<Vec<Vec3>>,
+    /// Per-vertex texture coordinates, when the mesh has them (PLY `u v`).
+    pub uvs: Option<Vec<Vec2>>,
     /// Vertex indices, in BVH slot order.
     pub tris: Vec<[u32; 3]>,
     /// Per-slot material (triangles, then spheres), for meshes merged from several objects.
@@ -325,7 +328,7 @@ impl Mesh {
         let tris: Vec<[u32; 3]> = slot_tris.par_iter().map(|&p| tris[p as usize]).collect();
         let spheres = slot_spheres.iter().map(|&p| spheres[p as usize - nt]).collect();
         let face_normals = materials.is_some().then(|| tris.par_iter().map(|t| face_normal(&positions, t)).collect());
-        Mesh { positions, normals, tris, materials, spheres, items, bvh, face_normals }
+        Mesh { positions, normals, uvs: None, tris, materials, spheres, items, bvh, face_normals }
     }
 
     /// The material of the triangle in `slot`, when the mesh carries per-triangle materials.
@@ -441,6 +444,33 @@ impl Mesh {
             done
         });
         blocked
+    }
+
+    /// The mesh with per-vertex texture coordinates (ignored unless there is one per vertex).
+    pub fn with_uvs(mut self, uvs: Option<Vec<Vec2>>) -> Mesh {
+        self.uvs = uvs.filter(|uv| uv.len() == self.positions.len());
+        self
+    }
+
+    /// The surface at a hit of the ray `o + t*d`, in object space (see
+    /// [`crate::geometry::interaction`] for the parameterisations).
+    #[inline(always)]
+    pub fn geometry_at(&self, hit: &MeshHit, o: Vec3, d: Vec3) -> LocalGeometry {
+        let slot = hit.slot as usize;
+        if slot >= self.tris.len() {
+            let s = &self.spheres[slot - self.tris.len()];
+            return sphere_geometry(s.center, s.radius, o, d, hit.t);
+        }
+        let (ng, ns) = self.normals_at(hit, o, d);
+        let tri = self.tris[slot];
+        let [p0, p1, p2] = tri.map(|i| self.positions[i as usize]);
+        let [uv0, uv1, uv2] = match &self.uvs {
+            Some(uv) => tri.map(|i| uv[i as usize]),
+            None => [Vec2::ZERO, Vec2::X, Vec2::Y],
+        };
+        let uv = uv0 * (1.0 - hit.u - hit.v) + uv1 * hit.u + uv2 * hit.v;
+        let (dpdu, dpdv) = triangle_tangents(p1 - p0, p2 - p0, uv1 - uv0, uv2 - uv0);
+        LocalGeometry { p: o + d * hit.t, ng, ns, uv, dpdu, dpdv }
     }
 
     /// Object-space geometric normal (unit, counter-clockwise front; outwards on a sphere) and
@@ -641,5 +671,28 @@ mod tests {
         let h = mesh.intersect(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z, f32::INFINITY, Tolerance::new(1e-6)).unwrap();
         let (_, ns) = mesh.normals_at(&h, Vec3::ZERO, Vec3::ZERO);
         assert!((ns - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5);
+    }
+
+    #[test]
+    fn hits_interpolate_vertex_uvs_and_their_tangents_invert_them() {
+        let p = vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 4.0, 0.0)];
+        let uvs = vec![Vec2::new(0.1, 0.2), Vec2::new(0.9, 0.2), Vec2::new(0.1, 1.0)];
+        let (mesh, _) = Mesh::new(p.clone(), vec![[0, 1, 2]], Shading::Flat, None);
+        let (o, d) = (Vec3::new(0.5, 1.0, 1.0), -Vec3::Z);
+        // Without uvs: the barycentric parameterisation, tangents along the edges.
+        let h = mesh.intersect(o, d, f32::INFINITY, Tolerance::new(1e-6)).unwrap();
+        let g = mesh.geometry_at(&h, o, d);
+        assert!((g.p - Vec3::new(0.5, 1.0, 0.0)).length() < 1e-6);
+        assert!((g.uv - Vec2::new(0.25, 0.25)).length() < 1e-6);
+        assert_eq!((g.dpdu, g.dpdv), (p[1], p[2]));
+        // With uvs: u grows along x (0.8 per 2 units), v along y (0.8 per 4 units).
+        let mesh = mesh.with_uvs(Some(uvs));
+        let g = mesh.geometry_at(&h, o, d);
+        assert!((g.uv - Vec2::new(0.1 + 0.2, 0.2 + 0.2)).length() < 1e-6, "{}", g.uv);
+        assert!(
+            (g.dpdu - Vec3::new(2.5, 0.0, 0.0)).length() < 1e-5 && (g.dpdv - Vec3::new(0.0, 5.0, 0.0)).length() < 1e-5
+        );
+        // A uv list of the wrong length is not taken.
+        assert!(mesh.with_uvs(Some(vec![Vec2::ZERO])).uvs.is_none());
     }
 }

@@ -1,6 +1,7 @@
 //! Shapes and how rays meet them: rays, triangles, spheres, planes, meshes, and the transformed
 //! objects (instances) that the top-level BVH holds.
 
+pub mod interaction;
 pub mod mesh;
 pub mod object;
 pub mod packet;

@@ -1,9 +1,10 @@
 //! The objects the top-level BVH holds: a shape (a shared mesh or a sphere), its material, and an
 //! optional transform (absent for the identity, so untransformed objects pay nothing per ray).
 
+use super::interaction::LocalGeometry;
 use super::mesh::Mesh;
 use super::packet::{F8, PacketHits, RayPacket, lanes};
-use super::sphere::{intersect_sphere, sphere_normal};
+use super::sphere::{intersect_sphere, sphere_geometry};
 use super::transform::Transform;
 use super::{Ray, Tolerance};
 use crate::accel::aabb::Aabb;
@@ -140,23 +141,26 @@ impl Object {
         }
     }
 
-    /// World-space unit geometric and shading normals at a hit point `p_world` of `ray`.
+    /// The surface at a hit of `ray`: in the object's space (`p` there), with normals and
+    /// tangents carried to the world.
     #[inline(always)]
-    pub fn normals(&self, ray: &Ray, hit: &ObjectHit) -> (Vec3, Vec3) {
-        let (ng, ns) = match &self.shape {
+    pub fn geometry(&self, ray: &Ray, hit: &ObjectHit) -> LocalGeometry {
+        let (o, d) = self.local_ray(ray);
+        let g = match &self.shape {
             Shape::Mesh(m) => {
-                let (o, d) = self.local_ray(ray);
-                m.normals_at(&super::mesh::MeshHit { t: hit.t, slot: hit.slot, u: hit.u, v: hit.v }, o, d)
+                m.geometry_at(&super::mesh::MeshHit { t: hit.t, slot: hit.slot, u: hit.u, v: hit.v }, o, d)
             }
-            Shape::Sphere { center, .. } => {
-                let (o, d) = self.local_ray(ray);
-                let n = sphere_normal(*center, o, d, hit.t);
-                (n, n)
-            }
+            Shape::Sphere { center, radius } => sphere_geometry(*center, *radius, o, d, hit.t),
         };
         match &self.transform {
-            None => (ng, ns),
-            Some(x) => (x.normal_to_world(ng).normalize_or_zero(), x.normal_to_world(ns).normalize_or_zero()),
+            None => g,
+            Some(x) => LocalGeometry {
+                ng: x.normal_to_world(g.ng).normalize_or_zero(),
+                ns: x.normal_to_world(g.ns).normalize_or_zero(),
+                dpdu: x.vector_to_world(g.dpdu),
+                dpdv: x.vector_to_world(g.dpdv),
+                ..g
+            },
         }
     }
 }
@@ -197,5 +201,27 @@ mod tests {
         // At time 0 the sphere is not yet at x = 4.
         let late = Ray { o: Vec3::new(4.0, 0.0, 5.0), d: -Vec3::Z, time: 0.0 };
         assert!(o.intersect(&late, f32::INFINITY, tol).is_none());
+    }
+
+    #[test]
+    fn transformed_spheres_take_uv_in_their_own_space() {
+        use crate::geometry::transform::build;
+        // A unit sphere scaled by 2 along x and moved to (10, 0, 0), seen from +z.
+        let m = build::translation([10.0, 0.0, 0.0]) * build::scaling([2.0, 1.0, 1.0]);
+        let transform = Transform::from_dmat4(m);
+        let o = Object {
+            shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 },
+            material: 0,
+            transform,
+            motion: Vec3::ZERO,
+        };
+        let ray = Ray::new(Vec3::new(10.0, 0.0, 5.0), -Vec3::Z);
+        let hit = o.intersect(&ray, f32::INFINITY, Tolerance::new(1e-6)).unwrap();
+        let g = o.geometry(&ray, &hit);
+        assert!((g.p - Vec3::Z).length() < 1e-5, "object-space point {}", g.p);
+        assert!((g.uv - glam::Vec2::new(0.25, 0.5)).length() < 1e-5);
+        assert!((g.ng - Vec3::Z).length() < 1e-5);
+        // dp/du at +z is (2 pi, 0, 0) in object space, stretched by the scaling in the world.
+        assert!((g.dpdu - Vec3::new(4.0 * std::f32::consts::PI, 0.0, 0.0)).length() < 1e-4, "{}", g.dpdu);
     }
 }

@@ -1,7 +1,8 @@
 //! Infinite planes. They have no finite bounds, so the scene tests them outside the BVH.
 
 use super::Tolerance;
-use glam::Vec3;
+use super::interaction::LocalGeometry;
+use glam::{Vec2, Vec3};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
@@ -12,6 +13,14 @@ pub struct Plane {
 }
 
 impl Plane {
+    /// The surface at the point `p` of the plane: uv along two unit tangents through `point`.
+    #[inline]
+    pub fn geometry(&self, p: Vec3) -> LocalGeometry {
+        let (s, t) = self.normal.any_orthonormal_pair();
+        let q = p - self.point;
+        LocalGeometry { p, ng: self.normal, ns: self.normal, uv: Vec2::new(q.dot(s), q.dot(t)), dpdu: s, dpdv: t }
+    }
+
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
         let denom = self.normal.dot(d);

@@ -3,6 +3,7 @@
 //! direction is not renormalised).
 
 use super::Tolerance;
+use super::interaction::{LocalGeometry, sphere_uv};
 use super::packet::{F8, RayPacket, V8};
 use glam::Vec3;
 
@@ -10,6 +11,15 @@ use glam::Vec3;
 #[inline]
 pub fn sphere_normal(center: Vec3, o: Vec3, d: Vec3, t: f32) -> Vec3 {
     (o + d * t - center).normalize_or_zero()
+}
+
+/// The surface where the ray `o + t*d` meets the sphere around `center`, in the sphere's space.
+#[inline]
+pub fn sphere_geometry(center: Vec3, radius: f32, o: Vec3, d: Vec3, t: f32) -> LocalGeometry {
+    let n = sphere_normal(center, o, d, t);
+    let p = o + d * t;
+    let (uv, dpdu, dpdv) = sphere_uv(p - center, radius);
+    LocalGeometry { p, ng: n, ns: n, uv, dpdu, dpdv }
 }
 
 /// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere.

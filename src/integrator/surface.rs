@@ -3,12 +3,12 @@
 
 use crate::geometry::Ray;
 use crate::material::{Bsdf, Material, MaterialKind};
-use crate::scene::{Hit, Interaction, Scene};
+use crate::scene::{Hit, Scene, SurfaceInteraction};
 use glam::Vec3;
 
 /// What shading needs of a hit.
 pub struct Surface<'a> {
-    pub it: Interaction,
+    pub it: SurfaceInteraction,
     pub m: &'a Material,
     /// Towards the viewer.
     pub wo: Vec3,

@@ -10,6 +10,7 @@ use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
 use crate::camera::Camera;
 use crate::error::{Diagnostic, Error, Result};
+use crate::geometry::interaction::{Primitive, SurfaceInteraction};
 use crate::geometry::mesh::{Mesh, Shading, SpherePrim};
 use crate::geometry::object::{Object, ObjectHit, Shape};
 use crate::geometry::plane::Plane;
@@ -17,7 +18,7 @@ use crate::geometry::transform::Transform;
 use crate::geometry::{Ray, Tolerance};
 use crate::light::Light;
 use crate::material::Material;
-use glam::{DMat4, Vec3};
+use glam::{DMat4, Vec2, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -62,17 +63,6 @@ pub struct Hit {
     pub index: u32,
     pub plane: bool,
     pub local: ObjectHit,
-}
-
-/// The surface at a hit, in world space.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Interaction {
-    pub p: Vec3,
-    /// Unit geometric normal (the surface's front side, not flipped towards the ray).
-    pub ng: Vec3,
-    /// Unit shading normal (interpolated for smooth meshes), on the same side as `ng`.
-    pub ns: Vec3,
-    pub material: u32,
 }
 
 /// Choices of the build that do not change the image.
@@ -198,11 +188,14 @@ fn similarity_scale(m: &DMat4) -> Option<f64> {
 }
 
 /// Bakes mesh objects and untransformed spheres into one world-space mesh with per-slot
-/// materials.
+/// materials (and per-vertex uvs where any mesh has them; zero for the others). The merged
+/// mesh's object space is the world: hits on it report world positions as `p_object`.
 fn merge(objects: &[Object]) -> Object {
     let any_smooth = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.normals.is_some()));
+    let any_uv = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.uvs.is_some()));
     let mut positions = Vec::new();
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
     let mut tris = Vec::new();
     let mut materials = Vec::new();
     let mut spheres = Vec::new();
@@ -226,6 +219,12 @@ fn merge(objects: &[Object]) -> Object {
                 (Some(n), Some(x)) => normals.extend(n.iter().map(|&v| x.normal_to_world(v).normalize_or_zero())),
             }
         }
+        if any_uv {
+            match &m.uvs {
+                Some(uv) => uvs.extend_from_slice(uv),
+                None => uvs.extend(std::iter::repeat_n(Vec2::ZERO, m.positions.len())),
+            }
+        }
         // A mirroring transform reverses the winding; swap two corners so that the world-space
         // triangle's front stays the transformed front (the geometric normal decides shading).
         let mirrored = o.transform.as_ref().is_some_and(|x| x.world_from_object.matrix3.determinant() < 0.0);
@@ -235,7 +234,8 @@ fn merge(objects: &[Object]) -> Object {
         }));
         materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
     }
-    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals), spheres);
+    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals), spheres)
+        .with_uvs(any_uv.then_some(uvs));
     Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
 
@@ -263,6 +263,7 @@ fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, Optio
             // A PLY file that carries normals is smooth.
             let shading = if normals.is_some() { Shading::Smooth } else { g.shading };
             let (mesh, dropped) = Mesh::new(positions, ply.triangles, shading, normals);
+            let mesh = mesh.with_uvs(ply.uvs.map(|uv| uv.into_iter().map(Vec2::from).collect()));
             let mut notes = Vec::new();
             if ply.skipped_faces > 0 {
                 notes.push(format!("{} degenerate face(s) skipped", ply.skipped_faces));
@@ -344,15 +345,28 @@ impl Scene {
 
     /// The surface at a hit.
     #[inline(always)]
-    pub fn interaction(&self, ray: &Ray, hit: &Hit) -> Interaction {
+    pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
         let p = ray.at(hit.t);
-        if hit.plane {
+        let primitive = Primitive { index: hit.index, plane: hit.plane, slot: hit.local.slot };
+        let (g, material) = if hit.plane {
             let pl = &self.planes[hit.index as usize];
-            return Interaction { p, ng: pl.normal, ns: pl.normal, material: pl.material };
+            (pl.geometry(p), pl.material)
+        } else {
+            let obj = &self.objects[hit.index as usize];
+            (obj.geometry(ray, &hit.local), obj.material_at(hit.local.slot))
+        };
+        SurfaceInteraction {
+            p,
+            p_object: g.p,
+            ng: g.ng,
+            ns: g.ns,
+            uv: g.uv,
+            dpdu: g.dpdu,
+            dpdv: g.dpdv,
+            material,
+            primitive,
+            light: None,
         }
-        let obj = &self.objects[hit.index as usize];
-        let (ng, ns) = obj.normals(ray, &hit.local);
-        Interaction { p, ng, ns, material: obj.material_at(hit.local.slot) }
     }
 }
 
@@ -627,5 +641,42 @@ mod tests {
                 assert!((it.ng - Vec3::Z).length() < 1e-5, "budget {budget}, x {x}: {:?}", it.ng);
             }
         }
+    }
+
+    #[test]
+    fn ply_uvs_survive_instancing_and_the_merge() {
+        // A PLY triangle with per-vertex u v, placed as is and mirrored in x far away: both
+        // copies report the uv of the point they are hit at, merged into one BVH or not.
+        let dir = std::env::temp_dir().join(format!("glint-uv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let ply = dir.join("tri.ply");
+        std::fs::write(
+            &ply,
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+             property float u\nproperty float v\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\
+             0 0 0 0.1 0.2\n1 0 0 0.9 0.2\n0 1 0 0.1 1.0\n3 0 1 2\n",
+        )
+        .unwrap();
+        let mut desc = empty_desc();
+        desc.geometries.push(GeometryDesc {
+            source: GeometrySource::Ply(ply),
+            shading: Shading::Flat,
+            origin: "Objects.Mesh".into(),
+        });
+        let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
+        for m in [DMat4::IDENTITY, mirror] {
+            desc.meshes.push(MeshObjectDesc { geometry: 0, material: 0, world_from_object: m, motion: Vec3::ZERO });
+        }
+        for budget in [0, MERGE_BUDGET] {
+            let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: budget }).unwrap();
+            for x in [0.25, -5.25] {
+                let ray = Ray::new(Vec3::new(x, 0.5, 3.0), -Vec3::Z);
+                let hit = scene.intersect(&ray, f32::INFINITY, false).unwrap();
+                let it = scene.interaction(&ray, &hit);
+                // At local (0.25, 0.5): u = 0.1 + 0.8 * 0.25, v = 0.2 + 0.8 * 0.5.
+                assert!((it.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}, x {x}: {}", it.uv);
+            }
+        }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

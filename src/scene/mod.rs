@@ -9,4 +9,5 @@ pub mod packet;
 pub mod ply;
 pub mod tree;
 
-pub use build::{GeometryCache, Hit, Interaction, Scene, build};
+pub use crate::geometry::interaction::SurfaceInteraction;
+pub use build::{GeometryCache, Hit, Scene, build};
