@@ -78,9 +78,14 @@ fn main() -> ExitCode {
             scenes_root: Some(root.clone()),
             images_dir: args.images.as_ref().map(|d| d.join(&folder)),
             out_dir: args.out.join("images").join(&folder),
-            trace: glint::integrator::Options { cull_backfaces: cull },
-            spp,
-            ..Default::default()
+            pipeline: glint::pipeline::Options {
+                render: glint::render::RenderOptions {
+                    trace: glint::integrator::Options { cull_backfaces: cull },
+                    spp,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
         };
         entries.extend(collect_entries(&[root.join(&scene)], &opts, &cache, &mut |e| {
             let how = if e.error.is_some() {

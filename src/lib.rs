@@ -17,6 +17,7 @@ pub mod image;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod pipeline;
 pub mod render;
 pub mod report;
 pub mod sampling;

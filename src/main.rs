@@ -12,12 +12,12 @@ use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
 use glint::image::{self, output_file_name, read_png, write_png};
 use glint::integrator::{Integrator, Options};
+use glint::pipeline::{self, Failure, Prepared, error_chain};
 use glint::render::{Quantize, RenderOptions};
 use glint::report::records::{ImageRecord, Measured, Timings};
 use glint::sampling::SamplerKind;
 use glint::sampling::filter::Filter;
-use glint::scene::desc::SceneDesc;
-use glint::scene::{GeometryCache, build, load};
+use glint::scene::GeometryCache;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -105,12 +105,8 @@ struct ReportArgs {
     /// from the scene paths (.../hwN/inputs/...).
     #[arg(long, value_name = "DIR")]
     scenes_root: Option<PathBuf>,
-    /// Samples per pixel instead of each camera's own.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
-    spp: Option<u32>,
-    /// Back-face culling for camera rays.
-    #[arg(long)]
-    cull_backfaces: bool,
+    #[command(flatten)]
+    flags: RenderFlags,
 }
 
 #[derive(Args)]
@@ -148,6 +144,24 @@ struct RenderArgs {
     /// No progress bars and no per-image lines; errors and warnings are still shown.
     #[arg(short, long)]
     quiet: bool,
+    #[command(flatten)]
+    flags: RenderFlags,
+    /// Also assemble the rendered images, in name order, into a video: MP4 when the name ends in
+    /// .mp4 and ffmpeg is installed, else an animated PNG (.png/.apng) or a GIF (.gif).
+    #[arg(long, value_name = "OUT", value_parser = video_path)]
+    video: Option<PathBuf>,
+    /// Frames per second of --video.
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    fps: u32,
+    /// Write one record per image (scene, camera, resolution, spp, parse/build/render seconds,
+    /// rays, Mrays/s, peak memory; or the error) to FILE: JSON if it ends in .json, CSV if .csv.
+    #[arg(long, value_name = "FILE", value_parser = report_path)]
+    report: Option<PathBuf>,
+}
+
+/// The flags that decide what a scene's images look like, shared by `render` and `report`.
+#[derive(Args)]
+struct RenderFlags {
     /// Treat every warning (unknown keys, ignored features, suspicious values, NaN samples) as an
     /// error: the scene fails (exit status 1) and writes no image.
     #[arg(long)]
@@ -186,17 +200,6 @@ struct RenderArgs {
     /// course describes) or disk (diameter ApertureSize).
     #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
     aperture: ApertureArg,
-    /// Also assemble the rendered images, in name order, into a video: MP4 when the name ends in
-    /// .mp4 and ffmpeg is installed, else an animated PNG (.png/.apng) or a GIF (.gif).
-    #[arg(long, value_name = "OUT", value_parser = video_path)]
-    video: Option<PathBuf>,
-    /// Frames per second of --video.
-    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
-    fps: u32,
-    /// Write one record per image (scene, camera, resolution, spp, parse/build/render seconds,
-    /// rays, Mrays/s, peak memory; or the error) to FILE: JSON if it ends in .json, CSV if .csv.
-    #[arg(long, value_name = "FILE", value_parser = report_path)]
-    report: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -244,7 +247,19 @@ enum ApertureArg {
     Disk,
 }
 
-impl RenderArgs {
+impl RenderFlags {
+    fn pipeline_options(&self) -> pipeline::Options {
+        let quantize = match self.quantize {
+            QuantizeArg::Truncate => Quantize::Truncate,
+            QuantizeArg::Round => Quantize::Round,
+        };
+        let aperture = match self.aperture {
+            ApertureArg::Square => None,
+            ApertureArg::Disk => Some(Aperture::Disk),
+        };
+        pipeline::Options { render: self.render_options(), aperture, quantize, strict: self.strict }
+    }
+
     fn render_options(&self) -> RenderOptions {
         let sampler = match self.sampler {
             SamplerArg::Uniform => SamplerKind::Uniform,
@@ -389,6 +404,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.output_dir)
         .with_context(|| format!("{}: cannot create the output directory", args.output_dir.display()))?;
     let cache = GeometryCache::new();
+    let popts = args.flags.pipeline_options();
     let ui = Ui::new(args.quiet, files.len());
     let started = Instant::now();
     let mut failed = 0;
@@ -396,11 +412,11 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     // Scenes are loaded and built one ahead on a second thread (its parallel parts join the same
     // pool), so the cores never wait between frames of an animation.
     std::thread::scope(|s| {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Loaded>(1);
-        let (pool, cache, files) = (&pool, &cache, &files);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(PathBuf, Result<Prepared, Failure>)>(1);
+        let (pool, cache, files, popts) = (&pool, &cache, &files, &popts);
         s.spawn(move || {
             for file in files {
-                let loaded = pool.install(|| load_scene(file, cache));
+                let loaded = (file.clone(), pool.install(|| pipeline::prepare(file, cache, popts)));
                 if tx.send(loaded).is_err() {
                     return;
                 }
@@ -433,9 +449,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             }
             failed
         });
-        for loaded in rx {
-            let file = loaded.file.clone();
-            let r = catch_unwind(AssertUnwindSafe(|| pool.install(|| render_scene(loaded, args, ui, &wtx))));
+        for (file, loaded) in rx {
+            let r = catch_unwind(AssertUnwindSafe(|| pool.install(|| render_scene(loaded, args, popts, ui, &wtx))));
             let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", file.display())]));
             if let Err(lines) = r {
                 ui.errors(&lines);
@@ -553,105 +568,6 @@ impl Ui {
     }
 }
 
-/// An error and its causes on one line.
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        s += &format!(": {c}");
-        cause = c.source();
-    }
-    s
-}
-
-/// The lines that say why `file` could not be rendered; each names the file.
-fn error_lines(file: &Path, e: &glint::Error) -> Vec<String> {
-    match e {
-        glint::Error::Scene(diagnostics) => diagnostics.iter().map(ToString::to_string).collect(),
-        glint::Error::Io { .. } => vec![e.to_string()],
-        glint::Error::Image(e) => vec![error_chain(e)],
-        glint::Error::Ply { path, context, cause } => {
-            let at = load::locate(file, context).map(|loc| format!(":{loc}")).unwrap_or_default();
-            vec![format!("{}{at}: {context}: {}: {cause}", file.display(), path.display())]
-        }
-        glint::Error::Render(message) => vec![format!("{}: {message}", file.display())],
-    }
-}
-
-/// A scene read and built (or the lines saying why it could not be), the warnings found on the
-/// way, and the time each stage took.
-struct Loaded {
-    file: PathBuf,
-    warnings: Vec<glint::Diagnostic>,
-    scene: Result<glint::scene::Scene, Vec<String>>,
-    parse_s: f64,
-    build_s: f64,
-}
-
-fn load_scene(file: &Path, cache: &GeometryCache) -> Loaded {
-    let internal = |stage: &str| vec![format!("{}: {stage} stopped by the internal error above", file.display())];
-    let t0 = Instant::now();
-    let desc = catch_unwind(|| load::load_file(file));
-    let parse_s = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let mut warnings = Vec::new();
-    let scene = match desc {
-        Err(_) => Err(internal("loading")),
-        Ok(Err(e)) => Err(error_lines(file, &e)),
-        Ok(Ok(mut desc)) => {
-            warnings = std::mem::take(&mut desc.warnings);
-            match check_memory(file, &desc) {
-                Err(lines) => Err(lines),
-                Ok(()) => match catch_unwind(AssertUnwindSafe(|| build(&desc, cache))) {
-                    Err(_) => Err(internal("building")),
-                    Ok(Err(e)) => Err(error_lines(file, &e)),
-                    Ok(Ok((scene, more))) => {
-                        // Build's warnings name a scene path; point them at their line too.
-                        warnings.extend(more.into_iter().map(|mut w| {
-                            if w.loc.is_none() && !w.path.is_empty() {
-                                w.loc = load::locate(file, &w.path);
-                            }
-                            w
-                        }));
-                        Ok(scene)
-                    }
-                },
-            }
-        }
-    };
-    Loaded { file: file.to_path_buf(), warnings, scene, parse_s, build_s: t1.elapsed().as_secs_f64() }
-}
-
-/// Refuses cameras whose image buffers would take more than half of this machine's memory (the
-/// loader already refuses more than [`load::MAX_FILM_BYTES`] anywhere).
-fn check_memory(file: &Path, desc: &SceneDesc) -> Result<(), Vec<String>> {
-    let Some(total) = physical_memory() else { return Ok(()) };
-    let lines: Vec<String> = (desc.cameras.iter().enumerate())
-        .filter(|(_, c)| load::film_bytes(c.width, c.height) > total / 2)
-        .map(|(i, c)| {
-            let path = format!("Cameras.Camera[{}].ImageResolution", i + 1);
-            let at = load::locate(file, &path).map(|loc| format!(":{loc}")).unwrap_or_default();
-            format!(
-                "{}{at}: {path}: a {} x {} image needs {} of memory for its buffers, more than half of this machine's {}",
-                file.display(),
-                c.width,
-                c.height,
-                load::format_bytes(load::film_bytes(c.width, c.height)),
-                load::format_bytes(total)
-            )
-        })
-        .collect();
-    if lines.is_empty() { Ok(()) } else { Err(lines) }
-}
-
-/// Physical memory in bytes, where the system says (Linux: `/proc/meminfo`).
-fn physical_memory() -> Option<u64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    kib.checked_mul(1024)
-}
-
 /// A rendered image on its way to the disk, and the line to print once it is there.
 struct Finished {
     path: PathBuf,
@@ -660,24 +576,24 @@ struct Finished {
     record: ImageRecord,
 }
 
+/// The lines that say why a scene failed (each names the file); its warnings are shown first.
+fn failure_lines(ui: &Ui, f: Failure) -> Vec<String> {
+    ui.warnings(&f.warnings);
+    f.errors.iter().map(ToString::to_string).collect()
+}
+
 /// Renders every camera of a scene and hands the images to the writer, all of them or none.
 fn render_scene(
-    loaded: Loaded,
+    prepared: Result<Prepared, Failure>,
     args: &RenderArgs,
+    popts: &pipeline::Options,
     ui: &Ui,
     writer: &std::sync::mpsc::SyncSender<Vec<Finished>>,
 ) -> Result<(), Vec<String>> {
-    let file = &loaded.file;
-    let warnings = &loaded.warnings;
-    let scene = if args.strict && !warnings.is_empty() {
-        let mut lines: Vec<String> = warnings.iter().map(ToString::to_string).collect();
-        lines.extend(loaded.scene.err().unwrap_or_default());
-        lines.push(format!("{}: --strict: the warnings above are errors; no image written", file.display()));
-        return Err(lines);
-    } else {
-        ui.warnings(warnings);
-        loaded.scene?
-    };
+    let p = prepared.map_err(|f| failure_lines(ui, f))?;
+    let file = &p.file;
+    ui.warnings(&p.warnings);
+    let scene = &p.scene;
     if args.stats {
         ui.result(&format!(
             "{}: {} object(s) ({} in the top-level BVH), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
@@ -693,44 +609,22 @@ fn render_scene(
     let outputs = (scene.cameras.iter())
         .map(|cam| output_path(&args.output_dir, &cam.image_name).map_err(|e| vec![format!("{}: {e}", file.display())]))
         .collect::<Result<Vec<_>, _>>()?;
-    let opts = args.render_options();
-    let mut scene = scene;
-    if let ApertureArg::Disk = args.aperture {
-        for cam in &mut scene.cameras {
-            cam.aperture = Aperture::Disk;
-        }
-    }
-    let q = match args.quantize {
-        QuantizeArg::Truncate => Quantize::Truncate,
-        QuantizeArg::Round => Quantize::Round,
-    };
     let mut images = Vec::with_capacity(outputs.len());
     for (ci, (cam, out)) in scene.cameras.iter().zip(outputs).enumerate() {
         let bar = ui.image_bar(&cam.image_name, cam.width as u64 * cam.height as u64);
-        let t = Instant::now();
-        let (film, stats) = glint::render::render_with(&scene, ci, &opts, &|n| bar.inc(n));
-        let render_s = t.elapsed().as_secs_f64();
+        let r = pipeline::render_camera(&p, ci, popts, &|n| bar.inc(n));
         bar.finish_and_clear();
         ui.multi.remove(&bar);
-        if stats.bad_samples > 0 {
-            let line = format!(
-                "{}: {}: {} sample(s) were NaN or infinite and were set to black",
-                file.display(),
-                cam.image_name,
-                stats.bad_samples
-            );
-            if args.strict {
-                return Err(vec![line, format!("{}: --strict: no image written", file.display())]);
-            }
-            ui.println(&format!("warning: {line}"));
-        }
+        let r = r.map_err(|f| failure_lines(ui, f))?;
+        ui.warnings(&r.warnings);
+        let (stats, render_s) = (r.stats, r.render_s);
         let mut summary = format!(
             "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
             out.display(),
             cam.width,
             cam.height,
-            loaded.parse_s,
-            loaded.build_s,
+            p.parse_s,
+            p.build_s,
             render_s,
             stats.total() as f64 / render_s.max(1e-9) / 1e6
         );
@@ -740,12 +634,12 @@ fn render_scene(
         let measured = Measured {
             width: cam.width,
             height: cam.height,
-            spp: args.spp.unwrap_or(cam.samples).max(1),
-            timings: Timings { parse_s: loaded.parse_s, build_s: loaded.build_s, render_s },
+            spp: args.flags.spp.unwrap_or(cam.samples).max(1),
+            timings: Timings { parse_s: p.parse_s, build_s: p.build_s, render_s },
             rays: stats.total(),
         };
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
-        images.push(Finished { path: out, image: film.to_rgb8(q), summary, record });
+        images.push(Finished { path: out, image: r.film.to_rgb8(popts.quantize), summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }
@@ -814,9 +708,7 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
         scenes_root: args.scenes_root.clone(),
         images_dir: args.images.clone(),
         out_dir: args.images_out.clone(),
-        trace: Options { cull_backfaces: args.cull_backfaces },
-        spp: args.spp,
-        quantize: Quantize::default(),
+        pipeline: args.flags.pipeline_options(),
     };
     let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |e| {
         eprintln!("{}: {}", e.image_name, e.error.as_deref().unwrap_or("ok"));

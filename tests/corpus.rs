@@ -7,8 +7,9 @@
 
 use glint::image::{compare, diff_image, read_png, write_png};
 use glint::integrator::Options;
-use glint::render::{Quantize, RenderOptions, render_with};
-use glint::scene::{GeometryCache, build, load};
+use glint::pipeline;
+use glint::render::RenderOptions;
+use glint::scene::GeometryCache;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -71,14 +72,16 @@ fn course_scenes_match_their_references() {
     let mut scores = Vec::new();
     for row in &rows {
         if !images.contains_key(&row.scene) {
-            let desc = load::load_file(&root.join(&row.scene)).unwrap_or_else(|e| panic!("{}: {e}", row.scene));
-            let (scene, _) = build(&desc, &cache).unwrap_or_else(|e| panic!("{}: {e}", row.scene));
+            // The same pipeline as `glint render` (with the row's flags).
+            let render =
+                RenderOptions { trace: Options { cull_backfaces: row.cull }, spp: row.spp, ..Default::default() };
+            let opts = pipeline::Options { render, ..Default::default() };
+            let p = pipeline::prepare(&root.join(&row.scene), &cache, &opts)
+                .unwrap_or_else(|f| panic!("{}: {}", row.scene, f.summary()));
             let mut by_name = HashMap::new();
-            for (i, cam) in scene.cameras.iter().enumerate() {
-                let opts =
-                    RenderOptions { trace: Options { cull_backfaces: row.cull }, spp: row.spp, ..Default::default() };
-                let (film, _) = render_with(&scene, i, &opts, &|_| {});
-                by_name.insert(cam.image_name.clone(), film.to_rgb8(Quantize::default()));
+            for (i, cam) in p.scene.cameras.iter().enumerate() {
+                let r = pipeline::render_camera(&p, i, &opts, &|_| {}).unwrap_or_else(|f| panic!("{}", f.summary()));
+                by_name.insert(cam.image_name.clone(), r.film.to_rgb8(opts.quantize));
             }
             images.insert(row.scene.clone(), by_name);
         }

@@ -11,14 +11,11 @@ use super::records::Timings;
 use super::reference::{find_reference, infer_scenes_root};
 use super::{ReportEntry, error_chain, scene_features};
 use crate::image::{output_file_name, write_png};
-use crate::integrator::Options;
-use crate::render::{Quantize, RenderOptions, render_with};
-use crate::scene::desc::SceneDesc;
-use crate::scene::{GeometryCache, Scene, build, load};
+use crate::pipeline::{self, Failure, Loaded, Prepared};
+use crate::scene::GeometryCache;
 use std::collections::HashSet;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Where images come from and go to.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -30,10 +27,8 @@ pub struct CollectOptions {
     pub images_dir: Option<PathBuf>,
     /// Where rendered images are written (created when needed).
     pub out_dir: PathBuf,
-    pub trace: Options,
-    /// Samples per pixel instead of each camera's own (`None`: the camera's).
-    pub spp: Option<u32>,
-    pub quantize: Quantize,
+    /// How scenes are loaded, rendered and developed (every flag of `glint render`).
+    pub pipeline: pipeline::Options,
 }
 
 /// The entries of `scenes`, in order (one per camera, or one for a scene that failed to load).
@@ -62,21 +57,29 @@ fn failed(scene: &Path, error: String) -> ReportEntry {
     ReportEntry { scene: scene.to_path_buf(), image_name: name.into_owned(), error: Some(error), ..Default::default() }
 }
 
-/// The scene built on first use, with its build time.
-struct Built<'a> {
-    desc: &'a SceneDesc,
-    cache: &'a GeometryCache,
-    scene: Option<Result<(Scene, f64), String>>,
+/// The scene, built on first use.
+enum Built<'a> {
+    Loaded(Loaded, &'a GeometryCache, &'a pipeline::Options),
+    Prepared(Prepared),
+    Failed(String),
+    /// Only while it is being built.
+    Taken,
 }
 
 impl Built<'_> {
-    fn get(&mut self) -> Result<&(Scene, f64), String> {
-        let (desc, cache) = (self.desc, self.cache);
-        let built = self.scene.get_or_insert_with(|| {
-            let t = Instant::now();
-            build(desc, cache).map(|(s, _)| (s, t.elapsed().as_secs_f64())).map_err(|e| error_chain(&e))
-        });
-        built.as_ref().map_err(Clone::clone)
+    fn get(&mut self) -> Result<&Prepared, String> {
+        if let Built::Loaded(..) = self {
+            let Built::Loaded(loaded, cache, opts) = std::mem::replace(self, Built::Taken) else { unreachable!() };
+            *self = match pipeline::build_scene(loaded, cache, opts) {
+                Ok(p) => Built::Prepared(p),
+                Err(f) => Built::Failed(f.summary()),
+            };
+        }
+        match self {
+            Built::Prepared(p) => Ok(p),
+            Built::Failed(why) => Err(why.clone()),
+            Built::Loaded(..) | Built::Taken => unreachable!("built above"),
+        }
     }
 }
 
@@ -101,21 +104,21 @@ fn scene_entries(
     written: &mut HashSet<PathBuf>,
     on_entry: &mut dyn FnMut(&ReportEntry),
 ) -> Vec<ReportEntry> {
-    let t = Instant::now();
-    let desc = match load::load_file(scene_path) {
-        Ok(d) => d,
-        Err(e) => {
-            let e = failed(scene_path, error_chain(&e));
+    let loaded = match pipeline::load(scene_path, &opts.pipeline) {
+        Ok(l) => l,
+        Err(f) => {
+            let e = failed(scene_path, Failure::summary(&f));
             on_entry(&e);
             return vec![e];
         }
     };
-    let parse_s = t.elapsed().as_secs_f64();
-    let features = scene_features(&desc);
+    let parse_s = loaded.parse_s;
+    let features = scene_features(&loaded.desc);
+    let cameras = loaded.desc.cameras.clone();
     let root = opts.scenes_root.clone().or_else(|| infer_scenes_root(scene_path));
-    let mut built = Built { desc: &desc, cache, scene: None };
+    let mut built = Built::Loaded(loaded, cache, &opts.pipeline);
     let mut entries = Vec::new();
-    for (index, cam) in desc.cameras.iter().enumerate() {
+    for (index, cam) in cameras.iter().enumerate() {
         let mut entry = ReportEntry {
             scene: scene_path.to_path_buf(),
             image_name: cam.image_name.clone(),
@@ -162,12 +165,9 @@ fn render_one(
     out: &Path,
     opts: &CollectOptions,
 ) -> Result<(PathBuf, Timings), String> {
-    let (scene, build_s) = built.get()?;
-    let t = Instant::now();
-    let render_opts = RenderOptions { trace: opts.trace, spp: opts.spp, ..Default::default() };
-    let (film, _) = render_with(scene, index, &render_opts, &|_| {});
-    let render_s = t.elapsed().as_secs_f64();
+    let p = built.get()?;
+    let r = pipeline::render_camera(p, index, &opts.pipeline, &|_| {}).map_err(|f| f.summary())?;
     std::fs::create_dir_all(&opts.out_dir).map_err(|e| format!("{}: {e}", opts.out_dir.display()))?;
-    write_png(out, &film.to_rgb8(opts.quantize)).map_err(|e| error_chain(&e))?;
-    Ok((out.to_path_buf(), Timings { parse_s: 0.0, build_s: *build_s, render_s }))
+    write_png(out, &r.film.to_rgb8(opts.pipeline.quantize)).map_err(|e| error_chain(&e))?;
+    Ok((out.to_path_buf(), Timings { parse_s: 0.0, build_s: p.build_s, render_s: r.render_s }))
 }

@@ -91,16 +91,4 @@ fn scene_label(scene: &Path, root: Option<&Path>) -> String {
     relative.as_deref().unwrap_or(scene).to_string_lossy().into_owned()
 }
 
-/// An error and its causes on one line (`a: b: c`).
-pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        let c_text = c.to_string();
-        if !s.contains(&c_text) {
-            s += &format!(": {c_text}");
-        }
-        cause = c.source();
-    }
-    s
-}
+pub(crate) use crate::pipeline::error_chain;

@@ -119,8 +119,17 @@ pub fn load_bytes(bytes: &[u8], file: &Path) -> Result<SceneDesc> {
 /// read again from the file; `None` when the file or the path cannot be found. Used to point at
 /// the scene for problems found after loading (a PLY file that cannot be read).
 pub fn locate(file: &Path, path: &str) -> Option<SourceLoc> {
+    locate_in(&read_tree(file)?, path)
+}
+
+/// The generic tree of a scene file, read again (for [`locate_in`]); `None` when it cannot be.
+pub fn read_tree(file: &Path) -> Option<Node> {
     let bytes = std::fs::read(file).ok()?;
-    let root = json::parse(std::str::from_utf8(&bytes).ok()?).ok()?;
+    json::parse(std::str::from_utf8(&bytes).ok()?).ok()
+}
+
+/// Where in a scene file's tree `root` a scene path is.
+pub fn locate_in(root: &Node, path: &str) -> Option<SourceLoc> {
     let scene = root.get("Scene")?;
     let path = path.strip_prefix("Scene").map_or(path, |p| p.strip_prefix('.').unwrap_or(p));
     scene.at_path(path).map(|n| n.loc)
