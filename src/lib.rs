@@ -3,7 +3,8 @@
 //! The pipeline, one verb per stage: a scene file is **read** into a generic tree
 //! ([`scene::tree`]), **loaded** into a typed description ([`scene::desc::SceneDesc`]), **built** into
 //! an immutable, shareable [`scene::Scene`] (meshes read, BVHs built), and **rendered** per camera
-//! ([`render`]) into images that the caller writes ([`image`]).
+//! ([`render`]) into a linear [`film::Film`], which is **developed** ([`develop`]: tone map,
+//! quantize) into the 8-bit images that the caller writes ([`image`]).
 //!
 //! The library never prints and never exits: everything returns [`error::Result`], warnings are
 //! returned as values, and progress is reported through a callback.
@@ -11,7 +12,9 @@
 pub mod accel;
 pub mod bench;
 pub mod camera;
+pub mod develop;
 pub mod error;
+pub mod film;
 pub mod geometry;
 pub mod image;
 pub mod integrator;

@@ -10,7 +10,8 @@
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
-use glint::image::{self, output_file_name, read_png, write_png};
+use glint::develop::DevelopOptions;
+use glint::image::{self, output_file_name, read_png, write_film, write_png};
 use glint::integrator::whitted::Options;
 use glint::render::{Quantize, RenderOptions};
 use glint::report::records::{ImageRecord, Measured, Timings};
@@ -39,7 +40,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render scene files: one PNG per camera, named by the camera's ImageName.
+    /// Render scene files: one image per camera, named by the camera's ImageName: a PNG, or the
+    /// linear, unclamped film as OpenEXR, Radiance HDR or PFM when the name ends in .exr, .hdr, .pfm.
     #[command(after_help = EXIT_HELP)]
     Render(RenderArgs),
     /// Compare two PNG images: PSNR over 8-bit RGB and the share of pixels that differ by more than 8 levels.
@@ -390,8 +392,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             for scene in wrx {
                 let mut ok = true;
                 for f in scene {
-                    let record = match write_png(&f.path, &f.image) {
-                        Ok(()) => {
+                    let record = match write_film(&f.path, &f.film, &f.develop) {
+                        Ok(_) => {
                             ui.result(&f.summary);
                             f.record
                         }
@@ -627,10 +629,12 @@ fn physical_memory() -> Option<u64> {
     kib.checked_mul(1024)
 }
 
-/// A rendered image on its way to the disk, and the line to print once it is there.
+/// A rendered image on its way to the disk, and the line to print once it is there. The writer
+/// develops the film for a PNG and writes it as it is for a float format (by `path`'s extension).
 struct Finished {
     path: PathBuf,
-    image: glint::image::RgbImage,
+    film: glint::render::Film,
+    develop: DevelopOptions,
     summary: String,
     record: ImageRecord,
 }
@@ -720,13 +724,15 @@ fn render_scene(
             rays: stats.total(),
         };
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
-        images.push(Finished { path: out, image: film.to_rgb8(q), summary, record });
+        let develop = DevelopOptions { quantize: q, ..Default::default() };
+        images.push(Finished { path: out, film, develop, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }
 
-/// Where an image goes: only the file name of `ImageName` (as a .png) inside the output directory,
-/// so no scene can write outside it. (The loader has already warned about dropped parts.)
+/// Where an image goes: only the file name of `ImageName` inside the output directory, so no scene
+/// can write outside it; its extension picks the format (.png, .exr, .hdr, .pfm; anything else
+/// becomes .png). (The loader has already warned about dropped parts and changed extensions.)
 fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
     let name = output_file_name(image_name).map_err(|why| anyhow::anyhow!("ImageName \"{image_name}\" {why}"))?;
     Ok(dir.join(name.file_name))

@@ -14,7 +14,6 @@
 
 use crate::camera::Camera;
 use crate::geometry::packet::{F8, LANES, V8};
-use crate::image::{RgbImage, to_u8};
 use crate::integrator::whitted::{LaneCtx, Options};
 use crate::integrator::{RayStats, whitted};
 use crate::sampling::filter::Filter;
@@ -23,49 +22,10 @@ use crate::scene::Scene;
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
+pub use crate::film::{Film, Quantize};
+
 /// Edge of a square tile in pixels.
 pub const TILE: u32 = 32;
-
-/// Linear radiance per pixel, row-major from the top.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Film {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<Vec3>,
-}
-
-/// How linear values become 8-bit levels (after clamping to [0, 255]; no gamma for HW1-HW3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Quantize {
-    /// Drop the fraction. The course's HW1 reference images match this best: measured over all
-    /// 18 HW1 references, truncation scores 0.3 to 15 dB higher than rounding on every one.
-    #[default]
-    Truncate,
-    /// Round to the nearest level, as the assignment texts describe.
-    Round,
-}
-
-impl Quantize {
-    #[inline]
-    pub fn apply(self, v: f32) -> u8 {
-        match self {
-            Quantize::Round => to_u8(v),
-            // `as` saturates and maps NaN to 0.
-            Quantize::Truncate => v.clamp(0.0, 255.0) as u8,
-        }
-    }
-}
-
-impl Film {
-    /// 8 bits per channel, clamped to [0, 255].
-    pub fn to_rgb8(&self, q: Quantize) -> RgbImage {
-        let mut img = RgbImage::new(self.width, self.height);
-        for (out, p) in img.data.chunks_exact_mut(3).zip(&self.pixels) {
-            out.copy_from_slice(&[q.apply(p.x), q.apply(p.y), q.apply(p.z)]);
-        }
-        img
-    }
-}
 
 /// Everything about a render that is not in the scene file.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -400,16 +360,5 @@ mod tests {
             assert_eq!(base.sums, avx2.sums, "spp {spp}, {filter:?}, culling {cull}");
             assert_eq!(base_stats, avx2_stats);
         }
-    }
-
-    #[test]
-    fn quantization_clamps_and_truncates_or_rounds() {
-        let t = Quantize::Truncate;
-        assert_eq!(
-            [t.apply(-1.0), t.apply(0.99), t.apply(254.9), t.apply(1e9), t.apply(f32::NAN)],
-            [0, 0, 254, 255, 0]
-        );
-        let r = Quantize::Round;
-        assert_eq!([r.apply(-1.0), r.apply(0.5), r.apply(254.4), r.apply(254.6), r.apply(1e9)], [0, 1, 254, 255, 255]);
     }
 }

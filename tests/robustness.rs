@@ -486,14 +486,18 @@ fn image_names_cannot_escape_the_output_directory() {
         &format!(
             r#""ImageName": "../escaped.png"}}, {{"_id": "2", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
     "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "{}"}}, {{"_id": "3", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
-    "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "..\\..\\win.exr"}}]}}"#,
+    "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "..\\..\\win.jpg"}}, {{"_id": "4", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
+    "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "../hdr/linear.exr"}}]}}"#,
             abs.display()
         ),
     )]);
     let scene = scene.replace(r#""Cameras": {"Camera": {"#, r#""Cameras": {"Camera": [{"#);
     let r = render(&dir, "escape.json", scene.as_bytes(), &[]);
     assert_eq!(r.code, Some(0), "{}", r.stderr);
-    assert_eq!(images(&dir), ["absolute.png", "escaped.png", "win.png"]);
+    assert_eq!(images(&dir), ["absolute.png", "escaped.png", "linear.exr", "win.png"]);
+    // A float format's name keeps its extension, and the file is in that format.
+    let exr = std::fs::read(dir.join("out/linear.exr")).unwrap();
+    assert_eq!(exr[..4], [0x76, 0x2f, 0x31, 0x01], "an OpenEXR file");
     assert!(!outside.exists() && !abs.exists());
     assert!(r.stderr.contains(&format!(
         "escape.json:{}: Cameras.Camera[1].ImageName: ImageName \"../escaped.png\" has directory parts; the image is written as escaped.png in the output directory",
@@ -501,8 +505,14 @@ fn image_names_cannot_escape_the_output_directory() {
     )), "{}", r.stderr);
     assert!(
         r.stderr.contains(
-            "ImageName \"..\\..\\win.exr\" has directory parts and is not a .png; the image is written as win.png"
+            "ImageName \"..\\..\\win.jpg\" has directory parts and is not a .png, .exr, .hdr or .pfm; the image is written as win.png"
         ),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("glint writes .png (8-bit) and .exr, .hdr, .pfm (linear float) images"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("ImageName \"../hdr/linear.exr\" has directory parts; the image is written as linear.exr"),
         "{}",
         r.stderr
     );

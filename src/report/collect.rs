@@ -2,7 +2,9 @@
 //! features), each camera's image is taken from an earlier run (`--images DIR`: `DIR/<ImageName>`
 //! when it exists) or rendered now (the scene is built only if some image needs rendering) and
 //! written to the output folder (as `<stem>-2.png`, ... when an earlier scene of the same run
-//! wrote that name), and its reference is looked up under the scenes root.
+//! wrote that name), and its reference is looked up under the scenes root. The page shows 8-bit
+//! images, so images rendered here are PNGs, also for a float `ImageName` (`a.exr` is rendered as
+//! `a.png`); an earlier run's float image is developed when the page reads it.
 //!
 //! A scene that fails gives an entry with its error and the others go on; a panic inside the
 //! renderer (a bug) is caught and reported the same way.
@@ -10,7 +12,7 @@
 use super::records::Timings;
 use super::reference::{find_reference, infer_scenes_root};
 use super::{ReportEntry, error_chain, scene_features};
-use crate::image::{output_file_name, write_png};
+use crate::image::{ImageFormat, output_file_name, write_png};
 use crate::integrator::whitted::Options;
 use crate::render::{Quantize, RenderOptions, render_with};
 use crate::scene::desc::SceneDesc;
@@ -82,6 +84,14 @@ impl Built<'_> {
 
 /// `dir/name`, or `dir/<stem>-2.png`, `-3`, ... when an earlier scene of this run wrote that
 /// name (hw1 and hw2 both have a `spheres.png`); the path is added to `written`.
+/// `name` with the extension `.png` (the page shows 8-bit images), kept as it is if it has it.
+fn png_name(name: &str) -> String {
+    match ImageFormat::from_path(Path::new(name)) {
+        Some(ImageFormat::Png) => name.to_string(),
+        _ => Path::new(name).with_extension("png").to_string_lossy().into_owned(),
+    }
+}
+
 fn unique_output(dir: &Path, name: &str, written: &mut HashSet<PathBuf>) -> PathBuf {
     let mut path = dir.join(name);
     let stem = Path::new(name).file_stem().map_or_else(|| name.into(), |s| s.to_string_lossy());
@@ -132,7 +142,7 @@ fn scene_entries(
                     None => match render_one(
                         &mut built,
                         index,
-                        &unique_output(&opts.out_dir, &name.file_name, written),
+                        &unique_output(&opts.out_dir, &png_name(&name.file_name), written),
                         opts,
                     ) {
                         Ok((path, timings)) => {

@@ -4,7 +4,8 @@
 
 use super::thumbnail::{THUMB_WIDTH, box_downscale, data_uri, factor, max_downscale};
 use super::{ReportEntry, error_chain};
-use crate::image::{RgbImage, compare, diff_image, read_png};
+use crate::develop::DevelopOptions;
+use crate::image::{RgbImage, compare, diff_image, read_rgb8};
 
 /// Levels beyond which a pixel counts as differing.
 pub const THRESHOLD: u8 = 8;
@@ -73,14 +74,16 @@ pub fn analyse(entry: &ReportEntry) -> Row {
         diff_uri: None,
     };
     let mut notes = Vec::new();
-    let reference = entry.reference.as_ref().map(|p| read_png(p).map_err(|e| error_chain(&e)));
+    // Float images (EXR, HDR, PFM) are developed as `glint render` develops its PNGs.
+    let read = |p: &std::path::Path| read_rgb8(p, &DevelopOptions::default()).map_err(|e| error_chain(&e));
+    let reference = entry.reference.as_deref().map(read);
     if let Some(Ok(r)) = &reference {
         row.reference_uri = thumb(r, &mut notes);
     }
     let ours = match (&entry.error, &entry.ours) {
         (Some(e), _) => Err(e.clone()),
         (None, None) => Err("no image".to_string()),
-        (None, Some(p)) => read_png(p).map_err(|e| error_chain(&e)),
+        (None, Some(p)) => read(p),
     };
     let ours = match ours {
         Ok(img) => img,

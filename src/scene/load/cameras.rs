@@ -345,7 +345,7 @@ impl Ctx {
             changes.push("has directory parts");
         }
         if out.changed_extension {
-            changes.push("is not a .png");
+            changes.push("is not a .png, .exr, .hdr or .pfm");
         }
         if !changes.is_empty() {
             let d = self.diag(
@@ -358,7 +358,11 @@ impl Ctx {
                     out.file_name
                 ),
             );
-            self.warn(if out.changed_extension { d.with_help("glint writes PNG images only (so far)") } else { d });
+            self.warn(if out.changed_extension {
+                d.with_help("glint writes .png (8-bit) and .exr, .hdr, .pfm (linear float) images")
+            } else {
+                d
+            });
         }
         Ok(name)
     }
