@@ -11,7 +11,7 @@ use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
 use glint::develop::DevelopOptions;
-use glint::image::{self, output_file_name, read_png, write_film, write_png};
+use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::integrator::whitted::Options;
 use glint::render::{Quantize, RenderOptions};
 use glint::report::records::{ImageRecord, Measured, Timings};
@@ -44,7 +44,9 @@ enum Command {
     /// linear, unclamped film as OpenEXR, Radiance HDR or PFM when the name ends in .exr, .hdr, .pfm.
     #[command(after_help = EXIT_HELP)]
     Render(RenderArgs),
-    /// Compare two PNG images: PSNR over 8-bit RGB and the share of pixels that differ by more than 8 levels.
+    /// Compare two images (PNG, EXR, HDR, PFM): PSNR over 8-bit RGB and the share of pixels that differ
+    /// by more than 8 levels, a float image developed as render develops a PNG; for two float
+    /// images also the relative RMSE in linear space.
     #[command(after_help = EXIT_HELP)]
     Compare(CompareArgs),
     /// Trace a ray dump (../shared/bench/README.md) through glint's BVH and print JSON lines:
@@ -260,11 +262,12 @@ struct CompareArgs {
     a: PathBuf,
     /// The reference image.
     b: PathBuf,
-    /// Write a difference heat map here (black: equal; blue: 8 levels; green, yellow, red: 64 or more).
+    /// Write a difference heat map here, a PNG of the 8-bit images (black: equal; blue: 8 levels;
+    /// green, yellow, red: 64 or more). It may not be one of the inputs.
     #[arg(long, value_name = "OUT.png")]
     diff: Option<PathBuf>,
-    /// Exit with status 1 when the PSNR is below this many dB.
-    #[arg(long, value_name = "DB")]
+    /// Exit with status 1 when the PSNR is below this many dB (a finite number).
+    #[arg(long, value_name = "DB", value_parser = finite_db)]
     min_psnr: Option<f64>,
 }
 
@@ -739,10 +742,32 @@ fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    let a = read_png(&args.a)?;
-    let b = read_png(&args.b)?;
+    if let Some(out) = &args.diff {
+        for (input, which) in [(&args.a, "the image under test"), (&args.b, "the reference")] {
+            if same_file(out, input) {
+                eprintln!(
+                    "error: --diff {} is {which}; writing the heat map there would replace it: give --diff another file",
+                    out.display()
+                );
+                return Ok(ExitCode::from(2));
+            }
+        }
+    }
+    let a = image::read_image(&args.a)?;
+    let b = image::read_image(&args.b)?;
+    // Two float images are also compared in linear space; every pair is compared in 8 bits, a
+    // float image developed as `glint render` develops a PNG (clamp to [0, 255], truncate).
+    let linear = match (&a, &b) {
+        (AnyImage::Float(fa), AnyImage::Float(fb)) => Some(image::compare_float(fa, fb)?),
+        _ => None,
+    };
+    let develop = DevelopOptions::default();
+    let (a, b) = (a.into_rgb8(&develop), b.into_rgb8(&develop));
     let c = image::compare(&a, &b, 8)?;
     let _ = writeln!(std::io::stdout(), "{}", c.summary());
+    if let Some(linear) = linear {
+        let _ = writeln!(std::io::stdout(), "{}", linear.summary());
+    }
     if let Some(out) = &args.diff {
         write_png(out, &image::diff_image(&a, &b)?)?;
     }
@@ -753,6 +778,31 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether `a` and `b` name one existing file (through links, `..` or another spelling).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else { return false };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        (ma.dev(), ma.ino()) == (mb.dev(), mb.ino())
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (ma, mb);
+        matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+    }
+}
+
+/// A `--min-psnr` value: a finite number of dB (NaN would pass every comparison).
+fn finite_db(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err("not a finite number of dB (identical images score inf dB and pass any bar)".into())
+    }
 }
 
 fn bench_rays(args: &BenchRaysArgs) -> anyhow::Result<ExitCode> {

@@ -133,3 +133,81 @@ fn render_writes_a_report_and_a_video_of_its_frames() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stdout).contains("1 frame(s)"));
 }
+
+/// Renders the small test scene into `out` once as `small.png` and once as `small.exr`.
+fn render_png_and_exr(out: &Path) {
+    let scene = std::fs::read_to_string(repo("tests/scenes/two_spheres_small.json")).unwrap();
+    let exr_scene = out.join("exr.json");
+    std::fs::write(&exr_scene, scene.replace("\"small.png\"", "\"small.exr\"")).unwrap();
+    let r = glint()
+        .args(["render", "-q"])
+        .arg(repo("tests/scenes/two_spheres_small.json"))
+        .arg(&exr_scene)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
+#[test]
+fn an_exr_image_name_writes_the_linear_film_and_compare_reads_it() {
+    let out = temp_dir("exr");
+    render_png_and_exr(&out);
+    let (png, exr) = (out.join("small.png"), out.join("small.exr"));
+    let film = glint::image::read_exr(&exr).unwrap();
+    assert_eq!((film.width, film.height), (64, 64));
+    // Developed as render develops a PNG, the EXR is the PNG byte for byte.
+    assert_eq!(film.to_rgb8(glint::render::Quantize::Truncate), glint::image::read_png(&png).unwrap());
+    assert!(film.pixels.iter().any(|p| p.max_element().fract() != 0.0), "the film is not quantized");
+
+    let r = glint().arg("compare").arg(&exr).arg(&png).arg("--min-psnr").arg("99").output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(
+        String::from_utf8_lossy(&r.stdout).lines().collect::<Vec<_>>(),
+        ["PSNR inf dB, 0.00% of pixels differ by more than 8 levels (max 0 at 0,0)"]
+    );
+
+    // Two EXRs: the 8-bit line, then the linear one; 10% brighter is a relative RMSE of 0.1.
+    let brighter = out.join("brighter.exr");
+    let scaled = glint::render::Film { pixels: film.pixels.iter().map(|p| *p * 1.1).collect(), ..film.clone() };
+    glint::image::write_exr(&brighter, &scaled).unwrap();
+    let diff = out.join("diff.png");
+    let r = glint().arg("compare").arg(&brighter).arg(&exr).arg("--diff").arg(&diff).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(lines[0].starts_with("PSNR ") && !lines[0].starts_with("PSNR inf"), "{stdout}");
+    assert!(lines[1].starts_with("relative RMSE 0.100000 in linear space (RMSE "), "{stdout}");
+    assert_eq!(glint::image::read_png(&diff).unwrap().width, 64);
+    let r = glint().arg("compare").arg(&exr).arg(&exr).output().unwrap();
+    assert!(String::from_utf8_lossy(&r.stdout).contains("\nrelative RMSE 0.000000 in linear space (RMSE 0.000000)\n"));
+}
+
+#[test]
+fn compare_refuses_a_diff_over_an_input_and_a_non_finite_min_psnr() {
+    let out = temp_dir("compare-refuses");
+    render_png_and_exr(&out);
+    let (png, exr) = (out.join("small.png"), out.join("small.exr"));
+    let before = std::fs::read(&png).unwrap();
+    std::fs::create_dir_all(out.join("sub")).unwrap();
+    for (diff, which) in [(png.clone(), "the image under test"), (out.join("sub/../small.exr"), "the reference")] {
+        let r = glint().arg("compare").arg(&png).arg(&exr).arg("--diff").arg(&diff).output().unwrap();
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(&format!("error: --diff {} is {which};", diff.display())), "{stderr}");
+        assert!(r.stdout.is_empty());
+    }
+    assert_eq!(std::fs::read(&png).unwrap(), before, "the input is untouched");
+    assert_eq!(glint::image::read_exr(&exr).unwrap().width, 64);
+
+    for bad in ["nan", "inf", "-inf", "NaN", "infinity", "40dB"] {
+        let r = glint().arg("compare").arg(&png).arg(&png).arg(format!("--min-psnr={bad}")).output().unwrap();
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains("--min-psnr"), "{bad}: {stderr}");
+    }
+    let r = glint().arg("compare").arg(&png).arg(&png).arg("--min-psnr=-3.5").output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
