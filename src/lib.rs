@@ -4,7 +4,8 @@
 //! ([`scene::tree`]), **loaded** into a typed description ([`scene::desc::SceneDesc`]), **built** into
 //! an immutable, shareable [`scene::Scene`] (meshes read, BVHs built), and **rendered** per camera
 //! ([`render`]) into a linear [`film::Film`], which is **developed** ([`develop`]: tone map,
-//! quantize) into the 8-bit images that the caller writes ([`image`]).
+//! quantize) into 8-bit images, and **written** ([`image`]: PNG developed, EXR, HDR and PFM as the
+//! linear film is).
 //!
 //! The library never prints and never exits: everything returns [`error::Result`], warnings are
 //! returned as values, and progress is reported through a callback.
