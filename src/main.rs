@@ -797,7 +797,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
 
 /// A `--min-psnr` value: a finite number of dB (NaN would pass every comparison).
 fn finite_db(s: &str) -> Result<f64, String> {
-    let v: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
     if v.is_finite() {
         Ok(v)
     } else {
