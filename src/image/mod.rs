@@ -2,7 +2,7 @@
 //! file formats (PNG in [`png`]: 8-bit, read tolerantly; OpenEXR in [`exr`]: linear float, read
 //! and written; Radiance RGBE in [`hdr`] and PFM in [`pfm`]: linear float, written and read),
 //! the choice of format by a file's extension and the file an `ImageName` becomes ([`output`]),
-//! image comparison ([`compare`]: PSNR, share of differing pixels, relative RMSE of floats) and
+//! image comparison ([`mod@compare`]: PSNR, share of differing pixels, relative RMSE of floats) and
 //! difference heat maps ([`diff`]).
 //!
 //! Every writer is atomic: the file is encoded in memory, written under a temporary name in the

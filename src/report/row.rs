@@ -1,5 +1,5 @@
 //! One line of the report: an entry's images read, compared with the reference
-//! ([`crate::image::compare`], threshold 8 levels), its difference map made, and thumbnails of
+//! ([`crate::image::compare()`], threshold 8 levels), its difference map made, and thumbnails of
 //! all three ready to embed.
 
 use super::thumbnail::{THUMB_WIDTH, box_downscale, data_uri, factor, max_downscale};
