@@ -10,7 +10,8 @@
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
-use glint::image::{self, output_file_name, read_png, write_png};
+use glint::develop::DevelopOptions;
+use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::integrator::{Integrator, Options};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
 use glint::render::{Quantize, RenderOptions};
@@ -39,10 +40,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render scene files: one PNG per camera, named by the camera's ImageName.
+    /// Render scene files: one image per camera, named by the camera's ImageName: a PNG, or the
+    /// linear, unclamped film as OpenEXR, Radiance HDR or PFM when the name ends in .exr, .hdr, .pfm.
     #[command(after_help = EXIT_HELP)]
     Render(RenderArgs),
-    /// Compare two PNG images: PSNR over 8-bit RGB and the share of pixels that differ by more than 8 levels.
+    /// Compare two images (PNG, EXR, HDR, PFM): PSNR over 8-bit RGB and the share of pixels that differ
+    /// by more than 8 levels, a float image developed as render develops a PNG; for two float
+    /// images also the relative RMSE in linear space.
     #[command(after_help = EXIT_HELP)]
     Compare(CompareArgs),
     /// Trace a ray dump (../shared/bench/README.md) through glint's BVH and print JSON lines:
@@ -298,11 +302,12 @@ struct CompareArgs {
     a: PathBuf,
     /// The reference image.
     b: PathBuf,
-    /// Write a difference heat map here (black: equal; blue: 8 levels; green, yellow, red: 64 or more).
+    /// Write a difference heat map here, a PNG of the 8-bit images (black: equal; blue: 8 levels;
+    /// green, yellow, red: 64 or more). It may not be one of the inputs.
     #[arg(long, value_name = "OUT.png")]
     diff: Option<PathBuf>,
-    /// Exit with status 1 when the PSNR is below this many dB.
-    #[arg(long, value_name = "DB")]
+    /// Exit with status 1 when the PSNR is below this many dB (a finite number).
+    #[arg(long, value_name = "DB", value_parser = finite_db)]
     min_psnr: Option<f64>,
 }
 
@@ -431,8 +436,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             for scene in wrx {
                 let mut ok = true;
                 for f in scene {
-                    let record = match write_png(&f.path, &f.image) {
-                        Ok(()) => {
+                    let record = match write_film(&f.path, &f.film, &f.develop) {
+                        Ok(_) => {
                             ui.result(&f.summary);
                             f.record
                         }
@@ -568,10 +573,12 @@ impl Ui {
     }
 }
 
-/// A rendered image on its way to the disk, and the line to print once it is there.
+/// A rendered image on its way to the disk, and the line to print once it is there. The writer
+/// develops the film for a PNG and writes it as it is for a float format (by `path`'s extension).
 struct Finished {
     path: PathBuf,
-    image: glint::image::RgbImage,
+    film: glint::render::Film,
+    develop: DevelopOptions,
     summary: String,
     record: ImageRecord,
 }
@@ -639,23 +646,47 @@ fn render_scene(
             rays: stats.total(),
         };
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
-        images.push(Finished { path: out, image: r.film.to_rgb8(popts.quantize), summary, record });
+        let develop = DevelopOptions { quantize: popts.quantize, ..Default::default() };
+        images.push(Finished { path: out, film: r.film, develop, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }
 
-/// Where an image goes: only the file name of `ImageName` (as a .png) inside the output directory,
-/// so no scene can write outside it. (The loader has already warned about dropped parts.)
+/// Where an image goes: only the file name of `ImageName` inside the output directory, so no scene
+/// can write outside it; its extension picks the format (.png, .exr, .hdr, .pfm; anything else
+/// becomes .png). (The loader has already warned about dropped parts and changed extensions.)
 fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
     let name = output_file_name(image_name).map_err(|why| anyhow::anyhow!("ImageName \"{image_name}\" {why}"))?;
     Ok(dir.join(name.file_name))
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    let a = read_png(&args.a)?;
-    let b = read_png(&args.b)?;
+    if let Some(out) = &args.diff {
+        for (input, which) in [(&args.a, "the image under test"), (&args.b, "the reference")] {
+            if same_file(out, input) {
+                eprintln!(
+                    "error: --diff {} is {which}; writing the heat map there would replace it: give --diff another file",
+                    out.display()
+                );
+                return Ok(ExitCode::from(2));
+            }
+        }
+    }
+    let a = image::read_image(&args.a)?;
+    let b = image::read_image(&args.b)?;
+    // Two float images are also compared in linear space; every pair is compared in 8 bits, a
+    // float image developed as `glint render` develops a PNG (clamp to [0, 255], truncate).
+    let linear = match (&a, &b) {
+        (AnyImage::Float(fa), AnyImage::Float(fb)) => Some(image::compare_float(fa, fb)?),
+        _ => None,
+    };
+    let develop = DevelopOptions::default();
+    let (a, b) = (a.into_rgb8(&develop), b.into_rgb8(&develop));
     let c = image::compare(&a, &b, 8)?;
     let _ = writeln!(std::io::stdout(), "{}", c.summary());
+    if let Some(linear) = linear {
+        let _ = writeln!(std::io::stdout(), "{}", linear.summary());
+    }
     if let Some(out) = &args.diff {
         write_png(out, &image::diff_image(&a, &b)?)?;
     }
@@ -666,6 +697,31 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether `a` and `b` name one existing file (through links, `..` or another spelling).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else { return false };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        (ma.dev(), ma.ino()) == (mb.dev(), mb.ino())
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (ma, mb);
+        matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+    }
+}
+
+/// A `--min-psnr` value: a finite number of dB (NaN would pass every comparison).
+fn finite_db(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err("not a finite number of dB (identical images score inf dB and pass any bar)".into())
+    }
 }
 
 fn bench_rays(args: &BenchRaysArgs) -> anyhow::Result<ExitCode> {
