@@ -47,3 +47,33 @@ fn the_bundled_example_renders_every_material() {
     colours.dedup();
     assert!(colours.len() > 1000, "{} colours", colours.len());
 }
+
+/// The debug integrators, chosen like `--integrator`: each shows what the first hit is made of.
+#[test]
+fn debug_integrators_show_normals_albedo_and_occlusion() {
+    use glint::integrator::Integrator;
+    use glint::render::{RenderOptions, render_with};
+    let desc =
+        load::load_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/two_spheres_small.json")).unwrap();
+    let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
+    let view = |integrator| {
+        let opts = RenderOptions { integrator: Some(integrator), spp: Some(16), ..Default::default() };
+        render_with(&scene, 0, &opts, &|_| {}).0.to_rgb8(Quantize::Truncate)
+    };
+    let normal = view(Integrator::Normal);
+    // Nothing hit: black (not the background colour).
+    assert_eq!(normal.get(0, 0), [0, 0, 0]);
+    // The red sphere's centre faces the camera (+z): (0.5, 0.5, 1) * 255.
+    let n = normal.get(32, 32);
+    assert!(n[0].abs_diff(127) <= 8 && n[1].abs_diff(127) <= 12 && n[2] >= 250, "{n:?}");
+    // The red sphere's diffuse reflectance is (1, 0, 0); the ground's (0, 1, 0).
+    let albedo = view(Integrator::Albedo);
+    assert_eq!((albedo.get(32, 32), albedo.get(32, 63), albedo.get(0, 0)), ([255, 0, 0], [0, 255, 0], [0, 0, 0]));
+    let ao = view(Integrator::AmbientOcclusion);
+    // Open sky above the top of the red sphere; below it, where it nearly touches the ground,
+    // both hide much of each other's sky.
+    // (16 directions per pixel: rows 26-27 measured 239 and 223 of 255, rows 36-38 79, 63, 127.)
+    let (top, bottom, ground) = (ao.get(32, 27)[0], ao.get(32, 37)[0], ao.get(32, 38)[0]);
+    assert!(top > 190, "top of the sphere: {top}");
+    assert!(bottom < 110 && ground < 170, "bottom {bottom}, ground {ground}");
+}

@@ -1,0 +1,303 @@
+//! The `glint` command line's arguments: every subcommand and flag, with the help text `--help`
+//! prints, and how flags become the library's options.
+
+use clap::{Args, Parser, Subcommand};
+use glint::camera::Aperture;
+use glint::integrator::{Integrator, Options};
+use glint::pipeline;
+use glint::render::{Quantize, RenderOptions};
+use glint::sampling::SamplerKind;
+use glint::sampling::filter::Filter;
+use std::path::PathBuf;
+
+pub const EXIT_HELP: &str = "Exit status: 0 success, 1 a scene could not be rendered (or compare found the images too different), 2 bad command line.";
+
+#[derive(Parser)]
+#[command(name = "glint", version, about = "A fast ray tracer for the CENG795 scene format (JSON)", after_help = EXIT_HELP)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Render scene files: one image per camera, named by the camera's ImageName: a PNG, or the
+    /// linear, unclamped film as OpenEXR, Radiance HDR or PFM when the name ends in .exr, .hdr, .pfm.
+    #[command(after_help = EXIT_HELP)]
+    Render(RenderArgs),
+    /// Compare two images (PNG, EXR, HDR, PFM): PSNR over 8-bit RGB and the share of pixels that differ
+    /// by more than 8 levels, a float image developed as render develops a PNG; for two float
+    /// images also the relative RMSE in linear space.
+    #[command(after_help = EXIT_HELP)]
+    Compare(CompareArgs),
+    /// Trace a ray dump (../shared/bench/README.md) through glint's BVH and print JSON lines:
+    /// the build time, then Mrays/s per ray set (best of the repetitions).
+    #[command(name = "bench-rays", after_help = EXIT_HELP)]
+    BenchRays(BenchRaysArgs),
+    /// Assemble frames (PNG files, or directories of them, in name order) into a video: MP4 with
+    /// ffmpeg, else an animated PNG or GIF.
+    #[command(after_help = EXIT_HELP)]
+    Video(VideoArgs),
+    /// Render scenes (or take already rendered images) and write one HTML page comparing each
+    /// image with the course reference: ours | reference | difference, PSNR, times, features.
+    #[command(after_help = EXIT_HELP)]
+    Report(ReportArgs),
+}
+
+/// A video name glint can write, checked before anything renders.
+pub fn video_path(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    glint::video::format_of(&p).map(|_| p).map_err(|e| e.to_string())
+}
+
+/// A records file name glint can write, checked before anything renders.
+pub fn report_path(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    glint::report::RecordFormat::from_path(&p)
+        .map(|_| p)
+        .ok_or_else(|| format!("{s}: the name must end in .json or .csv"))
+}
+
+#[derive(Args)]
+pub struct VideoArgs {
+    /// Frame images, or directories of them.
+    #[arg(required = true, value_name = "FRAMES")]
+    pub frames: Vec<PathBuf>,
+    /// The video to write: .mp4 (needs ffmpeg; otherwise an animated PNG is written next to it),
+    /// .png/.apng (animated PNG) or .gif.
+    #[arg(short, long, value_name = "OUT", value_parser = video_path)]
+    pub output: PathBuf,
+    /// Frames per second.
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    pub fps: u32,
+}
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// Scene files or directories of them.
+    #[arg(required = true, value_name = "SCENE")]
+    pub scenes: Vec<PathBuf>,
+    /// The page to write.
+    #[arg(short = 'o', long, value_name = "OUT.html", default_value = "report.html")]
+    pub output: PathBuf,
+    /// Where the rendered images go.
+    #[arg(long, value_name = "DIR", default_value = "report-images")]
+    pub images_out: PathBuf,
+    /// Take images from DIR (DIR/<ImageName>) instead of rendering, where they exist.
+    #[arg(long, value_name = "DIR")]
+    pub images: Option<PathBuf>,
+    /// The course corpus (with hwN/reference folders) to find references in; default: inferred
+    /// from the scene paths (.../hwN/inputs/...).
+    #[arg(long, value_name = "DIR")]
+    pub scenes_root: Option<PathBuf>,
+    #[command(flatten)]
+    pub flags: RenderFlags,
+}
+
+#[derive(Args)]
+pub struct BenchRaysArgs {
+    /// A dump directory: mesh.ply and one <set>.bin per ray set.
+    pub dump: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Repetitions of each ray set; the best time is reported.
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub reps: u32,
+    /// Also trace every set in packets of eight consecutive rays, as the renderer traces camera
+    /// and shadow rays (lines with "mode": "packet8", after each set's "single" line)
+    #[arg(long)]
+    pub packets: bool,
+}
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// Scene files (.json), directories (every .json file in it, in name order) or quoted globs
+    /// ('dir/frame_*.json', in name order).
+    #[arg(required = true, value_name = "SCENE")]
+    pub scenes: Vec<PathBuf>,
+    /// Directory the images are written to (created if missing). Only the file name of a camera's
+    /// ImageName is used, so no scene writes outside it.
+    #[arg(short, long, value_name = "DIR", default_value = ".")]
+    pub output_dir: PathBuf,
+    /// Worker threads, 1 to 1024 (default: one per core).
+    #[arg(short = 'j', long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Also print scene statistics (objects, triangles, rays by kind).
+    #[arg(long)]
+    pub stats: bool,
+    /// No progress bars and no per-image lines; errors and warnings are still shown.
+    #[arg(short, long)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub flags: RenderFlags,
+    /// Also assemble the rendered images, in name order, into a video: MP4 when the name ends in
+    /// .mp4 and ffmpeg is installed, else an animated PNG (.png/.apng) or a GIF (.gif).
+    #[arg(long, value_name = "OUT", value_parser = video_path)]
+    pub video: Option<PathBuf>,
+    /// Frames per second of --video.
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    pub fps: u32,
+    /// Write one record per image (scene, camera, resolution, spp, parse/build/render seconds,
+    /// rays, Mrays/s, peak memory; or the error) to FILE: JSON if it ends in .json, CSV if .csv.
+    #[arg(long, value_name = "FILE", value_parser = report_path)]
+    pub report: Option<PathBuf>,
+}
+
+/// The flags that decide what a scene's images look like, shared by `render` and `report`.
+#[derive(Args)]
+pub struct RenderFlags {
+    /// Treat every warning (unknown keys, ignored features, suspicious values, NaN samples) as an
+    /// error: the scene fails (exit status 1) and writes no image.
+    #[arg(long)]
+    pub strict: bool,
+    /// Back-face culling for camera rays (never for shadow rays or inside dielectrics): faster on
+    /// closed meshes; changes the image where open geometry is seen from behind.
+    #[arg(long)]
+    pub cull_backfaces: bool,
+    /// How linear values become 8-bit levels after clamping to [0, 255]: `truncate` (drop the
+    /// fraction; matches the course's reference images) or `round` (to nearest, as the assignment
+    /// texts say).
+    #[arg(long, value_enum, default_value_t = QuantizeArg::Truncate)]
+    pub quantize: QuantizeArg,
+    /// Samples per pixel, instead of each camera's NumSamples. One sample goes through the
+    /// pixel centre; more are placed by the sampler.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub spp: Option<u32>,
+    /// Sampling pattern for pixel, lens, time, light and glossy samples. The default, sobol
+    /// (Owen-scrambled, shuffled Sobol), has the lowest error at equal sample counts of the six.
+    #[arg(long, value_enum, default_value_t = SamplerArg::Sobol)]
+    pub sampler: SamplerArg,
+    /// Seed of every random choice; the same scene, seed and flags give the same bytes whatever
+    /// the thread count.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub seed: u32,
+    /// Pixel reconstruction filter: box (radius 0.5: a sample counts only in its own pixel),
+    /// gaussian (sigma 0.5, radius 1.5), tent (radius 1) or mitchell (B = C = 1/3, radius 2).
+    #[arg(long, value_enum, default_value_t = FilterArg::Box)]
+    pub filter: FilterArg,
+    /// What each pixel shows: whitted (the course's recursive ray tracing; the default), or a
+    /// debug view of the first surface each camera ray meets: normal (shading normal as RGB),
+    /// albedo (diffuse reflectance) or ao (ambient occlusion within a tenth of the scene's size).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub integrator: Option<IntegratorArg>,
+    /// Shape of the lens of cameras with an ApertureSize: square (edge ApertureSize, as the
+    /// course describes) or disk (diameter ApertureSize).
+    #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
+    pub aperture: ApertureArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum SamplerArg {
+    Uniform,
+    Random,
+    Jittered,
+    #[value(name = "n-rooks")]
+    NRooks,
+    #[value(name = "multi-jittered")]
+    MultiJittered,
+    Sobol,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum FilterArg {
+    Box,
+    Gaussian,
+    Tent,
+    Mitchell,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum IntegratorArg {
+    Whitted,
+    Normal,
+    Albedo,
+    Ao,
+}
+
+impl IntegratorArg {
+    pub fn integrator(self) -> Integrator {
+        match self {
+            IntegratorArg::Whitted => Integrator::Whitted,
+            IntegratorArg::Normal => Integrator::Normal,
+            IntegratorArg::Albedo => Integrator::Albedo,
+            IntegratorArg::Ao => Integrator::AmbientOcclusion,
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ApertureArg {
+    Square,
+    Disk,
+}
+
+impl RenderFlags {
+    pub fn pipeline_options(&self) -> pipeline::Options {
+        let quantize = match self.quantize {
+            QuantizeArg::Truncate => Quantize::Truncate,
+            QuantizeArg::Round => Quantize::Round,
+        };
+        let aperture = match self.aperture {
+            ApertureArg::Square => None,
+            ApertureArg::Disk => Some(Aperture::Disk),
+        };
+        pipeline::Options { render: self.render_options(), aperture, quantize, strict: self.strict }
+    }
+
+    pub fn render_options(&self) -> RenderOptions {
+        let sampler = match self.sampler {
+            SamplerArg::Uniform => SamplerKind::Uniform,
+            SamplerArg::Random => SamplerKind::Random,
+            SamplerArg::Jittered => SamplerKind::Jittered,
+            SamplerArg::NRooks => SamplerKind::NRooks,
+            SamplerArg::MultiJittered => SamplerKind::MultiJittered,
+            SamplerArg::Sobol => SamplerKind::Sobol,
+        };
+        let name = match self.filter {
+            FilterArg::Box => "box",
+            FilterArg::Gaussian => "gaussian",
+            FilterArg::Tent => "tent",
+            FilterArg::Mitchell => "mitchell",
+        };
+        RenderOptions {
+            trace: Options { cull_backfaces: self.cull_backfaces },
+            integrator: self.integrator.map(IntegratorArg::integrator),
+            sampler,
+            spp: self.spp,
+            seed: self.seed,
+            filter: Filter::by_name(name).unwrap_or_default(),
+        }
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum QuantizeArg {
+    Truncate,
+    Round,
+}
+
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The image under test.
+    pub a: PathBuf,
+    /// The reference image.
+    pub b: PathBuf,
+    /// Write a difference heat map here, a PNG of the 8-bit images (black: equal; blue: 8 levels;
+    /// green, yellow, red: 64 or more). It may not be one of the inputs.
+    #[arg(long, value_name = "OUT.png")]
+    pub diff: Option<PathBuf>,
+    /// Exit with status 1 when the PSNR is below this many dB (a finite number).
+    #[arg(long, value_name = "DB", value_parser = finite_db)]
+    pub min_psnr: Option<f64>,
+}
+
+/// A `--min-psnr` value: a finite number of dB (NaN would pass every comparison).
+pub fn finite_db(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err("not a finite number of dB (identical images score inf dB and pass any bar)".into())
+    }
+}
