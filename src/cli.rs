@@ -3,6 +3,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
+use glint::develop::DevelopOptions;
 use glint::integrator::{Integrator, Options};
 use glint::pipeline;
 use glint::render::{Quantize, RenderOptions};
@@ -242,7 +243,8 @@ impl RenderFlags {
             ApertureArg::Square => None,
             ApertureArg::Disk => Some(Aperture::Disk),
         };
-        pipeline::Options { render: self.render_options(), aperture, quantize, strict: self.strict }
+        let develop = DevelopOptions { quantize, ..Default::default() };
+        pipeline::Options { render: self.render_options(), aperture, develop, strict: self.strict }
     }
 
     pub fn render_options(&self) -> RenderOptions {

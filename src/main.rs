@@ -287,8 +287,7 @@ fn render_scene(
             rays: stats.total(),
         };
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
-        let develop = DevelopOptions { quantize: popts.quantize, ..Default::default() };
-        images.push(Finished { path: out, film: r.film, develop, summary, record });
+        images.push(Finished { path: out, film: r.film, develop: popts.develop, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }

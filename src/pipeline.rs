@@ -11,9 +11,11 @@
 //! reported as a failure of that scene, so that a batch goes on.
 
 use crate::camera::Aperture;
+use crate::develop::{DevelopOptions, develop};
 use crate::error::{Diagnostic, Error};
+use crate::image::RgbImage;
 use crate::integrator::RayStats;
-use crate::render::{Film, Quantize, RenderOptions, render_with};
+use crate::render::{Film, RenderOptions, render_with};
 use crate::scene::desc::SceneDesc;
 use crate::scene::load::{self, film_bytes, format_bytes};
 use crate::scene::tree::{Node, SourceLoc};
@@ -29,7 +31,8 @@ pub struct Options {
     pub render: RenderOptions,
     /// The lens shape of every thin-lens camera instead of the course's square.
     pub aperture: Option<Aperture>,
-    pub quantize: Quantize,
+    /// How films become 8-bit images (tone map, quantization).
+    pub develop: DevelopOptions,
     /// Warnings are errors: the stage that finds one fails and no image is made.
     pub strict: bool,
 }
@@ -234,6 +237,11 @@ pub fn render_camera(
         return Err(strict_failure(&p.file, warnings));
     }
     Ok(Rendered { camera, film, stats, render_s, warnings })
+}
+
+/// A rendered film as an 8-bit image (what a PNG holds).
+pub fn develop_image(r: &Rendered, opts: &Options) -> RgbImage {
+    develop(&r.film, &opts.develop)
 }
 
 /// Memory a render may use: the least of the machine's memory, this process's address-space

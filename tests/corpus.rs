@@ -81,7 +81,7 @@ fn course_scenes_match_their_references() {
             let mut by_name = HashMap::new();
             for (i, cam) in p.scene.cameras.iter().enumerate() {
                 let r = pipeline::render_camera(&p, i, &opts, &|_| {}).unwrap_or_else(|f| panic!("{}", f.summary()));
-                by_name.insert(cam.image_name.clone(), r.film.to_rgb8(opts.quantize));
+                by_name.insert(cam.image_name.clone(), pipeline::develop_image(&r, &opts));
             }
             images.insert(row.scene.clone(), by_name);
         }

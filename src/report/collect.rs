@@ -178,6 +178,6 @@ fn render_one(
     let p = built.get()?;
     let r = pipeline::render_camera(p, index, &opts.pipeline, &|_| {}).map_err(|f| f.summary())?;
     std::fs::create_dir_all(&opts.out_dir).map_err(|e| format!("{}: {e}", opts.out_dir.display()))?;
-    write_png(out, &r.film.to_rgb8(opts.pipeline.quantize)).map_err(|e| error_chain(&e))?;
+    write_png(out, &pipeline::develop_image(&r, &opts.pipeline)).map_err(|e| error_chain(&e))?;
     Ok((out.to_path_buf(), Timings { parse_s: 0.0, build_s: p.build_s, render_s: r.render_s }))
 }
