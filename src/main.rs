@@ -68,15 +68,12 @@ fn scene_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
                 bail!("{}: the directory holds no .json scene files", p.display());
             }
             out.extend(files);
-        } else if !p.exists() && p.file_name().is_some_and(|n| n.to_string_lossy().contains(['*', '?'])) {
-            // A quoted glob such as 'frames/windmill_*.json': expanded here, in name order.
-            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            let pattern = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-                .with_context(|| format!("{}: cannot list the directory", dir.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.file_name().is_some_and(|n| glob_match(&pattern, &n.to_string_lossy())))
-                .collect();
+        } else if !p.exists() && p.to_string_lossy().contains(['*', '?', '[']) {
+            // A quoted glob such as 'frames/windmill_*.json' or 'windmill_00[0-4].json':
+            // expanded here, in name order.
+            let pattern = p.to_string_lossy();
+            let paths = glob::glob(&pattern).with_context(|| format!("{pattern}: not a valid file pattern"))?;
+            let mut files: Vec<PathBuf> = paths.filter_map(Result::ok).filter(|f| f.is_file()).collect();
             files.sort();
             if files.is_empty() {
                 bail!("{}: no file matches", p.display());
@@ -87,30 +84,6 @@ fn scene_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
         }
     }
     Ok(out)
-}
-
-/// `*` (any run of characters) and `?` (one character) against a file name.
-fn glob_match(pattern: &str, name: &str) -> bool {
-    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
-    // Classic two-pointer match with backtracking to the last `*`.
-    let (mut i, mut j, mut star, mut mark) = (0, 0, None, 0);
-    while j < n.len() {
-        if i < p.len() && (p[i] == '?' || p[i] == n[j]) {
-            i += 1;
-            j += 1;
-        } else if i < p.len() && p[i] == '*' {
-            star = Some(i);
-            mark = j;
-            i += 1;
-        } else if let Some(s) = star {
-            i = s + 1;
-            mark += 1;
-            j = mark;
-        } else {
-            return false;
-        }
-    }
-    p[i..].iter().all(|&c| c == '*')
 }
 
 fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
@@ -404,19 +377,4 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     println!("{}", summary.table);
     println!("report: {}", args.output.display());
     Ok(ExitCode::from(u8::from(summary.failed > 0)))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::glob_match;
-
-    #[test]
-    fn globs_match_names() {
-        assert!(glob_match("windmill_*.json", "windmill_000.json"));
-        assert!(glob_match("*", "a"));
-        assert!(glob_match("a?c*", "abcdef"));
-        assert!(!glob_match("windmill_*.json", "windmill_000.png"));
-        assert!(!glob_match("a?c", "ac"));
-        assert!(glob_match("*.json", ".json"));
-    }
 }

@@ -211,3 +211,27 @@ fn compare_refuses_a_diff_over_an_input_and_a_non_finite_min_psnr() {
     let r = glint().arg("compare").arg(&png).arg(&png).arg("--min-psnr=-3.5").output().unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
+
+#[test]
+fn quoted_globs_pick_frames_by_wildcard_and_range() {
+    // Five frames, each writing its own image; a range picks two, a wildcard all, in name order.
+    let dir = temp_dir("glob");
+    let scene = std::fs::read_to_string(repo("tests/scenes/two_spheres_small.json")).unwrap();
+    for i in 0..5 {
+        std::fs::write(dir.join(format!("frame_00{i}.json")), scene.replace("small.png", &format!("f{i}.png")))
+            .unwrap();
+    }
+    let render = |pattern: &str, out: &Path| {
+        let r = glint().args(["render", "--quiet"]).arg(dir.join(pattern)).arg("-o").arg(out).output().unwrap();
+        assert!(r.status.success(), "{pattern}: {}", String::from_utf8_lossy(&r.stderr));
+        let mut names: Vec<String> =
+            std::fs::read_dir(out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        names
+    };
+    assert_eq!(render("frame_00[1-2].json", &dir.join("range")), ["f1.png", "f2.png"]);
+    assert_eq!(render("frame_*.json", &dir.join("all")).len(), 5);
+    let r = glint().args(["render", "--quiet"]).arg(dir.join("nothing_*.json")).output().unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("no file matches"));
+}
