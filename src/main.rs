@@ -31,7 +31,7 @@ const EXIT_HELP: &str = "Exit status: 0 success, 1 a scene could not be rendered
 const MAX_SHOWN: usize = 50;
 
 #[derive(Parser)]
-#[command(name = "glint", version, about = "A fast ray tracer for the CENG795 scene format (JSON)", after_help = EXIT_HELP)]
+#[command(name = "glint", version, about = "A fast ray tracer for the CENG795 scene format (JSON or XML)", after_help = EXIT_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -131,8 +131,8 @@ struct BenchRaysArgs {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// Scene files (.json), directories (every .json file in it, in name order) or quoted globs
-    /// ('dir/frame_*.json', in name order).
+    /// Scene files (.json or .xml), directories (every .json and .xml file in it, in name order)
+    /// or quoted globs ('dir/frame_*.json', in name order).
     #[arg(required = true, value_name = "SCENE")]
     scenes: Vec<PathBuf>,
     /// Directory the images are written to (created if missing). Only the file name of a camera's
@@ -302,11 +302,11 @@ fn scene_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
             let mut files: Vec<PathBuf> = std::fs::read_dir(p)
                 .with_context(|| format!("{}: cannot list the directory", p.display()))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")))
+                .filter(|f| f.is_file() && glint::scene::source::Format::from_extension(f).is_some())
                 .collect();
             files.sort();
             if files.is_empty() {
-                bail!("{}: the directory holds no .json scene files", p.display());
+                bail!("{}: the directory holds no .json or .xml scene files", p.display());
             }
             out.extend(files);
         } else if !p.exists() && p.file_name().is_some_and(|n| n.to_string_lossy().contains(['*', '?'])) {

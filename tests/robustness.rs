@@ -594,7 +594,7 @@ fn files_that_cannot_be_read() {
     fails(&r, &dir, &["nope.json: No such file or directory"]);
     assert!(!r.stderr.contains("nope.json: nope.json"), "the file is named once:\n{}", r.stderr);
     let r = glint(&["render", "-q"], &[&dir, Path::new("-o"), &dir.join("out")]);
-    fails(&r, &dir, &["the directory holds no .json scene files"]);
+    fails(&r, &dir, &["the directory holds no .json or .xml scene files"]);
     // A device would never end: refused without reading it.
     #[cfg(unix)]
     {

@@ -43,7 +43,10 @@ mod values;
 pub use cameras::{FILM_BYTES_PER_PIXEL, MAX_FILM_BYTES, MAX_RESOLUTION, MAX_SAMPLES, film_bytes, format_bytes};
 
 use super::desc::*;
+use super::dialect;
+#[cfg(test)]
 use super::json;
+use super::source::{self, Format};
 use super::tree::{Node, SourceLoc, Value};
 use crate::error::{Diagnostic, Error, Result};
 use crate::geometry::plane::Plane;
@@ -65,13 +68,13 @@ const SLOW_DIELECTRIC_DEPTH: u32 = 10;
 /// Largest scene file read (the course's biggest is a few MB; meshes belong in PLY files).
 pub const MAX_SCENE_BYTES: u64 = 1 << 30;
 
-/// Reads and loads a scene file (JSON). Only regular files are read, up to [`MAX_SCENE_BYTES`].
+/// Reads and loads a scene file (JSON or XML). Only regular files are read, up to [`MAX_SCENE_BYTES`].
 pub fn load_file(path: &Path) -> Result<SceneDesc> {
     let io = |cause| Error::Io { path: path.to_path_buf(), cause };
     let meta = std::fs::metadata(path).map_err(io)?;
     if !meta.is_file() {
         let what = if meta.is_dir() { "a directory" } else { "not a regular file" };
-        return Err(Diagnostic::new(path, None, "", format!("is {what}; a scene is a JSON file")).into());
+        return Err(Diagnostic::new(path, None, "", format!("is {what}; a scene is a JSON or XML file")).into());
     }
     if meta.len() > MAX_SCENE_BYTES {
         return Err(Diagnostic::new(
@@ -91,28 +94,17 @@ pub fn load_file(path: &Path) -> Result<SceneDesc> {
     load_bytes(&bytes, path)
 }
 
-/// Loads a scene from the bytes of a file; `file` names it in messages and anchors relative paths.
+/// Loads a scene from the bytes of a file; `file` names it in messages, anchors relative paths and,
+/// by its extension, picks the reader (see [`source`]). XML scenes are rewritten into the JSON
+/// spelling first ([`dialect`]), with a warning for each rewrite.
 pub fn load_bytes(bytes: &[u8], file: &Path) -> Result<SceneDesc> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let at = e.valid_up_to();
-        let loc = loc_of_offset(bytes, at);
-        let byte = bytes.get(at).copied().unwrap_or(0);
-        Diagnostic::new(
-            file,
-            Some(loc),
-            "",
-            format!("the file is not UTF-8 text (byte 0x{byte:02x} is not valid here)"),
-        )
-        .with_help(sniff(bytes).unwrap_or("a scene file is JSON text: {\"Scene\": {...}}"))
-    })?;
-    let root = json::parse(text).map_err(|e| {
-        let d = Diagnostic::new(file, Some(e.loc), "", format!("malformed JSON: {}", e.message));
-        match sniff(bytes) {
-            Some(help) => d.with_help(help),
-            None => d,
-        }
-    })?;
-    load_tree(&root, file)
+    let (mut root, format) = source::parse(bytes, file)?;
+    let notes = if format == Format::Xml { dialect::normalize_xml(&mut root, file) } else { Vec::new() };
+    let mut desc = load_tree(&root, file)?;
+    if !notes.is_empty() {
+        desc.warnings.splice(0..0, notes);
+    }
+    Ok(desc)
 }
 
 /// Where in a scene file a scene path (`Objects.Mesh[2].Faces._plyFile`, as in diagnostics) is,
@@ -120,44 +112,15 @@ pub fn load_bytes(bytes: &[u8], file: &Path) -> Result<SceneDesc> {
 /// the scene for problems found after loading (a PLY file that cannot be read).
 pub fn locate(file: &Path, path: &str) -> Option<SourceLoc> {
     let bytes = std::fs::read(file).ok()?;
-    let root = json::parse(std::str::from_utf8(&bytes).ok()?).ok()?;
+    let (root, _) = source::parse(&bytes, file).ok()?;
     let scene = root.get("Scene")?;
     let path = path.strip_prefix("Scene").map_or(path, |p| p.strip_prefix('.').unwrap_or(p));
     scene.at_path(path).map(|n| n.loc)
 }
 
-/// 1-based line and column (in characters) of a byte offset.
-fn loc_of_offset(bytes: &[u8], at: usize) -> SourceLoc {
-    let before = bytes.get(..at).unwrap_or(bytes);
-    let line_start = before.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let col = String::from_utf8_lossy(&before[line_start..]).chars().count() + 1;
-    SourceLoc { line: line as u32, col: col as u32 }
-}
-
-/// What a file that is not a JSON scene looks like, when that is recognisable.
-fn sniff(bytes: &[u8]) -> Option<&'static str> {
-    let start = bytes.trim_ascii_start();
-    if bytes.starts_with(b"\xff\xfe") || bytes.starts_with(b"\xfe\xff") {
-        Some("this file is UTF-16 text; save it as UTF-8")
-    } else if bytes.starts_with(b"\x1f\x8b") || bytes.starts_with(b"PK\x03\x04") {
-        Some("this is a compressed archive (gzip or zip); unpack it first")
-    } else if start.starts_with(b"ply") {
-        Some("this is a PLY mesh, not a scene; a scene names it in Objects.Mesh.Faces._plyFile")
-    } else if start.starts_with(b"\x89PNG") {
-        Some("this is a PNG image, not a scene file")
-    } else if start.starts_with(b"<") {
-        Some("this looks like an XML scene; glint reads JSON scene files only (so far)")
-    } else if bytes.contains(&0) {
-        Some("this looks like a binary file; a scene file is JSON text: {\"Scene\": {...}}")
-    } else {
-        None
-    }
-}
-
 /// Interprets a parsed tree; `file` names the source in messages and anchors relative paths.
 pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
-    let mut cx = Ctx { file: file.to_path_buf(), errors: Vec::new(), warnings: Vec::new() };
+    let mut cx = Ctx { file: file.to_path_buf(), errors: Vec::new(), warnings: Vec::new(), index_base: 1 };
     let scene = match root.get("Scene") {
         Some(s) if matches!(s.value, Value::Map(_)) => s,
         Some(s) => {
@@ -193,11 +156,24 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
             "VertexData",
             "TexCoordData",
             "Objects",
+            "Textures",
+            "BRDFs",
+            "ZeroBasedIndexing",
         ],
     );
     if scene.get("TexCoordData").is_some_and(|t| t.value != Value::Null) {
         cx.unsupported(scene, "Scene", "TexCoordData", "texture coordinates (TexCoordData)");
     }
+    cx.unsupported(scene, "Scene", "Textures", "textures (images and texture maps)");
+    cx.unsupported(scene, "Scene", "BRDFs", "BRDFs (Phong, Blinn-Phong and Torrance-Sparrow variants)");
+    cx.index_base = match cx.flag(scene, "Scene", "ZeroBasedIndexing") {
+        Ok(true) => 0,
+        Ok(false) => 1,
+        Err(d) => {
+            cx.errors.push(d);
+            1
+        }
+    };
     let settings = cx.settings(scene);
     let transforms = cx.transformations(scene);
     let vertices = cx.vertices(scene);
@@ -229,6 +205,8 @@ struct Ctx {
     file: PathBuf,
     errors: Vec<Diagnostic>,
     warnings: Vec<Diagnostic>,
+    /// What the first vertex is numbered: 1, or 0 with `ZeroBasedIndexing`.
+    index_base: u32,
 }
 
 type R<T> = std::result::Result<T, Diagnostic>;

@@ -1,12 +1,15 @@
-//! Scenes: reading files into a tree, loading the tree into a description, and building the
+//! Scenes: reading files (JSON or XML) into a tree, loading the tree into a description, and building the
 //! renderable [`Scene`].
 
 pub mod build;
 pub mod desc;
+pub mod dialect;
 pub mod json;
 pub mod load;
 pub mod packet;
 pub mod ply;
+pub mod source;
 pub mod tree;
+pub mod xml;
 
 pub use build::{GeometryCache, Hit, Interaction, Scene, build};

@@ -1,8 +1,9 @@
 //! The generic scene tree: what a scene file says, before any of it is interpreted.
 //!
-//! Both readers (JSON now, XML later) produce this tree, and `load` interprets it once. A node is
-//! text, a map of named children (in file order), a list of repeated children, or null, and every
-//! node remembers where in the file it began, so that errors can point at the line and column.
+//! Both readers (`json` and `xml`) produce this tree, `load` interprets it once, and `convert`
+//! writes it back out in either format. A node is text, a map of named children (in file order),
+//! a list of repeated children, or null, and every node remembers where in the file it began, so
+//! that errors can point at the line and column.
 
 use std::fmt;
 
@@ -48,6 +49,23 @@ impl Node {
         match &self.value {
             Value::Map(entries) => entries.iter().find(|(k, _)| k == key).map(|(_, n)| n),
             _ => None,
+        }
+    }
+
+    /// The child named `key`, for a map node, to change it.
+    pub fn get_mut(&mut self, key: &str) -> Option<&mut Node> {
+        match &mut self.value {
+            Value::Map(entries) => entries.iter_mut().find(|(k, _)| k == key).map(|(_, n)| n),
+            _ => None,
+        }
+    }
+
+    /// [`Node::items`], to change them.
+    pub fn items_mut(&mut self) -> Vec<&mut Node> {
+        match self.value {
+            Value::List(ref mut items) => items.iter_mut().collect(),
+            Value::Null => Vec::new(),
+            _ => vec![self],
         }
     }
 

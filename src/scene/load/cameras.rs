@@ -8,6 +8,9 @@
 //!  {"_id": "2", "_type": "lookAt", "Position": "...", "GazePoint": "x y z", "FovY": "45", "Up": "...",
 //!   "NearDistance": "1", "ImageResolution": "...", "ImageName": "b.png"}]}
 //! ```
+//! A `lookAt` camera may give `Gaze` (a direction) instead of `GazePoint`, and `NearPlane` may
+//! carry a fifth number (both seen in course XML files; warned). `Tonemap`, `Renderer`,
+//! `RendererParams`, `SplittingFactor` and `MinRecursionDepth` are named as not supported yet.
 //! Refused: no camera; a resolution that is not two whole numbers from 1 to [`MAX_RESOLUTION`],
 //! or whose buffers would need more than [`MAX_FILM_BYTES`]; a zero gaze, an up vector that is zero
 //! or parallel to the gaze; a near plane of zero width or height; a non-positive near distance; a
@@ -123,6 +126,10 @@ impl Ctx {
                 "ApertureSize",
                 "FocusDistance",
                 "Tonemap",
+                "Renderer",
+                "RendererParams",
+                "SplittingFactor",
+                "MinRecursionDepth",
             ],
         );
         let size = self.resolution(node, path)?;
@@ -163,7 +170,19 @@ impl Ctx {
             None => false,
         };
         let (gaze, near_plane) = if look_at {
-            let target = self.vec3(node, path, "GazePoint")?;
+            let gaze = match (node.get("GazePoint"), node.get("Gaze")) {
+                (None, Some(g)) => {
+                    // Some 2022 files (hw6 directLighting) write the direction as Gaze.
+                    let d = self.diag(
+                        Some(g),
+                        &format!("{path}.Gaze"),
+                        "a lookAt camera with Gaze and no GazePoint: Gaze is used as the direction",
+                    );
+                    self.warn(d.with_help("a lookAt camera looks at its GazePoint"));
+                    self.vec3_of(g, &format!("{path}.Gaze"))?
+                }
+                _ => self.vec3(node, path, "GazePoint")? - position,
+            };
             let fovy = self.f64_of(self.require(node, path, "FovY")?, &format!("{path}.FovY"))? as f32;
             if !(fovy > 0.0 && fovy < 180.0) {
                 return Err(self.diag(
@@ -172,11 +191,27 @@ impl Ctx {
                     format!("field of view must be between 0 and 180 degrees, found {fovy}"),
                 ));
             }
-            (target - position, Camera::look_at_near_plane(fovy, near_distance, size))
+            (gaze, Camera::look_at_near_plane(fovy, near_distance, size))
         } else {
             let np = self.require(node, path, "NearPlane")?;
             let npath = format!("{path}.NearPlane");
-            let v = self.numbers(np, &npath, Some(4))?;
+            let mut v = self.numbers(np, &npath, None)?;
+            if v.len() == 5 {
+                // Some years' files carry a fifth number; the first four are the plane.
+                let d = self.diag(
+                    Some(np),
+                    &npath,
+                    format!("NearPlane has a fifth number ({}); it is ignored and the first four are used", v[4]),
+                );
+                self.warn(d.with_help("NearPlane is \"left right bottom top\""));
+                v.truncate(4);
+            }
+            if v.len() != 4 {
+                return Err(self
+                    .numbers(np, &npath, Some(4))
+                    .err()
+                    .unwrap_or_else(|| self.diag(Some(np), &npath, "expected 4 numbers")));
+            }
             let [l, r, b, t] = [v[0] as f32, v[1] as f32, v[2] as f32, v[3] as f32];
             if l == r || b == t {
                 let which = if l == r { "width (left = right)" } else { "height (bottom = top)" };
@@ -290,6 +325,18 @@ impl Ctx {
             cam.focus_distance = f;
         }
         self.unsupported(node, path, "Tonemap", "tone mapping");
+        if let Some(r) = node.get("Renderer") {
+            let name = self.text(r, &format!("{path}.Renderer")).map(str::trim).unwrap_or("").to_string();
+            let what = if name.eq_ignore_ascii_case("pathtracing") {
+                "path tracing (Renderer PathTracing, the camera is ray traced)".to_string()
+            } else {
+                format!("the renderer \"{}\" (the camera is ray traced)", abbreviate(&name))
+            };
+            self.unsupported(node, path, "Renderer", &what);
+        }
+        self.unsupported(node, path, "RendererParams", "path tracing parameters (RendererParams)");
+        self.unsupported(node, path, "SplittingFactor", "path tracing parameters (SplittingFactor)");
+        self.unsupported(node, path, "MinRecursionDepth", "path tracing parameters (MinRecursionDepth)");
         Ok(cam)
     }
 

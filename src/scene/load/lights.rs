@@ -6,7 +6,7 @@
 //!            "PointLight": [{"_id": "1", "Position": "x y z", "Intensity": "r g b", "Transformations": "t1"}],
 //!            "AreaLight": {"_id": "1", "Position": "x y z", "Normal": "x y z", "Size": "edge", "Radiance": "r g b"}}
 //! ```
-//! A negative intensity or radiance is rendered as written (it darkens), with a warning; an area
+//! An area light's `Radiance` may be spelled `Intensity` (older XML scenes). A negative intensity or radiance is rendered as written (it darkens), with a warning; an area
 //! light with a zero normal or a size that is not positive is an error.
 
 use super::values::elements;
@@ -53,11 +53,25 @@ impl Ctx {
             lights.push(Light::Point { position, intensity });
         }
         for (node, path) in elements(ls, "Lights", "AreaLight") {
-            self.check_keys(node, &path, &["_id", "Position", "Normal", "Size", "Radiance"]);
+            self.check_keys(node, &path, &["_id", "Position", "Normal", "Size", "Radiance", "Intensity"]);
+            // Some years' files give an area light's Radiance as Intensity.
+            let radiance_key = match (node.get("Radiance"), node.get("Intensity")) {
+                (None, Some(_)) => "Intensity",
+                (Some(_), Some(i)) => {
+                    let d = self.diag(
+                        Some(i),
+                        &format!("{path}.Intensity"),
+                        "an area light with both Radiance and Intensity: Intensity is ignored",
+                    );
+                    self.warn(d);
+                    "Radiance"
+                }
+                _ => "Radiance",
+            };
             let light = (|| {
                 let position = self.vec3(node, &path, "Position")?;
                 let normal = self.vec3(node, &path, "Normal")?;
-                let radiance = self.vec3(node, &path, "Radiance")?;
+                let radiance = self.vec3(node, &path, radiance_key)?;
                 let sn = self.require(node, &path, "Size")?;
                 let size = self.f64_of(sn, &format!("{path}.Size"))? as f32;
                 if size <= 0.0 {
@@ -73,7 +87,7 @@ impl Ctx {
             })();
             let Some(l) = self.keep(light) else { continue };
             if l.radiance.min_element() < 0.0 {
-                let d = self.diag(node.get("Radiance"), &format!("{path}.Radiance"), "negative radiance");
+                let d = self.diag(node.get(radiance_key), &format!("{path}.{radiance_key}"), "negative radiance");
                 self.warn(darkens(d));
             }
             lights.push(Light::Area(l));

@@ -8,7 +8,9 @@
 //!   "AbsorptionCoefficient": "r g b", "Roughness": "0"}]}
 //! ```
 //! An unknown `_type` is rendered as a plain material, with a warning; a repeated id keeps the
-//! first definition, with a warning.
+//! first definition, with a warning. `Transparency` (older XML scenes: `dialect` makes such
+//! materials dielectrics) is used only as that mark; `_BRDF` and `_degamma` are named as not
+//! supported yet.
 
 use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, R};
@@ -58,8 +60,13 @@ impl Ctx {
                 "AbsorptionIndex",
                 "AbsorptionCoefficient",
                 "Roughness",
+                "Transparency",
+                "_BRDF",
+                "_degamma",
             ],
         );
+        self.unsupported(node, path, "_BRDF", "a BRDF (_BRDF, the material is shaded with Blinn-Phong)");
+        self.unsupported(node, path, "_degamma", "degamma (_degamma, the colours are used as written)");
         let mut m = Material {
             ambient: self.opt_vec3(node, path, "AmbientReflectance", Vec3::ZERO)?,
             diffuse: self.opt_vec3(node, path, "DiffuseReflectance", Vec3::ZERO)?,
@@ -109,6 +116,20 @@ impl Ctx {
                 MaterialKind::Plain
             }
         };
+        if let Some(t) = node.get("Transparency") {
+            let tpath = format!("{path}.Transparency");
+            let v = self.vec3_of(t, &tpath)?;
+            let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
+            if !dielectric || v != Vec3::ONE {
+                let what = if dielectric {
+                    "a dielectric transmits what the Fresnel equations leave, whatever its Transparency"
+                } else {
+                    "only dielectrics let light through"
+                };
+                let d = self.diag(Some(t), &tpath, format!("Transparency is not used; {what}"));
+                self.warn(d.with_help("XML scenes of the years before types marked a dielectric by a Transparency"));
+            }
+        }
         Ok((id, m))
     }
 

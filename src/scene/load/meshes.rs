@@ -7,7 +7,8 @@
 //!             "MeshInstance": {"_id": "3", "_baseMeshId": "2", "_resetTransform": "false",
 //!                              "Material": "1", "Transformations": "t1"}}
 //! ```
-//! Face indices are 1-based into `VertexData` (plus `_vertexOffset`); PLY paths are relative to
+//! Face indices are 1-based into `VertexData` (0-based with `ZeroBasedIndexing`), plus
+//! `_vertexOffset`; `_textureOffset` is named as not supported yet; PLY paths are relative to
 //! the scene file's folder and must name a file that exists (its contents are read by `build`).
 //! An instance takes its base's geometry, its own `Material` or else its base's, and its own
 //! transformations times its base's (only its own with `_resetTransform`). Bases that do not
@@ -56,6 +57,8 @@ impl Ctx {
     fn mesh_geometry(&mut self, node: &Node, path: &str, vertices: &[Vec3]) -> R<GeometryDesc> {
         let faces = self.require(node, path, "Faces")?;
         let fpath = format!("{path}.Faces");
+        self.check_keys(faces, &fpath, &["_data", "_type", "_plyFile", "_vertexOffset", "_textureOffset"]);
+        self.unsupported(faces, &fpath, "_textureOffset", "texture coordinates (_textureOffset)");
         let shading = self.shading_of(node, path)?;
         if let Some(ply) = faces.get("_plyFile") {
             let ppath = format!("{fpath}._plyFile");
@@ -101,7 +104,8 @@ impl Ctx {
                 self.diag(Some(data), &dpath, format!("\"{}\" (item {}) is not a vertex index", abbreviate(tok), i + 1))
             })?;
             let v = v.saturating_add(offset);
-            if v < 1 || v as u64 > vertices.len() as u64 {
+            let base = i64::from(self.index_base);
+            if v < base || (v - base) as u64 >= vertices.len() as u64 {
                 let shown = if offset == 0 { String::new() } else { format!(" (with _vertexOffset {offset})") };
                 return Err(self
                     .diag(
@@ -109,9 +113,9 @@ impl Ctx {
                         &dpath,
                         format!("face {} uses vertex {v}{shown}, which does not exist", i / 3 + 1),
                     )
-                    .with_help(format!("VertexData has {} vertices, numbered from 1", vertices.len())));
+                    .with_help(format!("VertexData has {} vertices, numbered from {base}", vertices.len())));
             }
-            idx.push((v - 1) as u32);
+            idx.push((v - base) as u32);
         }
         if idx.len() % 3 != 0 {
             return Err(self.diag(
@@ -125,7 +129,8 @@ impl Ctx {
             let [a, b, d] = [c[0], c[1], c[2]].map(|i| vertices.get(i as usize).copied().unwrap_or(Vec3::ZERO));
             if zero_area(a, b, d) {
                 skipped += 1;
-                first.get_or_insert((f + 1, [c[0] + 1, c[1] + 1, c[2] + 1]));
+                let b = self.index_base;
+                first.get_or_insert((f + 1, [c[0] + b, c[1] + b, c[2] + b]));
             } else {
                 kept.extend_from_slice(c);
             }

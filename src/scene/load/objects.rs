@@ -7,7 +7,8 @@
 //!             "Plane": {"_id": "1", "Material": "1", "Point": "4", "Normal": "0 1 0"},
 //!             "Triangle": {"_id": "1", "Material": "1", "Indices": "1 2 3"}}
 //! ```
-//! Vertex references (`Center`, `Point`, `Indices`) are 1-based. A zero radius or plane normal is
+//! Vertex references (`Center`, `Point`, `Indices`) are 1-based (0-based with
+//! `"ZeroBasedIndexing": "true"` at scene level). A zero radius or plane normal is
 //! an error; a negative radius is warned about and its absolute value used.
 
 use super::values::{NUMBER_LIMIT, abbreviate, elements};
@@ -70,14 +71,16 @@ impl Ctx {
         let n = self.require(node, path, key)?;
         let p = format!("{path}.{key}");
         let text = self.text(n, &p)?.trim();
+        let base = self.index_base;
         let help = || {
             let coordinates = text.split_ascii_whitespace().count() == 3;
             let note =
                 if coordinates { format!("{key} is the number of a vertex, not coordinates; ") } else { String::new() };
-            format!("{note}VertexData has {} vertices, numbered from 1", vertices.len())
+            format!("{note}VertexData has {} vertices, numbered from {base}", vertices.len())
         };
+        let base = u64::from(base);
         match text.parse::<u64>() {
-            Ok(i) if i >= 1 && i <= vertices.len() as u64 => Ok(vertices[i as usize - 1]),
+            Ok(i) if i >= base && i - base < vertices.len() as u64 => Ok(vertices[(i - base) as usize]),
             Ok(i) => Err(self.diag(Some(n), &p, format!("vertex {i} does not exist")).with_help(help())),
             Err(_) => Err(self
                 .diag(Some(n), &p, format!("expected a vertex number, found \"{}\"", abbreviate(text)))
@@ -220,16 +223,17 @@ impl Ctx {
                 let v = self.numbers(n, &ipath, Some(3))?;
                 let mut corners = [Vec3::ZERO; 3];
                 for (k, &i) in v.iter().enumerate() {
-                    let help = || format!("VertexData has {} vertices, numbered from 1", vertices.len());
+                    let base = f64::from(self.index_base);
+                    let help = || format!("VertexData has {} vertices, numbered from {base}", vertices.len());
                     if i.fract() != 0.0 {
                         return Err(self
                             .diag(Some(n), &ipath, format!("vertex index {i} is not a whole number"))
                             .with_help(help()));
                     }
-                    if i < 1.0 || i > vertices.len() as f64 {
+                    if i < base || i - base >= vertices.len() as f64 {
                         return Err(self.diag(Some(n), &ipath, format!("vertex {i} does not exist")).with_help(help()));
                     }
-                    corners[k] = vertices[i as usize - 1];
+                    corners[k] = vertices[(i - base) as usize];
                 }
                 let m = self.transform_of(node, &path, transforms)?;
                 Ok((material, m, corners))
