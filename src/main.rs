@@ -53,6 +53,10 @@ enum Command {
     /// ffmpeg, else an animated PNG or GIF.
     #[command(after_help = EXIT_HELP)]
     Video(VideoArgs),
+    /// Convert a scene file between XML and JSON (the formats are chosen by the extensions), so
+    /// that the output renders as the input does.
+    #[command(after_help = EXIT_HELP)]
+    Convert(ConvertArgs),
     /// Render scenes (or take already rendered images) and write one HTML page comparing each
     /// image with the course reference: ours | reference | difference, PSNR, times, features.
     #[command(after_help = EXIT_HELP)]
@@ -85,6 +89,16 @@ struct VideoArgs {
     /// Frames per second.
     #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
     fps: u32,
+}
+
+#[derive(Args)]
+struct ConvertArgs {
+    /// The scene to read (.json or .xml).
+    #[arg(value_name = "IN")]
+    input: PathBuf,
+    /// The scene to write: .json or .xml.
+    #[arg(short, long, value_name = "OUT")]
+    output: PathBuf,
 }
 
 #[derive(Args)]
@@ -284,6 +298,7 @@ fn main() -> ExitCode {
         Command::BenchRays(args) => bench_rays(&args),
         Command::Video(args) => video(&args),
         Command::Report(args) => report(&args),
+        Command::Convert(args) => convert(&args),
     };
     match result {
         Ok(code) => code,
@@ -780,6 +795,24 @@ fn video(args: &VideoArgs) -> anyhow::Result<ExitCode> {
     let made = glint::video::assemble(&frames, &args.output, args.fps)?;
     println!("{}", made.summary());
     Ok(ExitCode::SUCCESS)
+}
+
+fn convert(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
+    match glint::scene::convert::convert_file(&args.input, &args.output) {
+        Ok(notes) => {
+            for n in &notes {
+                eprintln!("warning: {n}");
+            }
+            println!("wrote {}", args.output.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            for line in error_lines(&args.input, &e) {
+                eprintln!("error: {line}");
+            }
+            Ok(ExitCode::from(1))
+        }
+    }
 }
 
 fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {

@@ -70,6 +70,12 @@ pub const MAX_SCENE_BYTES: u64 = 1 << 30;
 
 /// Reads and loads a scene file (JSON or XML). Only regular files are read, up to [`MAX_SCENE_BYTES`].
 pub fn load_file(path: &Path) -> Result<SceneDesc> {
+    let bytes = read_scene_bytes(path)?;
+    load_bytes(&bytes, path)
+}
+
+/// The bytes of a scene file: only regular files, up to [`MAX_SCENE_BYTES`].
+pub fn read_scene_bytes(path: &Path) -> Result<Vec<u8>> {
     let io = |cause| Error::Io { path: path.to_path_buf(), cause };
     let meta = std::fs::metadata(path).map_err(io)?;
     if !meta.is_file() {
@@ -90,8 +96,7 @@ pub fn load_file(path: &Path) -> Result<SceneDesc> {
         .with_help("large meshes belong in PLY files (Faces._plyFile)")
         .into());
     }
-    let bytes = std::fs::read(path).map_err(io)?;
-    load_bytes(&bytes, path)
+    std::fs::read(path).map_err(io)
 }
 
 /// Loads a scene from the bytes of a file; `file` names it in messages, anchors relative paths and,

@@ -2,6 +2,7 @@
 //! renderable [`Scene`].
 
 pub mod build;
+pub mod convert;
 pub mod desc;
 pub mod dialect;
 pub mod json;

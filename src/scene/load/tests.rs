@@ -283,3 +283,37 @@ fn empty_and_degenerate_geometry_is_warned_and_skipped() {
         .collect();
     assert_eq!(triangles, [1, 0, 1]);
 }
+
+#[test]
+fn older_spellings_load_with_a_warning() {
+    // NearPlane with a fifth number, a lookAt camera with Gaze, an area light's Intensity.
+    let text = r#"{"Scene": {"Cameras": {"Camera": [
+        {"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0", "NearPlane": "-1 1 -1 1 1", "ImageResolution": "4 4", "ImageName": "a.png"},
+        {"_id": "2", "_type": "lookAt", "Position": "0 0 5", "Gaze": "0 0 -1", "Up": "0 1 0", "FovY": "90", "ImageResolution": "4 4", "ImageName": "b.png",
+         "Renderer": "PathTracing", "RendererParams": "NextEventEstimation"}]},
+        "Lights": {"AreaLight": {"_id": "1", "Position": "0 1 0", "Normal": "0 -1 0", "Size": "1", "Intensity": "5 5 5"}}}}"#;
+    let d = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap();
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("Camera[1].NearPlane: NearPlane has a fifth number (1); it is ignored"), "{w}");
+    assert_eq!(d.cameras[0].near_plane, [-1.0, 1.0, -1.0, 1.0]);
+    assert!(w.contains("Camera[2].Gaze: a lookAt camera with Gaze and no GazePoint"), "{w}");
+    assert!((d.cameras[1].w - Vec3::Z).length() < 1e-6);
+    assert!(w.contains("Camera[2].Renderer: path tracing (Renderer PathTracing"), "{w}");
+    assert!(w.contains("Camera[2].RendererParams: path tracing parameters"), "{w}");
+    assert!(matches!(d.lights[0], crate::light::Light::Area(l) if l.radiance == Vec3::splat(5.0)));
+    let e = load_tree(&json::parse(&text.replace("-1 1 -1 1 1", "-1 1 -1")).unwrap(), Path::new("t.json"));
+    assert!(e.unwrap_err().to_string().contains("expected 4 numbers, found 3"));
+}
+
+#[test]
+fn zero_based_indexing_numbers_vertices_from_zero() {
+    let body = r#""ZeroBasedIndexing": "true", "VertexData": "0 0 0  1 0 0  0 1 0", "Objects": {
+        "Mesh": {"_id": "1", "Material": "1", "Faces": {"_data": "0 1 2"}},
+        "Triangle": {"_id": "1", "Material": "1", "Indices": "0 1 2"},
+        "Sphere": {"_id": "1", "Material": "1", "Center": "0", "Radius": "1"}}"#;
+    let d = scene(body).unwrap();
+    assert_eq!(d.spheres[0].center, Vec3::ZERO);
+    assert_eq!(d.geometries.len(), 2);
+    let e = errors(&body.replace("\"0 1 2\"}}", "\"1 2 3\"}}"));
+    assert!(e.contains("face 1 uses vertex 3, which does not exist") && e.contains("numbered from 0"), "{e}");
+}
