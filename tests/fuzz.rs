@@ -1,8 +1,12 @@
-//! Mutation fuzzing of the scene reader and the PLY reader, on stable Rust (no cargo-fuzz).
+//! Mutation fuzzing of the scene readers (JSON and XML) and the PLY reader, on stable Rust (no
+//! cargo-fuzz).
 //!
 //! Seeds: a few scenes and meshes written here, the scenes of `tests/` and `examples/`, and when
 //! the course corpus is present (`../shared/scenes`, or `GLINT_SCENES`) its small HW1-HW3 scene
-//! files (< 200 KB, at most 3 per folder: animation frames are alike) and small PLY files. Each
+//! files (< 200 KB, at most 3 per folder: animation frames are alike), its small HW4-HW6 XML
+//! scenes (the XML target; also our own scene written as XML) and small PLY files. XML inputs
+//! also get XML-aware mutations (entities, CDATA, stray tags, deep nesting) and meaning mutations
+//! made on the JSON spelling and written back as XML. Each
 //! round mutates a seed (bytes and text in `fuzz/mutate.rs`, meaning in `fuzz/tree.rs`) and feeds it through the whole front end: scenes
 //! through `load::load_bytes` (sometimes `load_file`), and those that load through `build` and a
 //! tiny render; meshes through `ply::parse_ply` and `Mesh::new`, checking what they return.
@@ -11,7 +15,7 @@
 //! `target/fuzz-crashes/` and the test fails (a round that runs past [`HANG`] ends the process).
 //! The run is deterministic for a given seed and stops after `GLINT_FUZZ_SECONDS` (default 5) per
 //! target; `GLINT_FUZZ_SEED` picks another sequence. CI runs each target for about a minute:
-//! `GLINT_FUZZ_SECONDS=60 cargo test --locked --test fuzz -- --nocapture` (the two targets run
+//! `GLINT_FUZZ_SECONDS=60 cargo test --locked --test fuzz -- --nocapture` (the three targets run
 //! side by side, so that takes about a minute of wall time).
 
 #[path = "fuzz/mutate.rs"]
@@ -23,8 +27,8 @@ use glam::Vec3;
 use glint::geometry::mesh::{Mesh, Shading};
 use glint::integrator::whitted::Options;
 use glint::scene::desc::{GeometrySource, SceneDesc};
-use glint::scene::{GeometryCache, build, load, ply};
-use mutate::{Rng, mutate, mutate_ply_header};
+use glint::scene::{GeometryCache, build, convert, load, ply, source};
+use mutate::{Rng, mutate, mutate_ply_header, mutate_xml};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -162,6 +166,34 @@ fn scene_seeds() -> Vec<Seed> {
     seeds
 }
 
+fn xml_seeds() -> Vec<Seed> {
+    let dir = own_dir();
+    std::fs::write(dir.join("quad.ply"), OWN_PLY_ASCII).expect("write seed PLY");
+    let (tree, _) = source::parse(OWN_SCENE.as_bytes(), Path::new("own.json")).expect("own scene");
+    let (xml, _) = convert::to_xml(&tree).expect("own scene as XML");
+    let mut seeds = vec![Seed { path: dir.join("own.xml"), bytes: xml.into_bytes() }];
+    match corpus_root() {
+        Some(root) => {
+            for hw in ["hw4", "hw5", "hw6"] {
+                collect(&root.join(hw), "xml", 200_000, 3, &mut seeds);
+            }
+        }
+        None => println!(
+            "fuzz: course corpus not found at ../shared/scenes (set GLINT_SCENES); using our own XML seed only"
+        ),
+    }
+    seeds
+}
+
+/// A meaning mutation of an XML seed: made on its JSON spelling (`tree::mutate_tree`), written
+/// back as XML; `None` when the seed does not read or the result cannot be XML.
+fn mutate_xml_tree(rng: &mut Rng, bytes: &[u8]) -> Option<Vec<u8>> {
+    let (tree, _) = source::parse(bytes, Path::new("seed.xml")).ok()?;
+    let meant = tree::mutate_tree(rng, convert::to_json(&tree).as_bytes())?;
+    let (tree, _) = source::parse(&meant, Path::new("seed.json")).ok()?;
+    convert::to_xml(&tree).ok().map(|(x, _)| x.into_bytes())
+}
+
 fn ply_seeds() -> Vec<Seed> {
     let dir = own_dir();
     let mut seeds = vec![
@@ -243,7 +275,8 @@ fn check_desc(desc: &SceneDesc) {
 
 fn run_scene(input: &[u8], seed: &Path, round: u64, cache: &GeometryCache, tally: &mut Tally) {
     let loaded = if round.is_multiple_of(64) {
-        let tmp = own_dir().join(format!("round-{}.json", std::process::id()));
+        let ext = seed.extension().and_then(|e| e.to_str()).unwrap_or("json");
+        let tmp = own_dir().join(format!("round-{}.{ext}", std::process::id()));
         std::fs::write(&tmp, input).expect("write round input");
         let r = load::load_file(&tmp);
         let _ = std::fs::remove_file(&tmp);
@@ -307,7 +340,14 @@ fn fuzz(target: &str, seeds: &[Seed], text: bool, mut run: impl FnMut(&[u8], &Se
     let mut tally = Tally::default();
     let mut failures = Vec::new();
     let salt = target.bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b)));
-    let ext = if text { "json" } else { "ply" };
+    let xml = target == "xml";
+    let ext = if xml {
+        "xml"
+    } else if text {
+        "json"
+    } else {
+        "ply"
+    };
     let current = watchdog(format!("{target}-{base}"), ext);
     while start.elapsed() < budget && failures.len() < 5 {
         let round = tally.rounds;
@@ -320,9 +360,13 @@ fn fuzz(target: &str, seeds: &[Seed], text: bool, mut run: impl FnMut(&[u8], &Se
         let mut input = if round < seeds.len() as u64 {
             seeds[round as usize].bytes.clone()
         } else if text && rng.chance(60) {
-            // Valid JSON that is wrong in meaning, sometimes corrupted a little on top.
-            let meant = tree::mutate_tree(&mut rng, &seed.bytes).unwrap_or_else(|| seed.bytes.clone());
+            // Valid JSON (or XML) that is wrong in meaning, sometimes corrupted a little on top.
+            let meant =
+                if xml { mutate_xml_tree(&mut rng, &seed.bytes) } else { tree::mutate_tree(&mut rng, &seed.bytes) };
+            let meant = meant.unwrap_or_else(|| seed.bytes.clone());
             if rng.chance(10) { mutate(&mut rng, &meant, &other.bytes, true) } else { meant }
+        } else if xml && rng.chance(50) {
+            mutate_xml(&mut rng, seed.bytes.clone())
         } else {
             mutate(&mut rng, &seed.bytes, &other.bytes, textual)
         };
@@ -402,6 +446,13 @@ fn fuzz_scene_reader() {
     let seeds = scene_seeds();
     let cache = GeometryCache::new();
     fuzz("scene", &seeds, true, |input, seed, round, tally| run_scene(input, &seed.path, round, &cache, tally));
+}
+
+#[test]
+fn fuzz_xml_reader() {
+    let seeds = xml_seeds();
+    let cache = GeometryCache::new();
+    fuzz("xml", &seeds, true, |input, seed, round, tally| run_scene(input, &seed.path, round, &cache, tally));
 }
 
 #[test]

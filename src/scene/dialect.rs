@@ -157,7 +157,7 @@ fn renumber_instances(root: &mut Node, file: &Path, notes: &mut Vec<Diagnostic>)
                 &path,
                 format!(
                     "MeshInstance id {old} is also a Mesh id (the XML scenes numbered them apart); it is read as \
-                     id {fresh}, and baseMeshId {old} means the Mesh"
+                     id {fresh}, so that baseMeshId=\"{old}\" names the Mesh"
                 ),
             ));
             n.value = Value::Text(fresh);

@@ -204,6 +204,11 @@ fn error(e: &RoxError, text: &str, lines: &Lines) -> XmlError {
             };
             (at(*p), what.to_string())
         }
+        RoxError::InvalidChar(expected, found, p) => {
+            (at(*p), format!("expected '{}', found {}", char::from(*expected), shown(*found)))
+        }
+        RoxError::InvalidChar2(expected, found, p) => (at(*p), format!("expected {expected}, found {}", shown(*found))),
+        RoxError::InvalidString(expected, p) => (at(*p), format!("expected \"{expected}\"")),
         RoxError::InvalidComment(p) => (at(*p), "a comment cannot contain \"--\"".into()),
         other => {
             let msg = other.to_string();
@@ -215,6 +220,11 @@ fn error(e: &RoxError, text: &str, lines: &Lines) -> XmlError {
         }
     };
     XmlError { loc, message }
+}
+
+/// A byte for messages: the character when it is printable ASCII.
+fn shown(b: u8) -> String {
+    if b.is_ascii_graphic() { format!("'{}'", char::from(b)) } else { format!("byte 0x{b:02x}") }
 }
 
 /// The byte offset of a line and column, if it is in the text.

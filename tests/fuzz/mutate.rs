@@ -370,3 +370,67 @@ pub fn mutate_ply_header(rng: &mut Rng, v: Vec<u8>) -> Vec<u8> {
     out.extend_from_slice(&v[end..]);
     out
 }
+
+/// XML snippets that stress the XML reader: entities known and unknown, character references,
+/// CDATA, comments, stray and unclosed tags, a DTD with an entity, a byte-order mark, CR LF.
+const XML_SNIPPETS: &[&str] = &[
+    "&amp;",
+    "&bogus;",
+    "&#0;",
+    "&#x10FFFF;",
+    "&#xD800;",
+    "&",
+    "<![CDATA[1 2 3]]>",
+    "<![CDATA[",
+    "<!-- c -->",
+    "<!--",
+    "<X>",
+    "</X>",
+    "<X/>",
+    "<Scene>",
+    "</Scene>",
+    "<?pi x?>",
+    "<!DOCTYPE S [<!ENTITY e \"eeeeeeeeee\">]>",
+    "\u{feff}",
+    "\r\n",
+    " id=\"1\"",
+    " id=\"1\" id=\"2\"",
+    "<Material id=\"9\" type=\"mirror\"><MirrorReflectance>1 1 1</MirrorReflectance></Material>",
+    "<Transparency>1 1 1</Transparency><RefractionIndex>1.5</RefractionIndex>",
+    "<ZeroBasedIndexing>true</ZeroBasedIndexing>",
+];
+
+/// Applies 1 to 3 XML-aware mutations: a snippet inserted at a tag boundary, deep nesting of
+/// elements, or an element copied after itself.
+pub fn mutate_xml(rng: &mut Rng, mut v: Vec<u8>) -> Vec<u8> {
+    for _ in 0..1 + rng.below(3) {
+        let tags: Vec<usize> = v.iter().enumerate().filter(|(_, b)| **b == b'<').map(|(i, _)| i).collect();
+        let at = if tags.is_empty() { rng.below(v.len() + 1) } else { *rng.pick(&tags) };
+        match rng.below(4) {
+            0 | 1 => {
+                let s = *rng.pick(XML_SNIPPETS);
+                v.splice(at..at, s.bytes());
+            }
+            2 => {
+                let depth = *rng.pick(&[10, 255, 256, 257, 5000, 100_000]);
+                let mut nest = "<a>".repeat(depth).into_bytes();
+                if rng.chance(80) {
+                    nest.extend("</a>".repeat(depth).bytes());
+                }
+                v.splice(at..at, nest);
+            }
+            _ => {
+                // From this '<' to the matching '>' of the next closing tag: often one element.
+                let rest = &v[at..];
+                if let Some(close) = rest.windows(2).position(|w| w == b"</")
+                    && let Some(end) = rest[close..].iter().position(|&b| b == b'>')
+                {
+                    let element = rest[..close + end + 1].to_vec();
+                    let after = at + element.len();
+                    v.splice(after..after, element);
+                }
+            }
+        }
+    }
+    v
+}
