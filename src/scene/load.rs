@@ -142,7 +142,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
             };
             return Err(cx
                 .diag(Some(root), "", format!("no \"Scene\" object at the root{found}"))
-                .with_help("a scene file looks like {\"Scene\": {\"Cameras\": ..., \"Objects\": ...}}")
+                .with_help("a scene file looks like {\"Scene\": {\"Cameras\": ..., \"Objects\": ...}} or <Scene><Cameras>...</Cameras>...</Scene>")
                 .into());
         }
     };
