@@ -133,3 +133,30 @@ fn render_writes_a_report_and_a_video_of_its_frames() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stdout).contains("1 frame(s)"));
 }
+
+#[test]
+fn a_directory_renders_its_json_and_xml_scenes() {
+    let dir = std::env::temp_dir().join(format!("glint-cli-dir-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    let json = std::fs::read_to_string(repo("tests/scenes/two_spheres_small.json")).unwrap();
+    std::fs::write(dir.join("scenes/a.json"), &json).unwrap();
+    let converted = dir.join("scenes/b.xml");
+    let r = glint()
+        .arg("convert")
+        .arg(repo("tests/scenes/two_spheres_small.json"))
+        .arg("-o")
+        .arg(&converted)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let xml = std::fs::read_to_string(&converted).unwrap();
+    let name = json.split("\"ImageName\": \"").nth(1).and_then(|s| s.split('"').next()).unwrap().to_string();
+    std::fs::write(&converted, xml.replace(&name, "from_xml.png")).unwrap();
+    std::fs::write(dir.join("scenes/notes.txt"), "not a scene").unwrap();
+    let out = dir.join("out");
+    let r = glint().arg("render").arg("-q").arg(dir.join("scenes")).arg("-o").arg(&out).output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let a = std::fs::read(out.join(&name)).unwrap();
+    assert_eq!(std::fs::read(out.join("from_xml.png")).unwrap(), a, "the XML renders differently");
+}

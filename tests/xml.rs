@@ -128,3 +128,84 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
         panic!("{}\n(the warnings found are in {})", problems.join("\n"), out.display());
     }
 }
+
+/// One scene in both spellings, using every attribute of the format and both element forms.
+const SAME_XML: &str = r#"<Scene>
+    <MaxRecursionDepth>4</MaxRecursionDepth>
+    <Cameras>
+        <Camera id="1" handedness="left">
+            <Position>0 0 5</Position><Gaze>0 0 -1</Gaze><Up>0 1 0</Up>
+            <NearPlane>-1 1 -1 1</NearPlane><NearDistance>1</NearDistance>
+            <ImageResolution>16 8</ImageResolution><ImageName>a.png</ImageName><NumSamples>4</NumSamples>
+        </Camera>
+        <Camera id="2" type="lookAt">
+            <Position>0 0 5</Position><GazePoint>0 0 0</GazePoint><Up>0 1 0</Up><FovY>40</FovY>
+            <ImageResolution>8 8</ImageResolution><ImageName>b.png</ImageName>
+        </Camera>
+    </Cameras>
+    <Lights>
+        <AmbientLight>10 10 10</AmbientLight>
+        <PointLight id="1"><Position>0 5 0</Position><Intensity>100 100 100</Intensity></PointLight>
+        <AreaLight id="1"><Position>0 4 0</Position><Normal>0 -1 0</Normal><Size>2</Size><Radiance>50 50 50</Radiance></AreaLight>
+    </Lights>
+    <Materials>
+        <Material id="1" type="mirror"><DiffuseReflectance>0.5 0.5 0.5</DiffuseReflectance><MirrorReflectance>0.5 0.5 0.5</MirrorReflectance></Material>
+        <Material id="2" type="dielectric"><RefractionIndex>1.5</RefractionIndex><AbsorptionCoefficient>0.1 0 0</AbsorptionCoefficient></Material>
+    </Materials>
+    <Transformations>
+        <Translation id="1">0 0 -2</Translation>
+        <Rotation id="1">30 0 1 0</Rotation>
+        <Composite id="1">1 0 0 1  0 1 0 0  0 0 1 0  0 0 0 1</Composite>
+    </Transformations>
+    <VertexData>
+        -1 0 0  1 0 0  0 1 0  0 0 -3
+    </VertexData>
+    <Objects>
+        <Mesh id="1" shadingMode="smooth"><Material>1</Material><Transformations>t1 r1</Transformations><Faces vertexOffset="1">0 1 2</Faces></Mesh>
+        <MeshInstance id="2" baseMeshId="1" resetTransform="true"><Material>2</Material><Transformations>c1</Transformations></MeshInstance>
+        <Sphere id="1"><Material>2</Material><Center>4</Center><Radius>0.5</Radius><MotionBlur>0 0.1 0</MotionBlur></Sphere>
+        <Triangle id="1"><Material>1</Material><Indices>1 2 3</Indices></Triangle>
+        <Plane id="1"><Material>1</Material><Point>1</Point><Normal>0 1 0</Normal></Plane>
+    </Objects>
+</Scene>"#;
+
+const SAME_JSON: &str = r#"{"Scene": {"MaxRecursionDepth": "4",
+  "Cameras": {"Camera": [
+    {"_id": "1", "_handedness": "left", "Position": "0 0 5", "Gaze": "0 0 -1", "Up": "0 1 0", "NearPlane": "-1 1 -1 1",
+     "NearDistance": "1", "ImageResolution": "16 8", "ImageName": "a.png", "NumSamples": "4"},
+    {"_id": "2", "_type": "lookAt", "Position": "0 0 5", "GazePoint": "0 0 0", "Up": "0 1 0", "FovY": "40",
+     "ImageResolution": "8 8", "ImageName": "b.png"}]},
+  "Lights": {"AmbientLight": "10 10 10", "PointLight": {"_id": "1", "Position": "0 5 0", "Intensity": "100 100 100"},
+    "AreaLight": {"_id": "1", "Position": "0 4 0", "Normal": "0 -1 0", "Size": "2", "Radiance": "50 50 50"}},
+  "Materials": {"Material": [
+    {"_id": "1", "_type": "mirror", "DiffuseReflectance": "0.5 0.5 0.5", "MirrorReflectance": "0.5 0.5 0.5"},
+    {"_id": "2", "_type": "dielectric", "RefractionIndex": "1.5", "AbsorptionCoefficient": "0.1 0 0"}]},
+  "Transformations": {"Translation": {"_id": "1", "_data": "0 0 -2"}, "Rotation": {"_id": "1", "_data": "30 0 1 0"},
+    "Composite": {"_id": "1", "_data": "1 0 0 1 0 1 0 0 0 0 1 0 0 0 0 1"}},
+  "VertexData": {"_data": "-1 0 0 1 0 0 0 1 0 0 0 -3", "_type": "xyz"},
+  "Objects": {
+    "Mesh": {"_id": "1", "_shadingMode": "smooth", "Material": "1", "Transformations": "t1 r1",
+             "Faces": {"_data": "0 1 2", "_vertexOffset": "1"}},
+    "MeshInstance": {"_id": "2", "_baseMeshId": "1", "_resetTransform": "true", "Material": "2", "Transformations": "c1"},
+    "Sphere": {"_id": "1", "Material": "2", "Center": "4", "Radius": "0.5", "MotionBlur": "0 0.1 0"},
+    "Triangle": {"_id": "1", "Material": "1", "Indices": "1 2 3"},
+    "Plane": {"_id": "1", "Material": "1", "Point": "1", "Normal": "0 1 0"}}}}"#;
+
+#[test]
+fn an_xml_scene_loads_exactly_as_its_json_spelling() {
+    let xml = load::load_bytes(SAME_XML.as_bytes(), Path::new("same.xml")).unwrap();
+    let json = load::load_bytes(SAME_JSON.as_bytes(), Path::new("same.json")).unwrap();
+    assert!(xml.warnings.is_empty() && json.warnings.is_empty(), "{:?} {:?}", xml.warnings, json.warnings);
+    let meaning = |d: &glint::scene::desc::SceneDesc| {
+        format!(
+            "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+            d.settings, d.cameras, d.ambient, d.lights, d.materials, d.geometries, d.meshes, d.spheres, d.planes
+        )
+    };
+    assert_eq!(meaning(&xml), meaning(&json));
+    assert_eq!((xml.cameras.len(), xml.meshes.len(), xml.spheres.len(), xml.planes.len()), (2, 3, 1, 1));
+    // And an error in the XML points at the XML.
+    let bad = SAME_XML.replace("<Radius>0.5</Radius>", "<Radius>zero</Radius>");
+    let e = load::load_bytes(bad.as_bytes(), Path::new("same.xml")).unwrap_err().to_string();
+    assert!(e.contains("same.xml:34:72: Objects.Sphere.Radius: \"zero\" (item 1) is not a number"), "{e}");
+}
