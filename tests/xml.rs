@@ -1,5 +1,5 @@
 //! The course's XML scenes (`../shared/scenes/hw4..hw6`, 2022): every one loads into a
-//! `SceneDesc` through the same loader as the JSON scenes, and every feature glint does not render
+//! `SceneDesc` through the same loader as the JSON scenes and builds, and every feature glint does not render
 //! yet is named in a warning (which element, which feature). The expected features per file are
 //! in `tests/xml.tsv`; a file whose warnings change fails with the new list, to update it on
 //! purpose.
@@ -114,10 +114,8 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
             }
         }
         // Building reads the PLY files: it may fail only for files the MANIFEST lists as absent
-        // (none of the XML scenes' meshes are). Big scenes are skipped to keep the test quick.
-        if std::fs::metadata(file).map(|m| m.len()).unwrap_or(0) < 200_000
-            && let Err(e) = build(&desc, &cache)
-        {
+        // (only textures are absent, and glint does not read them yet).
+        if let Err(e) = build(&desc, &cache) {
             problems.push(format!("{rel}: does not build: {e}"));
         }
     }
