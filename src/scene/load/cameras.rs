@@ -195,23 +195,25 @@ impl Ctx {
         } else {
             let np = self.require(node, path, "NearPlane")?;
             let npath = format!("{path}.NearPlane");
-            let mut v = self.numbers(np, &npath, None)?;
-            if v.len() == 5 {
+            let v = match self.numbers(np, &npath, Some(4)) {
+                Ok(v) => v,
                 // Some years' files carry a fifth number; the first four are the plane.
-                let d = self.diag(
-                    Some(np),
-                    &npath,
-                    format!("NearPlane has a fifth number ({}); it is ignored and the first four are used", v[4]),
-                );
-                self.warn(d.with_help("NearPlane is \"left right bottom top\""));
-                v.truncate(4);
-            }
-            if v.len() != 4 {
-                return Err(self
-                    .numbers(np, &npath, Some(4))
-                    .err()
-                    .unwrap_or_else(|| self.diag(Some(np), &npath, "expected 4 numbers")));
-            }
+                Err(e) => match self.numbers(np, &npath, None) {
+                    Ok(v) if v.len() == 5 => {
+                        let d = self.diag(
+                            Some(np),
+                            &npath,
+                            format!(
+                                "NearPlane has a fifth number ({}); it is ignored and the first four are used",
+                                v[4]
+                            ),
+                        );
+                        self.warn(d.with_help("NearPlane is \"left right bottom top\""));
+                        v
+                    }
+                    _ => return Err(e),
+                },
+            };
             let [l, r, b, t] = [v[0] as f32, v[1] as f32, v[2] as f32, v[3] as f32];
             if l == r || b == t {
                 let which = if l == r { "width (left = right)" } else { "height (bottom = top)" };
