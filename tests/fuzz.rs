@@ -6,7 +6,8 @@
 //! files (< 200 KB, at most 3 per folder: animation frames are alike), its small HW4-HW6 XML
 //! scenes (the XML target; also our own scene written as XML) and small PLY files. XML inputs
 //! also get XML-aware mutations (entities, CDATA, stray tags, deep nesting) and meaning mutations
-//! made on the JSON spelling and written back as XML. Each
+//! made on the JSON spelling and written back as XML. What either scene reader accepts also goes
+//! through `convert`'s writers, whose output must read back. Each
 //! round mutates a seed (bytes and text in `fuzz/mutate.rs`, meaning in `fuzz/tree.rs`) and feeds it through the whole front end: scenes
 //! through `load::load_bytes` (sometimes `load_file`), and those that load through `build` and a
 //! tiny render; meshes through `ply::parse_ply` and `Mesh::new`, checking what they return.
@@ -445,14 +446,45 @@ fn watchdog(prefix: String, ext: &'static str) -> Current {
 fn fuzz_scene_reader() {
     let seeds = scene_seeds();
     let cache = GeometryCache::new();
-    fuzz("scene", &seeds, true, |input, seed, round, tally| run_scene(input, &seed.path, round, &cache, tally));
+    fuzz("scene", &seeds, true, |input, seed, round, tally| {
+        run_convert(input, &seed.path);
+        run_scene(input, &seed.path, round, &cache, tally)
+    });
+}
+
+/// A tree without its locations, to compare trees read from different text.
+fn shape(n: &glint::scene::tree::Node) -> String {
+    use glint::scene::tree::Value;
+    match &n.value {
+        Value::Null => "null".into(),
+        Value::Text(s) => format!("{s:?}"),
+        Value::List(items) => format!("[{}]", items.iter().map(shape).collect::<Vec<_>>().join(",")),
+        Value::Map(e) => {
+            format!("{{{}}}", e.iter().map(|(k, v)| format!("{k:?}:{}", shape(v))).collect::<Vec<_>>().join(","))
+        }
+    }
+}
+
+/// `glint convert`'s writers on whatever a scene reader accepts: the JSON written reads back as
+/// the same tree, and the XML written (when XML can say it) reads back.
+fn run_convert(input: &[u8], seed: &Path) {
+    let Ok((tree, _)) = source::parse(input, seed) else { return };
+    let json = convert::to_json(&tree);
+    let back = glint::scene::json::parse(&json).expect("the JSON written reads back");
+    assert_eq!(shape(&back), shape(&tree), "the JSON written reads back differently");
+    if let Ok((xml, _)) = convert::to_xml(&tree) {
+        source::parse(xml.as_bytes(), Path::new("written.xml")).expect("the XML written reads back");
+    }
 }
 
 #[test]
 fn fuzz_xml_reader() {
     let seeds = xml_seeds();
     let cache = GeometryCache::new();
-    fuzz("xml", &seeds, true, |input, seed, round, tally| run_scene(input, &seed.path, round, &cache, tally));
+    fuzz("xml", &seeds, true, |input, seed, round, tally| {
+        run_convert(input, &seed.path);
+        run_scene(input, &seed.path, round, &cache, tally)
+    });
 }
 
 #[test]
