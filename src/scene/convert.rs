@@ -317,6 +317,21 @@ mod tests {
     }
 
     #[test]
+    fn converting_xml_writes_the_json_meaning_on_one_line() {
+        let dir = std::env::temp_dir().join(format!("glint-convert-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (input, output) = (dir.join("old.xml"), dir.join("old.json"));
+        let xml = "<Scene>\n  <Materials><Material id=\"1\"><MirrorReflectance>1 1 1</MirrorReflectance></Material></Materials>\n  <VertexData>\n    0 0 0\n    1 0 0\n  </VertexData>\n</Scene>\n";
+        std::fs::write(&input, xml).unwrap();
+        let notes = convert_file(&input, &output).unwrap();
+        assert!(notes[0].message.contains("read as a mirror"), "{notes:?}");
+        let json = std::fs::read_to_string(&output).unwrap();
+        assert!(json.contains("\"_id\": \"1\",\n        \"_type\": \"mirror\""), "{json}");
+        assert!(json.contains("\"VertexData\": \"0 0 0 1 0 0\""), "{json}");
+        assert!(convert_file(&input, &input).unwrap_err().to_string().contains("the output is the input file"));
+    }
+
+    #[test]
     fn what_xml_cannot_say_is_an_error_naming_the_key() {
         let err = |doc: &str| to_xml(&json::parse(doc).unwrap()).unwrap_err();
         let e = err(r#"{"Scene": {"A": [["1"]]}}"#);

@@ -317,3 +317,18 @@ fn zero_based_indexing_numbers_vertices_from_zero() {
     let e = errors(&body.replace("\"0 1 2\"}}", "\"1 2 3\"}}"));
     assert!(e.contains("face 1 uses vertex 3, which does not exist") && e.contains("numbered from 0"), "{e}");
 }
+
+#[test]
+fn transparency_marks_a_dielectric_and_is_otherwise_named_unused() {
+    let text = format!(
+        r#"{{"Scene": {{ {CAMERA}, "Materials": {{"Material": [
+            {{"_id": "1", "_type": "dielectric", "Transparency": "1 1 1", "RefractionIndex": "1.5"}},
+            {{"_id": "2", "_type": "dielectric", "Transparency": "0.5 0.5 0.5", "RefractionIndex": "1.5"}},
+            {{"_id": "3", "Transparency": "1 1 1"}}]}} }}}}"#
+    );
+    let d = load_tree(&json::parse(&text).unwrap(), Path::new("t.json")).unwrap();
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(!w.contains("Material[1].Transparency"), "{w}");
+    assert!(w.contains("Material[2].Transparency: Transparency is not used; a dielectric transmits"), "{w}");
+    assert!(w.contains("Material[3].Transparency: Transparency is not used; only dielectrics"), "{w}");
+}
