@@ -223,6 +223,26 @@ fn bytes_that_are_not_utf8_and_problems_in_meaning_are_located() {
     let at = loc(&dangling, "<Sphere id=\"2\"><Material>", "7");
     fails(&r, &dir, &[&format!("dangling.xml:{at}: Objects.Sphere.Material: unknown material id \"7\"")]);
 
+    let empty = edit("<ImageName>out.png</ImageName>", "<ImageName/>");
+    let r = render(&dir, "empty.xml", empty.as_bytes(), &[]);
+    let at = loc(&empty, "", "<ImageName/>");
+    fails(
+        &r,
+        &dir,
+        &[&format!(
+            "empty.xml:{at}: Cameras.Camera.ImageName: expected a string, found nothing (null, or an empty XML element)"
+        )],
+    );
+
+    let twice = edit("<Lights>", "<Lights><AmbientLight>1 1 1</AmbientLight></Lights>\n    <Lights>");
+    let r = render(&dir, "twice.xml", twice.as_bytes(), &[]);
+    let at = loc(&twice, "", "<Lights>");
+    fails(
+        &r,
+        &dir,
+        &[&format!("twice.xml:{at}: Scene.Lights: expected an object, found a list (or a repeated XML element)")],
+    );
+
     let attr = edit("<Camera id=\"1\">", "<Camera id=\"1\" type=\"fisheye\">");
     let r = render(&dir, "attr.xml", attr.as_bytes(), &[]);
     let at = loc(&attr, "<Camera id=\"1\" ", "type");

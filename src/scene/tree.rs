@@ -112,10 +112,10 @@ impl Node {
     /// What kind of node this is, in words, for error messages.
     pub fn kind_name(&self) -> &'static str {
         match self.value {
-            Value::Null => "null",
+            Value::Null => "nothing (null, or an empty XML element)",
             Value::Text(_) => "a string",
             Value::Map(_) => "an object",
-            Value::List(_) => "a list",
+            Value::List(_) => "a list (or a repeated XML element)",
         }
     }
 }

@@ -38,7 +38,7 @@ impl Ctx {
             Value::Text(_) => vd,
             Value::Null => return Vec::new(),
             Value::List(_) => {
-                let d = self.diag(Some(vd), path, "expected an object or a string, found a list");
+                let d = self.diag(Some(vd), path, format!("expected an object or a string, found {}", vd.kind_name()));
                 self.errors.push(d.with_help("VertexData is {\"_data\": \"x y z  x y z ...\"}"));
                 return Vec::new();
             }
