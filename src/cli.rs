@@ -14,7 +14,7 @@ use std::path::PathBuf;
 pub const EXIT_HELP: &str = "Exit status: 0 success, 1 a scene could not be rendered (or compare found the images too different), 2 bad command line.";
 
 #[derive(Parser)]
-#[command(name = "glint", version, about = "A fast ray tracer for the CENG795 scene format (JSON)", after_help = EXIT_HELP)]
+#[command(name = "glint", version, about = "A fast ray tracer for the CENG795 scene format (JSON or XML)", after_help = EXIT_HELP)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -39,6 +39,10 @@ pub enum Command {
     /// ffmpeg, else an animated PNG or GIF.
     #[command(after_help = EXIT_HELP)]
     Video(VideoArgs),
+    /// Convert a scene file between XML and JSON (the formats are chosen by the extensions), so
+    /// that the output renders as the input does.
+    #[command(after_help = EXIT_HELP)]
+    Convert(ConvertArgs),
     /// Render scenes (or take already rendered images) and write one HTML page comparing each
     /// image with the course reference: ours | reference | difference, PSNR, times, features.
     #[command(after_help = EXIT_HELP)]
@@ -71,6 +75,16 @@ pub struct VideoArgs {
     /// Frames per second.
     #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
     pub fps: u32,
+}
+
+#[derive(Args)]
+pub struct ConvertArgs {
+    /// The scene to read (.json or .xml).
+    #[arg(value_name = "IN")]
+    pub input: PathBuf,
+    /// The scene to write: .json or .xml.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: PathBuf,
 }
 
 #[derive(Args)]
@@ -113,8 +127,8 @@ pub struct BenchRaysArgs {
 
 #[derive(Args)]
 pub struct RenderArgs {
-    /// Scene files (.json), directories (every .json file in it, in name order) or quoted globs
-    /// ('dir/frame_*.json', in name order).
+    /// Scene files (.json or .xml), directories (every .json and .xml file in it, in name order)
+    /// or quoted globs ('dir/frame_*.json', 'frame_00[0-4].json', in name order).
     #[arg(required = true, value_name = "SCENE")]
     pub scenes: Vec<PathBuf>,
     /// Directory the images are written to (created if missing). Only the file name of a camera's

@@ -12,7 +12,7 @@ mod ui;
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use cli::{BenchRaysArgs, Cli, Command, CompareArgs, RenderArgs, ReportArgs, VideoArgs};
+use cli::{BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, RenderArgs, ReportArgs, VideoArgs};
 use glint::develop::DevelopOptions;
 use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
@@ -43,6 +43,7 @@ fn main() -> ExitCode {
         Command::BenchRays(args) => bench_rays(&args),
         Command::Video(args) => video(&args),
         Command::Report(args) => report(&args),
+        Command::Convert(args) => convert(&args),
     };
     match result {
         Ok(code) => code,
@@ -61,11 +62,11 @@ fn scene_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
             let mut files: Vec<PathBuf> = std::fs::read_dir(p)
                 .with_context(|| format!("{}: cannot list the directory", p.display()))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")))
+                .filter(|f| f.is_file() && glint::scene::source::Format::from_extension(f).is_some())
                 .collect();
             files.sort();
             if files.is_empty() {
-                bail!("{}: the directory holds no .json scene files", p.display());
+                bail!("{}: the directory holds no .json or .xml scene files", p.display());
             }
             out.extend(files);
         } else if !p.exists() && p.to_string_lossy().contains(['*', '?', '[']) {
@@ -358,6 +359,24 @@ fn video(args: &VideoArgs) -> anyhow::Result<ExitCode> {
     let made = glint::video::assemble(&frames, &args.output, args.fps)?;
     println!("{}", made.summary());
     Ok(ExitCode::SUCCESS)
+}
+
+fn convert(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
+    match glint::scene::convert::convert_file(&args.input, &args.output) {
+        Ok(notes) => {
+            for n in &notes {
+                eprintln!("warning: {n}");
+            }
+            println!("wrote {}", args.output.display());
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            for d in pipeline::Locator::new(&args.input).diagnostics(&e) {
+                eprintln!("error: {d}");
+            }
+            Ok(ExitCode::from(1))
+        }
+    }
 }
 
 fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {

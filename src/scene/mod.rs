@@ -1,13 +1,17 @@
-//! Scenes: reading files into a tree, loading the tree into a description, and building the
+//! Scenes: reading files (JSON or XML) into a tree, loading the tree into a description, and building the
 //! renderable [`Scene`].
 
 pub mod build;
+pub mod convert;
 pub mod desc;
+pub mod dialect;
 pub mod json;
 pub mod load;
 pub mod packet;
 pub mod ply;
+pub mod source;
 pub mod tree;
+pub mod xml;
 
 pub use crate::geometry::interaction::SurfaceInteraction;
 pub use build::{GeometryCache, Hit, Scene, build};
