@@ -1,53 +1,20 @@
-//! Turning the binary SAH tree of [`super::sah`] into the 8-wide nodes of [`super::bvh`], by
+//! Turning the binary SAH tree of [`super::sah`] into the 8-wide nodes of [`super::node`], by
 //! dynamic programming over the binary tree (after Ylitie, Karras and Laine, "Efficient
 //! incoherent ray traversal on GPUs through compressed wide BVHs", 2017): for every binary node
-//! and every `i` up to `WIDTH`, the cheapest way, by the surface area heuristic of the wide tree,
-//! to stand for its subtree with at most `i` children of a wide node, each a wide node or a
-//! leaf. Unlike opening the largest child until a node is full, this weighs a wide node against
-//! the grandchildren it could pull up instead, and merges small subtrees into one leaf (of up to
-//! [`MAX_LEAF`](super::sah::MAX_LEAF) primitives) where that is cheaper.
+//! and every `i` up to `WIDTH`, the cheapest way, by the surface area heuristic of the wide tree
+//! ([`super::cost`]), to stand for its subtree with at most `i` children of a wide node, each a
+//! wide node or a leaf. Unlike opening the largest child until a node is full, this weighs a wide
+//! node against the grandchildren it could pull up instead, and merges small subtrees into one
+//! leaf (of up to [`MAX_LEAF`](super::sah::MAX_LEAF) primitives) where that is cheaper.
 //!
-//! The builder works out each node's costs as it makes the node ([`inner_costs`]), so the plan
-//! costs no pass of its own; [`collapse`] then follows the cheapest choices down from the root,
-//! working each choice out again from the costs of the node's halves.
-//!
-//! Costs are in units of one test of a block of primitives (a packet of four triangles in a
-//! mesh, one object at the top level), scaled by the surface area of the box tested.
+//! The builder works out each node's costs as it makes the node
+//! ([`inner_costs`](super::cost::inner_costs)), so the plan costs no pass of its own;
+//! [`collapse`] then follows the cheapest choices down from the root, working each choice out
+//! again from the costs of the node's halves (`cost::distribute`).
 
-use super::bvh::{Node, WIDTH};
+use super::cost::distribute;
+use super::node::{Node, WIDTH};
 use super::sah::BuildNode;
-
-/// `costs[i - 1]`: the cost of standing for a subtree with at most `i` roots.
-pub type Costs = [f32; WIDTH];
-
-/// What visiting a wide node costs against testing one block of primitives. Between 1 and 8
-/// the trees differ little and trace alike (bench-rays); 2.5 was among the best.
-const NODE_COST: f32 = 2.5;
-
-/// The costs of an inner binary node with halves costing `left` and `right`, box area `area`,
-/// and `as_leaf` for all its primitives in one leaf (infinite where that would be too big).
-pub fn inner_costs(left: &Costs, right: &Costs, area: f32, as_leaf: f32) -> Costs {
-    let as_node = NODE_COST * area + distribute(left, right, WIDTH).0;
-    let mut costs = [as_leaf.min(as_node); WIDTH];
-    for i in 2..=WIDTH {
-        costs[i - 1] = distribute(left, right, i).0.min(costs[i - 2]);
-    }
-    costs
-}
-
-/// The cheapest way to give at most `j` roots (`j >= 2`) between two halves: its cost and how
-/// many roots go to the left half (the first of equals).
-#[inline]
-fn distribute(left: &Costs, right: &Costs, j: usize) -> (f32, usize) {
-    let mut best = (f32::INFINITY, 1);
-    for k in 1..j {
-        let c = left[k - 1] + right[j - k - 1];
-        if c < best.0 {
-            best = (c, k);
-        }
-    }
-    best
-}
 
 /// Whether `n` is best a leaf when it stands alone.
 fn is_leaf(n: &BuildNode) -> bool {
@@ -131,21 +98,11 @@ mod tests {
     use super::*;
     use crate::accel::aabb::Aabb;
     use crate::accel::bvh::Bvh;
-    use crate::accel::sah::{MAX_LEAF, build_tree};
+    use crate::accel::sah::MAX_LEAF;
     use glam::Vec3;
 
     fn boxes(n: usize) -> Vec<Aabb> {
         (0..n).map(|i| Aabb::new(Vec3::new(i as f32, 0.0, 0.0), Vec3::new(i as f32 + 0.5, 1.0, 1.0))).collect()
-    }
-
-    #[test]
-    fn more_roots_never_cost_more_and_the_root_covers_everything() {
-        let b = boxes(300);
-        let mut order = vec![0; b.len()];
-        let root = build_tree(b.len(), |i| b[i], 4, |_| false, &mut order);
-        let costs = root.costs();
-        assert!(costs.windows(2).all(|w| w[1] <= w[0]), "{costs:?}");
-        assert_eq!(root.slots(), (0, 300));
     }
 
     #[test]

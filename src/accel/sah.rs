@@ -1,6 +1,6 @@
 //! The binned SAH (surface area heuristic) builder: a binary hierarchy over primitive boxes,
 //! subtrees built in parallel with rayon for large inputs. [`super::collapse`] turns it into the
-//! wide nodes that traversal reads, from costs each node gets as it is made.
+//! wide nodes that traversal reads, from costs ([`super::cost`]) each node gets as it is made.
 //!
 //! Primitive references (box + index, 32 bytes) are partitioned in place, so every pass over a
 //! node's primitives is sequential; all three axes are binned in one pass (SIMD on the centroid),
@@ -11,8 +11,8 @@
 //! tests its objects one by one.
 
 use super::aabb::Aabb;
-use super::bvh::WIDTH;
-use super::collapse::{Costs, inner_costs};
+use super::cost::{Costs, inner_costs};
+use super::node::WIDTH;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -39,7 +39,7 @@ pub const MAX_DEPTH: usize = 60;
 /// A node of the binary build tree over the primitives in slots `start..start + count` of
 /// the permuted order, with what testing them all as one leaf costs (`leaf_cost`: infinite for
 /// an inner node of more than [`MAX_LEAF`]) and, for inner nodes, the costs of standing for the
-/// subtree with up to `WIDTH` children of a wide node (see [`super::collapse`]), worked out as
+/// subtree with up to `WIDTH` children of a wide node (see [`super::cost`]), worked out as
 /// the tree is built.
 pub enum BuildNode {
     Leaf { bounds: Aabb, start: usize, count: usize, leaf_cost: f32 },

@@ -5,7 +5,8 @@
 //! also those it meets only at its origin (an exit at exactly `-0`), which the single-ray walk's
 //! integer comparison skips and where no hit can lie.
 
-use super::{Bvh, Child, Stack, WIDTH};
+use super::{Bvh, Stack};
+use crate::accel::node::{Child, WIDTH};
 use crate::geometry::packet::{F8, RayPacket, V8};
 
 impl Bvh {
