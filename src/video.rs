@@ -7,7 +7,7 @@
 //! | -------------- | ------------------------------------------------------- |
 //! | `.mp4`         | `ffmpeg` (H.264, yuv420p, padded to even dimensions) when it is on `PATH`; otherwise an animated PNG beside it (`OUT.png`), and [`VideoOutput::note`] says so |
 //! | `.png`, `.apng`| the `png` crate: an animated PNG, every frame whole, looping forever |
-//! | `.gif`         | our own encoder: a fixed 252-colour palette with ordered dithering, looping forever |
+//! | `.gif`         | the `gif` crate, over a fixed 252-colour palette with our ordered dithering, looping forever |
 //!
 //! Frames are taken in file-name order whatever order they are given in ([`sort_frames`]), so
 //! `frame_10.png` comes after `frame_09.png` as long as the numbers are zero-padded (the course's
