@@ -17,8 +17,16 @@ for s in $scenes; do
     case $s in hw3/*) flags+=(--spp "$spp");; esac
     grep -v '^#' tests/corpus.tsv | grep -F "$s" | cut -f6 | grep -q cull && flags+=(--cull-backfaces)
     rm -rf "$out/a" "$out/b"
-    "$a" render "${flags[@]}" -o "$out/a" "$S/$s" 2>/dev/null
-    "$b" render "${flags[@]}" -o "$out/b" "$S/$s" 2>/dev/null
+    # A scene the older build cannot render (say, a format it does not read) is skipped, saying so.
+    if ! "$a" render "${flags[@]}" -o "$out/a" "$S/$s" 2>/dev/null; then
+        echo "skipped: A cannot render $s"
+        continue
+    fi
+    if ! "$b" render "${flags[@]}" -o "$out/b" "$S/$s" 2>/dev/null; then
+        echo "differs: B cannot render $s"
+        diff=$((diff + 1))
+        continue
+    fi
     for f in "$out"/a/*.png; do
         total=$((total + 1))
         if ! cmp -s "$f" "$out/b/$(basename "$f")"; then
