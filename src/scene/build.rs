@@ -618,27 +618,30 @@ mod tests {
     #[test]
     fn mirrored_instances_keep_their_front_when_merged() {
         // One triangle facing +z, placed as is and mirrored in x (scale -1 1 1), far apart.
-        let mut desc = empty_desc();
-        desc.geometries.push(GeometryDesc {
-            source: GeometrySource::Inline {
-                positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
-                triangles: vec![[0, 1, 2]],
-            },
-            shading: Shading::Flat,
-            origin: "Objects.Mesh".into(),
+        let source =
+            GeometrySource::Inline { positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y], triangles: vec![[0, 1, 2]] };
+        hit_as_is_and_mirrored(source, Vec2::new(0.2, 0.2), |budget, x, it| {
+            // Mirroring in x keeps a +z normal +z.
+            assert!((it.ng - Vec3::Z).length() < 1e-5, "budget {budget}, x {x}: {:?}", it.ng);
         });
+    }
+
+    /// A triangle of `source` (corners (0,0,0), (1,0,0), (0,1,0) facing +z) placed as is and
+    /// mirrored in x at x = -5, built merged into one BVH and not: `check(budget, x, it)` sees the
+    /// hit of a ray down -z through local `at` on each copy.
+    fn hit_as_is_and_mirrored(source: GeometrySource, at: Vec2, check: impl Fn(usize, f32, &SurfaceInteraction)) {
+        let mut desc = empty_desc();
+        desc.geometries.push(GeometryDesc { source, shading: Shading::Flat, origin: "Objects.Mesh".into() });
         let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
         for m in [DMat4::IDENTITY, mirror] {
             desc.meshes.push(MeshObjectDesc { geometry: 0, material: 0, world_from_object: m, motion: Vec3::ZERO });
         }
         for budget in [0, MERGE_BUDGET] {
             let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: budget }).unwrap();
-            for x in [0.2, -5.2] {
-                let ray = Ray::new(Vec3::new(x, 0.2, 3.0), -Vec3::Z);
+            for x in [at.x, -5.0 - at.x] {
+                let ray = Ray::new(Vec3::new(x, at.y, 3.0), -Vec3::Z);
                 let hit = scene.intersect(&ray, f32::INFINITY, false).unwrap();
-                let it = scene.interaction(&ray, &hit);
-                // Mirroring in x keeps a +z normal +z.
-                assert!((it.ng - Vec3::Z).length() < 1e-5, "budget {budget}, x {x}: {:?}", it.ng);
+                check(budget, x, &scene.interaction(&ray, &hit));
             }
         }
     }
@@ -657,26 +660,10 @@ mod tests {
              0 0 0 0.1 0.2\n1 0 0 0.9 0.2\n0 1 0 0.1 1.0\n3 0 1 2\n",
         )
         .unwrap();
-        let mut desc = empty_desc();
-        desc.geometries.push(GeometryDesc {
-            source: GeometrySource::Ply(ply),
-            shading: Shading::Flat,
-            origin: "Objects.Mesh".into(),
+        hit_as_is_and_mirrored(GeometrySource::Ply(ply), Vec2::new(0.25, 0.5), |budget, x, it| {
+            // At local (0.25, 0.5): u = 0.1 + 0.8 * 0.25, v = 0.2 + 0.8 * 0.5.
+            assert!((it.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}, x {x}: {}", it.uv);
         });
-        let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
-        for m in [DMat4::IDENTITY, mirror] {
-            desc.meshes.push(MeshObjectDesc { geometry: 0, material: 0, world_from_object: m, motion: Vec3::ZERO });
-        }
-        for budget in [0, MERGE_BUDGET] {
-            let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: budget }).unwrap();
-            for x in [0.25, -5.25] {
-                let ray = Ray::new(Vec3::new(x, 0.5, 3.0), -Vec3::Z);
-                let hit = scene.intersect(&ray, f32::INFINITY, false).unwrap();
-                let it = scene.interaction(&ray, &hit);
-                // At local (0.25, 0.5): u = 0.1 + 0.8 * 0.25, v = 0.2 + 0.8 * 0.5.
-                assert!((it.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}, x {x}: {}", it.uv);
-            }
-        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }
