@@ -1,7 +1,9 @@
-//! The surface at a ray's hit, as shading reads it: where (world and object space), which way
-//! it faces (geometric and shading normals), its surface parameterisation (uv and the tangents
-//! dp/du, dp/dv that textures, normal maps and bump maps need), and what it is (material,
-//! primitive, and the light it is for emitters).
+//! The surface at a ray's hit, as shading reads it: where, which way it faces (geometric and
+//! shading normals), and what it is (material, primitive, and the light it is for emitters)
+//! ([`SurfaceInteraction`]); and, for the materials that read it, its parameterisation: the
+//! object-space point, uv and the tangents dp/du, dp/dv that textures, normal maps and bump maps
+//! need ([`UvGeometry`], computed apart because a sphere's costs two inverse trigonometric
+//! functions per hit, 12-20% of the course's sphere scenes when every hit paid it).
 //!
 //! Parameterisations, as the course's references use them (`FORMAT-HW4-6.md` section 1.2):
 //! - triangles: the vertices' uv (PLY `u v`) interpolated by the hit's barycentrics, or
@@ -38,25 +40,32 @@ pub struct Primitive {
     pub slot: u32,
 }
 
-/// The surface at a hit, in world space.
+/// The surface at a hit, in world space. Its parameterisation is a [`UvGeometry`], computed
+/// apart (`Scene::uv_geometry`) for the materials that read it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfaceInteraction {
     pub p: Vec3,
-    /// The hit point in the object's own space (before its transformations and motion).
-    pub p_object: Vec3,
     /// Unit geometric normal (the surface's front side, not flipped towards the ray).
     pub ng: Vec3,
     /// Unit shading normal (interpolated for smooth meshes), on the same side as `ng`.
     pub ns: Vec3,
-    pub uv: Vec2,
-    /// World-space tangents along u and v.
-    pub dpdu: Vec3,
-    pub dpdv: Vec3,
     /// Index into the scene's materials.
     pub material: u32,
     pub primitive: Primitive,
     /// The light this surface is, for emitters (index into the scene's lights).
     pub light: Option<u32>,
+}
+
+/// Where on its surface's parameterisation a hit is: what textures, normal maps and bump maps
+/// read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UvGeometry {
+    /// The hit point in the object's own space (before its transformations and motion).
+    pub p_object: Vec3,
+    pub uv: Vec2,
+    /// World-space tangents along u and v (not normalised).
+    pub dpdu: Vec3,
+    pub dpdv: Vec3,
 }
 
 /// The tangents of a triangle with edges `e1`, `e2` whose corners' uvs differ by `duv1`,

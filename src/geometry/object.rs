@@ -4,7 +4,7 @@
 use super::interaction::LocalGeometry;
 use super::mesh::Mesh;
 use super::packet::{F8, PacketHits, RayPacket, lanes};
-use super::sphere::{intersect_sphere, sphere_geometry};
+use super::sphere::{intersect_sphere, sphere_geometry, sphere_normal};
 use super::transform::Transform;
 use super::{Ray, Tolerance};
 use crate::accel::aabb::Aabb;
@@ -138,6 +138,26 @@ impl Object {
         match &self.shape {
             Shape::Mesh(m) => m.occluded_packet(q, live, tmax, tol),
             Shape::Sphere { center, radius } => sphere_packet(*center, *radius, q, live, tmax, tol).mask,
+        }
+    }
+
+    /// World-space unit geometric and shading normals at a hit point `p_world` of `ray`.
+    #[inline(always)]
+    pub fn normals(&self, ray: &Ray, hit: &ObjectHit) -> (Vec3, Vec3) {
+        let (ng, ns) = match &self.shape {
+            Shape::Mesh(m) => {
+                let (o, d) = self.local_ray(ray);
+                m.normals_at(&super::mesh::MeshHit { t: hit.t, slot: hit.slot, u: hit.u, v: hit.v }, o, d)
+            }
+            Shape::Sphere { center, .. } => {
+                let (o, d) = self.local_ray(ray);
+                let n = sphere_normal(*center, o, d, hit.t);
+                (n, n)
+            }
+        };
+        match &self.transform {
+            None => (ng, ns),
+            Some(x) => (x.normal_to_world(ng).normalize_or_zero(), x.normal_to_world(ns).normalize_or_zero()),
         }
     }
 

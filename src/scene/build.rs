@@ -10,7 +10,7 @@ use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
 use crate::camera::Camera;
 use crate::error::{Diagnostic, Error, Result};
-use crate::geometry::interaction::{Primitive, SurfaceInteraction};
+use crate::geometry::interaction::{Primitive, SurfaceInteraction, UvGeometry};
 use crate::geometry::mesh::{Mesh, Shading, SpherePrim};
 use crate::geometry::object::{Object, ObjectHit, Shape};
 use crate::geometry::plane::Plane;
@@ -343,30 +343,37 @@ impl Scene {
         self.planes.iter().any(|p| p.intersect(ray.o, ray.d, tmax, self.tolerance).is_some())
     }
 
-    /// The surface at a hit.
+    /// The surface at a hit: where, which way it faces, and what it is. Its parameterisation
+    /// (uv and tangents) costs more (a sphere's takes two inverse trigonometric functions) and
+    /// only textures read it: [`Scene::uv_geometry`] gives it.
     #[inline(always)]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
         let p = ray.at(hit.t);
         let primitive = Primitive { index: hit.index, plane: hit.plane, slot: hit.local.slot };
-        let (g, material) = if hit.plane {
+        if hit.plane {
             let pl = &self.planes[hit.index as usize];
-            (pl.geometry(p), pl.material)
-        } else {
-            let obj = &self.objects[hit.index as usize];
-            (obj.geometry(ray, &hit.local), obj.material_at(hit.local.slot))
-        };
-        SurfaceInteraction {
-            p,
-            p_object: g.p,
-            ng: g.ng,
-            ns: g.ns,
-            uv: g.uv,
-            dpdu: g.dpdu,
-            dpdv: g.dpdv,
-            material,
-            primitive,
-            light: None,
+            return SurfaceInteraction {
+                p,
+                ng: pl.normal,
+                ns: pl.normal,
+                material: pl.material,
+                primitive,
+                light: None,
+            };
         }
+        let obj = &self.objects[hit.index as usize];
+        let (ng, ns) = obj.normals(ray, &hit.local);
+        SurfaceInteraction { p, ng, ns, material: obj.material_at(hit.local.slot), primitive, light: None }
+    }
+
+    /// The surface parameterisation at a hit (see [`crate::geometry::interaction`]).
+    pub fn uv_geometry(&self, ray: &Ray, hit: &Hit) -> UvGeometry {
+        let g = if hit.plane {
+            self.planes[hit.index as usize].geometry(ray.at(hit.t))
+        } else {
+            self.objects[hit.index as usize].geometry(ray, &hit.local)
+        };
+        UvGeometry { p_object: g.p, uv: g.uv, dpdu: g.dpdu, dpdv: g.dpdv }
     }
 }
 
@@ -620,7 +627,7 @@ mod tests {
         // One triangle facing +z, placed as is and mirrored in x (scale -1 1 1), far apart.
         let source =
             GeometrySource::Inline { positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y], triangles: vec![[0, 1, 2]] };
-        hit_as_is_and_mirrored(source, Vec2::new(0.2, 0.2), |budget, x, it| {
+        hit_as_is_and_mirrored(source, Vec2::new(0.2, 0.2), |budget, x, it, _| {
             // Mirroring in x keeps a +z normal +z.
             assert!((it.ng - Vec3::Z).length() < 1e-5, "budget {budget}, x {x}: {:?}", it.ng);
         });
@@ -629,7 +636,11 @@ mod tests {
     /// A triangle of `source` (corners (0,0,0), (1,0,0), (0,1,0) facing +z) placed as is and
     /// mirrored in x at x = -5, built merged into one BVH and not: `check(budget, x, it)` sees the
     /// hit of a ray down -z through local `at` on each copy.
-    fn hit_as_is_and_mirrored(source: GeometrySource, at: Vec2, check: impl Fn(usize, f32, &SurfaceInteraction)) {
+    fn hit_as_is_and_mirrored(
+        source: GeometrySource,
+        at: Vec2,
+        check: impl Fn(usize, f32, &SurfaceInteraction, &UvGeometry),
+    ) {
         let mut desc = empty_desc();
         desc.geometries.push(GeometryDesc { source, shading: Shading::Flat, origin: "Objects.Mesh".into() });
         let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
@@ -641,7 +652,7 @@ mod tests {
             for x in [at.x, -5.0 - at.x] {
                 let ray = Ray::new(Vec3::new(x, at.y, 3.0), -Vec3::Z);
                 let hit = scene.intersect(&ray, f32::INFINITY, false).unwrap();
-                check(budget, x, &scene.interaction(&ray, &hit));
+                check(budget, x, &scene.interaction(&ray, &hit), &scene.uv_geometry(&ray, &hit));
             }
         }
     }
@@ -660,9 +671,9 @@ mod tests {
              0 0 0 0.1 0.2\n1 0 0 0.9 0.2\n0 1 0 0.1 1.0\n3 0 1 2\n",
         )
         .unwrap();
-        hit_as_is_and_mirrored(GeometrySource::Ply(ply), Vec2::new(0.25, 0.5), |budget, x, it| {
+        hit_as_is_and_mirrored(GeometrySource::Ply(ply), Vec2::new(0.25, 0.5), |budget, x, _, g| {
             // At local (0.25, 0.5): u = 0.1 + 0.8 * 0.25, v = 0.2 + 0.8 * 0.5.
-            assert!((it.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}, x {x}: {}", it.uv);
+            assert!((g.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}, x {x}: {}", g.uv);
         });
         std::fs::remove_dir_all(&dir).ok();
     }
