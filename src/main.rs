@@ -14,6 +14,7 @@ use anyhow::{Context, bail};
 use clap::Parser;
 use cli::{BenchRaysArgs, Cli, Command, CompareArgs, RenderArgs, ReportArgs, VideoArgs};
 use glint::develop::DevelopOptions;
+use glint::error::{escape_controls, shown};
 use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
 use glint::report::records::{ImageRecord, Measured, Timings};
@@ -47,7 +48,8 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // The chain may echo paths and scene text: no control character reaches the terminal.
+            eprintln!("error: {}", escape_controls(&format!("{e:#}")));
             ExitCode::from(1)
         }
     }
@@ -157,7 +159,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                         }
                         Err(e) => {
                             let message = error_chain(&e);
-                            ui.println(&format!("error: {message}"));
+                            ui.println(&format!("error: {}", escape_controls(&message)));
                             ok = false;
                             ImageRecord::failed(&f.record.scene, f.record.image.as_deref(), message)
                         }
@@ -168,9 +170,13 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             }
             failed
         });
+        // Which scene (and camera) each output file was claimed by, to catch two writing one name.
+        let mut claimed = Claims::new();
         for (file, loaded) in rx {
-            let r = catch_unwind(AssertUnwindSafe(|| pool.install(|| render_scene(loaded, args, popts, ui, &wtx))));
-            let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", file.display())]));
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                pool.install(|| render_scene(loaded, args, popts, ui, &mut claimed, &wtx))
+            }));
+            let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", shown(&file))]));
             if let Err(lines) = r {
                 ui.errors(&lines);
                 records.lock().unwrap_or_else(|p| p.into_inner()).push(ImageRecord::failed(
@@ -230,12 +236,47 @@ fn failure_lines(ui: &Ui, f: Failure) -> Vec<String> {
     f.errors.iter().map(ToString::to_string).collect()
 }
 
+/// The output files of a batch so far, each with the scene and camera that writes it.
+type Claims = std::collections::HashMap<PathBuf, (PathBuf, usize)>;
+
+/// Claims the output files of a scene's cameras before any is rendered. One already claimed by
+/// an earlier scene of the batch would silently replace that scene's image: a warning naming both, or with `--strict` an error (the scene is not rendered).
+fn claim_outputs(
+    claims: &mut Claims,
+    file: &Path,
+    outputs: &[PathBuf],
+    strict: bool,
+) -> Result<Vec<String>, Vec<String>> {
+    let mut clashes = Vec::new();
+    for (ci, out) in outputs.iter().enumerate() {
+        // (Two cameras of one scene with one name: the loader has warned.)
+        if let Some((other, oc)) = claims.get(out).filter(|(other, _)| other != file) {
+            let by = format!("{} (camera {})", shown(other), oc + 1);
+            clashes.push(format!(
+                "{}: camera {} writes {}, as {by} does: {}",
+                shown(file),
+                ci + 1,
+                shown(out),
+                if strict { "--strict: no image written" } else { "the later image replaces the earlier" }
+            ));
+        }
+    }
+    if strict && !clashes.is_empty() {
+        return Err(clashes);
+    }
+    for (ci, out) in outputs.iter().enumerate() {
+        claims.insert(out.clone(), (file.to_path_buf(), ci));
+    }
+    Ok(clashes)
+}
+
 /// Renders every camera of a scene and hands the images to the writer, all of them or none.
 fn render_scene(
     prepared: Result<Prepared, Failure>,
     args: &RenderArgs,
     popts: &pipeline::Options,
     ui: &Ui,
+    claims: &mut Claims,
     writer: &std::sync::mpsc::SyncSender<Vec<Finished>>,
 ) -> Result<(), Vec<String>> {
     let p = prepared.map_err(|f| failure_lines(ui, f))?;
@@ -245,7 +286,7 @@ fn render_scene(
     if args.stats {
         ui.result(&format!(
             "{}: {} object(s) ({} in the top-level BVH), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
-            file.display(),
+            shown(file),
             scene.file_objects,
             scene.objects.len(),
             scene.planes.len(),
@@ -255,8 +296,13 @@ fn render_scene(
         ));
     }
     let outputs = (scene.cameras.iter())
-        .map(|cam| output_path(&args.output_dir, &cam.image_name).map_err(|e| vec![format!("{}: {e}", file.display())]))
+        .map(|cam| {
+            output_path(&args.output_dir, &cam.image_name)
+                .map_err(|e| vec![format!("{}: {}", shown(file), escape_controls(&e.to_string()))])
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    let clashes = claim_outputs(claims, file, &outputs, popts.strict)?;
+    ui.warning_lines(&clashes);
     let mut images = Vec::with_capacity(outputs.len());
     for (ci, (cam, out)) in scene.cameras.iter().zip(outputs).enumerate() {
         let bar = ui.image_bar(&cam.image_name, cam.width as u64 * cam.height as u64);
@@ -268,7 +314,7 @@ fn render_scene(
         let (stats, render_s) = (r.stats, r.render_s);
         let mut summary = format!(
             "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
-            out.display(),
+            shown(&out),
             cam.width,
             cam.height,
             p.parse_s,
@@ -290,7 +336,7 @@ fn render_scene(
         let develop = DevelopOptions { quantize: popts.quantize, ..Default::default() };
         images.push(Finished { path: out, film: r.film, develop, summary, record });
     }
-    writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
+    writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", shown(file))])
 }
 
 /// Where an image goes: only the file name of `ImageName` inside the output directory, so no scene

@@ -67,6 +67,11 @@ impl Ui {
         self.report("error", lines);
     }
 
+    /// Warnings already written as lines.
+    pub fn warning_lines(&self, lines: &[String]) {
+        self.report("warning", lines);
+    }
+
     pub fn warnings(&self, warnings: &[glint::Diagnostic]) {
         self.report("warning", &warnings.iter().map(ToString::to_string).collect::<Vec<_>>());
     }

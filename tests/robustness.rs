@@ -619,3 +619,62 @@ fn files_that_cannot_be_read() {
     assert_eq!(r.code, Some(1), "{}", r.stderr);
     assert!(r.stderr.contains("cannot create the output directory"), "{}", r.stderr);
 }
+
+#[test]
+fn two_scenes_of_a_batch_writing_one_image_name() {
+    let dir = temp_dir("clash");
+    std::fs::write(dir.join("a.json"), BASE).unwrap();
+    std::fs::write(dir.join("b.json"), edit(&[("\"AmbientLight\": \"50 50 50\"", "\"AmbientLight\": \"90 90 90\"")]))
+        .unwrap();
+    let run = |extra: &[&str]| {
+        let _ = std::fs::remove_dir_all(dir.join("out"));
+        let mut args = vec!["render", "-q"];
+        args.extend_from_slice(extra);
+        glint_in(&dir, &args, &[Path::new("a.json"), Path::new("b.json"), Path::new("-o"), Path::new("out")])
+    };
+    // A warning that names both scenes, before b renders; b's image replaces a's.
+    let r = run(&[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("warning: b.json: camera 1 writes out/out.png, as a.json (camera 1) does: the later image replaces the earlier"),
+        "{}",
+        r.stderr
+    );
+    let b_image = std::fs::read(dir.join("out/out.png")).unwrap();
+    // With --strict, b fails before it renders and a's image stays.
+    let r = run(&["--strict"]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(
+        r.stderr.contains(
+            "error: b.json: camera 1 writes out/out.png, as a.json (camera 1) does: --strict: no image written"
+        ),
+        "{}",
+        r.stderr
+    );
+    assert_ne!(std::fs::read(dir.join("out/out.png")).unwrap(), b_image, "a's image was replaced");
+    // (Two cameras of one scene with one name: the loader's warning, Cameras.Camera[2].ImageName.)
+}
+
+#[test]
+fn control_characters_in_scene_text_and_paths_are_escaped() {
+    let dir = temp_dir("controls");
+    // A NUL and a newline in a key, echoed by its message.
+    let scene =
+        edit(&[("\"ImageName\": \"out.png\"", "\"ImageName\": \"out.png\", \"X\\u0000\\nerror: forged\": \"1\"")]);
+    let r = render(&dir, "nul.json", scene.as_bytes(), &[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(!r.stderr.contains('\0'), "{:?}", r.stderr);
+    assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
+    assert!(r.stderr.contains("\\0\\nerror: forged"), "{}", r.stderr);
+    // A scene path with a newline: one error line, the newline shown as \n.
+    let name = "bad\nerror: forged.json";
+    let r = render(&dir, name, b"{\"Scene\": ", &[]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
+    assert!(r.stderr.contains("bad\\nerror: forged.json"), "{}", r.stderr);
+    // And a path that is not there at all.
+    let r =
+        glint_in(&dir, &["render", "-q"], &[Path::new("gone\nerror: forged.json"), Path::new("-o"), Path::new("out")]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
+}
