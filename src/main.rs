@@ -124,6 +124,18 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let files = scene_files(&args.scenes)?;
     std::fs::create_dir_all(&args.output_dir)
         .with_context(|| format!("{}: cannot create the output directory", args.output_dir.display()))?;
+    // What a run killed before renaming its images left behind (hidden .NAME.tmp-PID-N files).
+    if let Ok(stale) = image::remove_stale_temp_files(&args.output_dir)
+        && !stale.is_empty()
+        && !args.quiet
+    {
+        eprintln!(
+            "note: {}: removed {} temporary file(s) left by an interrupted run ({})",
+            shown(&args.output_dir),
+            stale.len(),
+            escape_controls(&stale.join(", "))
+        );
+    }
     let cache = GeometryCache::new();
     let popts = args.flags.pipeline_options();
     let ui = Ui::new(args.quiet, files.len());

@@ -678,3 +678,37 @@ fn control_characters_in_scene_text_and_paths_are_escaped() {
     assert_eq!(r.code, Some(1), "{}", r.stderr);
     assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
 }
+
+#[test]
+fn temporary_files_of_killed_runs_are_removed_on_the_next() {
+    let dir = temp_dir("stale");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // No process has pid 999999999 (Linux's pid_max is at most 4194304); this test's process
+    // is alive, and the other two are not our naming.
+    let live = format!(".out.png.tmp-{}-0", std::process::id());
+    let names = [".out.png.tmp-999999999-3", live.as_str(), ".notes.tmp-abc", "keep.tmp-999999999-0"];
+    for n in names {
+        std::fs::write(out.join(n), b"partial").unwrap();
+    }
+    let r = render(&dir, "base.json", BASE.as_bytes(), &[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let mut left = images(&dir);
+    left.sort();
+    if cfg!(target_os = "linux") {
+        assert_eq!(left, [".notes.tmp-abc", live.as_str(), "keep.tmp-999999999-0", "out.png"]);
+    }
+    // Quiet runs say nothing about it; a run that is not quiet notes what it removed.
+    std::fs::write(out.join(".out.png.tmp-999999999-4"), b"partial").unwrap();
+    let r = glint_in(&dir, &["render"], &[Path::new("base.json"), Path::new("-o"), Path::new("out")]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    if cfg!(target_os = "linux") {
+        assert!(
+            r.stderr.contains(
+                "note: out: removed 1 temporary file(s) left by an interrupted run (.out.png.tmp-999999999-4)"
+            ),
+            "{}",
+            r.stderr
+        );
+    }
+}

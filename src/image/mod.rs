@@ -181,8 +181,11 @@ pub fn to_u8(v: f32) -> u8 {
 }
 
 /// Writes `bytes` to `path` atomically: into a temporary file in the same directory
-/// (`.NAME.tmp-<pid>-<n>`), which is then renamed over `path`. No fsync. On any error the
-/// temporary file is removed and `path` is left untouched.
+/// (`.NAME.tmp-<pid>-<n>`), which is flushed to the disk (`fsync`) and then renamed over `path`,
+/// and the directory flushed after the rename: a crash or power cut at any moment leaves either
+/// the old image or the new one, never an empty or partial file under `path`. On any error the
+/// temporary file is removed and `path` is left untouched; a render killed before its rename
+/// leaves the temporary file, which [`remove_stale_temp_files`] removes on the next run.
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
     let name = path.file_name().ok_or_else(|| ImageError::Io {
         path: path.to_path_buf(),
@@ -194,7 +197,7 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
     let tmp = path.with_file_name(tmp_name);
 
     let mut file = File::create_new(&tmp).map_err(io_err(path))?;
-    let result = file.write_all(bytes).and_then(|()| {
+    let result = file.write_all(bytes).and_then(|()| file.sync_all()).and_then(|()| {
         drop(file);
         fs::rename(&tmp, path)
     });
@@ -203,7 +206,58 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
         let _ = fs::remove_file(&tmp);
         return Err(ImageError::Io { path: path.to_path_buf(), source });
     }
+    sync_dir(path);
     Ok(())
+}
+
+/// Flushes the directory of `path` to the disk, so that a rename into it survives a power cut.
+/// Best effort: the file itself is complete already, and not every system can sync a directory.
+pub(crate) fn sync_dir(path: &Path) {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// Whether `name` is one of our temporary files (`.NAME.tmp-<pid>-<n>`), and if so its pid.
+fn temp_file_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let (target, tail) = rest.rsplit_once(".tmp-")?;
+    let (pid, n) = tail.split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (!target.is_empty() && digits(pid) && digits(n)).then(|| pid.parse().ok()).flatten()
+}
+
+/// Whether process `pid` is running. Only Linux can tell (`/proc`); elsewhere every process
+/// counts as running, so that nothing another run may still be writing is removed.
+fn process_alive(pid: u32) -> bool {
+    if !Path::new("/proc/self").exists() {
+        return true;
+    }
+    Path::new("/proc").join(pid.to_string()).exists()
+}
+
+/// Removes the temporary files of our own naming (`.NAME.tmp-<pid>-<n>`, see
+/// [`write_atomically`]) in `dir` whose process is no longer running: what a run killed between
+/// creating a temporary file and renaming it left behind. Files of running processes (another
+/// glint writing into the same directory, or this one) and every other file stay. Returns the
+/// names removed.
+pub fn remove_stale_temp_files(dir: &Path) -> io::Result<Vec<String>> {
+    let own = std::process::id();
+    let mut removed = Vec::new();
+    for entry in fs::read_dir(dir)? {
+        let Ok(entry) = entry else { continue };
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temp_file_pid(&name) else { continue };
+        if pid == own || process_alive(pid) || !entry.file_type().is_ok_and(|t| t.is_file()) {
+            continue;
+        }
+        if fs::remove_file(entry.path()).is_ok() {
+            removed.push(name);
+        }
+    }
+    removed.sort();
+    Ok(removed)
 }
 
 /// Helpers of the tests of this module's files.
@@ -274,6 +328,16 @@ pub(crate) mod testing {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn stale_temp_files_are_recognised_by_their_name() {
+        use super::temp_file_pid;
+        assert_eq!(temp_file_pid(".out.png.tmp-1234-0"), Some(1234));
+        assert_eq!(temp_file_pid(".a.tmp-b.exr.tmp-7-12"), Some(7));
+        for other in ["out.png.tmp-1-0", ".out.png.tmp-1", ".out.png.tmp--0", ".tmp-1-0", ".x.tmp-1-0a", ".x.tmp-a-0"] {
+            assert_eq!(temp_file_pid(other), None, "{other}");
+        }
+    }
+
     use super::testing::gradient;
     use super::*;
 

@@ -36,10 +36,13 @@ impl TempOutput {
         File::create_new(&self.tmp)
     }
 
-    /// Renames the temporary file over the target.
+    /// Flushes the temporary file to the disk, renames it over the target and flushes the
+    /// directory (a power cut leaves the old file or the new one, never an empty one).
     pub(crate) fn commit(mut self) -> io::Result<()> {
+        File::open(&self.tmp)?.sync_all()?;
         fs::rename(&self.tmp, &self.target)?;
         self.committed = true;
+        crate::image::sync_dir(&self.target);
         Ok(())
     }
 }
