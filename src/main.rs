@@ -448,6 +448,14 @@ fn video(args: &VideoArgs) -> anyhow::Result<ExitCode> {
 
 fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     use glint::report::{ReportOptions, build_report_with, collect::CollectOptions, collect::collect_entries};
+    // A missing --images folder would otherwise mean: no image found, render them all.
+    if let Some(dir) = &args.images
+        && !dir.is_dir()
+    {
+        let why = if dir.exists() { "is not a directory" } else { "does not exist" };
+        eprintln!("error: --images {}: {why} (the folder of images to take instead of rendering)", shown(dir));
+        return Ok(ExitCode::from(2));
+    }
     let scenes = scene_files(&args.scenes)?;
     let opts = CollectOptions {
         scenes_root: args.scenes_root.clone(),
@@ -456,7 +464,7 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
         pipeline: args.flags.pipeline_options(),
     };
     let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |e| {
-        eprintln!("{}: {}", e.image_name, e.error.as_deref().unwrap_or("ok"));
+        eprintln!("{}: {}", escape_controls(&e.image_name), escape_controls(e.error.as_deref().unwrap_or("ok")));
     });
     let page_opts = ReportOptions { title: None, scenes_root: args.scenes_root.clone() };
     let summary = build_report_with(&entries, &args.output, &page_opts)?;

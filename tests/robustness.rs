@@ -712,3 +712,26 @@ fn temporary_files_of_killed_runs_are_removed_on_the_next() {
         );
     }
 }
+
+#[test]
+fn report_refuses_a_missing_images_folder_and_says_which_scenes_failed() {
+    let dir = temp_dir("report");
+    std::fs::write(dir.join("base.json"), BASE).unwrap();
+    std::fs::write(dir.join("broken.json"), "{\"Scene\": ").unwrap();
+    let page = |extra: &[&str]| {
+        let mut args = vec!["report", "--images-out", "imgs", "-o", "page.html"];
+        args.extend_from_slice(extra);
+        glint_in(&dir, &args, &[Path::new("base.json"), Path::new("broken.json")])
+    };
+    // A missing --images folder is an error, not "no image found: render everything".
+    let r = page(&["--images", "no-such-dir"]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("error: --images no-such-dir: does not exist"), "{}", r.stderr);
+    assert!(!dir.join("imgs").exists() && !dir.join("page.html").exists());
+    // A scene that fails to parse is reported as failed, not as lacking a reference.
+    let r = page(&[]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    let html = std::fs::read_to_string(dir.join("page.html")).unwrap();
+    assert_eq!(html.matches("no reference found").count(), 1, "only base.json lacks a reference");
+    assert!(html.contains("the scene failed: no image to look a reference up for"));
+}

@@ -159,6 +159,10 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         }
     }
     h += &match (&row.reference_uri, &e.reference) {
+        // A scene that failed before naming its image: no reference was looked for.
+        (None, None) if matches!(row.outcome, Outcome::Failed(_)) && row.ours_uri.is_none() => {
+            "<td><div class=\"error\">the scene failed: no image to look a reference up for</div></td>".to_string()
+        }
         (None, None) => "<td><div class=\"note\">no reference found</div></td>".to_string(),
         _ => image_cell(&row.reference_uri, "ref", "reference", "reference"),
     };
