@@ -283,8 +283,9 @@ pub struct CompareArgs {
     pub a: PathBuf,
     /// The reference image.
     pub b: PathBuf,
-    /// Write a difference heat map here, a PNG of the 8-bit images (black: equal; blue: 8 levels;
-    /// green, yellow, red: 64 or more). It may not be one of the inputs.
+    /// Write a difference heat map here, a PNG of the 8-bit images: pixels within 2 levels show a
+    /// dim gray copy of the image under test, larger differences a ramp (blue: 8 levels; green:
+    /// 16; yellow: 32; red: 64 or more). It may not be one of the inputs.
     #[arg(long, value_name = "OUT.png")]
     pub diff: Option<PathBuf>,
     /// Exit with status 1 when the PSNR is below this many dB (a finite number).

@@ -735,3 +735,15 @@ fn report_refuses_a_missing_images_folder_and_says_which_scenes_failed() {
     assert_eq!(html.matches("no reference found").count(), 1, "only base.json lacks a reference");
     assert!(html.contains("the scene failed: no image to look a reference up for"));
 }
+
+/// `compare --diff`'s help describes the map it writes: equal pixels are a dim gray copy of
+/// the image under test (src/image/diff.rs), not black.
+#[test]
+fn compare_diff_help_matches_the_map() {
+    let r = glint(&["compare", "--help"], &[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let help = r.stdout.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(!help.contains("black: equal"), "{help}");
+    assert!(help.contains("pixels within 2 levels show a dim gray copy of the image under test"), "{help}");
+    assert!(help.contains("blue: 8 levels; green: 16; yellow: 32; red: 64 or more"), "{help}");
+}
