@@ -224,4 +224,33 @@ mod tests {
         // dp/du at +z is (2 pi, 0, 0) in object space, stretched by the scaling in the world.
         assert!((g.dpdu - Vec3::new(4.0 * std::f32::consts::PI, 0.0, 0.0)).length() < 1e-4, "{}", g.dpdu);
     }
+
+    /// A mirroring transform (`1 -1 1`) flips which way a shape faces in the world: the world
+    /// normal is the inverse transpose of the object's, so it stays on the transformed front
+    /// side (the side secondary rays are offset to when the viewer is there), for meshes and
+    /// ellipsoids alike, and hit points are where the mirrored shape is.
+    #[test]
+    fn mirroring_transforms_keep_the_front_side() {
+        use super::super::mesh::{Mesh, Shading};
+        use crate::geometry::transform::build;
+        let tol = Tolerance::new(1e-6);
+        // A triangle in y = 1 facing +y (counter-clockwise from above) and a unit sphere
+        // stretched along x, both mirrored: in the world the triangle lies in y = -1 facing -y.
+        let tri = vec![Vec3::new(-1.0, 1.0, -1.0), Vec3::new(0.0, 1.0, 1.0), Vec3::new(1.0, 1.0, -1.0)];
+        let (mesh, _) = Mesh::new(tri, vec![[0, 1, 2]], Shading::Flat, None);
+        let mirror = build::scaling([1.0, -1.0, 1.0]);
+        let shapes = [
+            (Shape::Mesh(Arc::new(mesh)), mirror, -1.0),
+            (Shape::Sphere { center: Vec3::ZERO, radius: 1.0 }, mirror * build::scaling([2.0, 1.0, 1.0]), -1.0),
+        ];
+        for (shape, m, y) in shapes {
+            let o = Object { shape, material: 0, transform: Transform::from_dmat4(m), motion: Vec3::ZERO };
+            let ray = Ray::new(Vec3::new(0.0, -5.0, 0.0), Vec3::Y);
+            let hit = o.intersect(&ray, f32::INFINITY, tol).expect("hit from below");
+            assert!((ray.at(hit.t).y - y).abs() < 1e-5, "{}", ray.at(hit.t));
+            let g = o.geometry(&ray, &hit);
+            assert!((g.ng - -Vec3::Y).length() < 1e-5, "world normal {}", g.ng);
+            assert!((g.ns - -Vec3::Y).length() < 1e-5, "world shading normal {}", g.ns);
+        }
+    }
 }
