@@ -14,6 +14,7 @@ use anyhow::{Context, bail};
 use clap::Parser;
 use cli::{BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, RenderArgs, ReportArgs, VideoArgs};
 use glint::develop::DevelopOptions;
+use glint::error::{escape_controls, shown};
 use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
 use glint::report::records::{ImageRecord, Measured, Timings};
@@ -48,7 +49,8 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // The chain may echo paths and scene text: no control character reaches the terminal.
+            eprintln!("error: {}", escape_controls(&format!("{e:#}")));
             ExitCode::from(1)
         }
     }
@@ -96,6 +98,18 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let files = scene_files(&args.scenes)?;
     std::fs::create_dir_all(&args.output_dir)
         .with_context(|| format!("{}: cannot create the output directory", args.output_dir.display()))?;
+    // What a run killed before renaming its images left behind (hidden .NAME.tmp-PID-N files).
+    if let Ok(stale) = image::remove_stale_temp_files(&args.output_dir)
+        && !stale.is_empty()
+        && !args.quiet
+    {
+        eprintln!(
+            "note: {}: removed {} temporary file(s) left by an interrupted run ({})",
+            shown(&args.output_dir),
+            stale.len(),
+            escape_controls(&stale.join(", "))
+        );
+    }
     let cache = GeometryCache::new();
     let popts = args.flags.pipeline_options();
     let ui = Ui::new(args.quiet, files.len());
@@ -131,7 +145,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                         }
                         Err(e) => {
                             let message = error_chain(&e);
-                            ui.println(&format!("error: {message}"));
+                            ui.println(&format!("error: {}", escape_controls(&message)));
                             ok = false;
                             ImageRecord::failed(&f.record.scene, f.record.image.as_deref(), message)
                         }
@@ -142,9 +156,13 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             }
             failed
         });
+        // Which scene (and camera) each output file was claimed by, to catch two writing one name.
+        let mut claimed = Claims::new();
         for (file, loaded) in rx {
-            let r = catch_unwind(AssertUnwindSafe(|| pool.install(|| render_scene(loaded, args, popts, ui, &wtx))));
-            let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", file.display())]));
+            let r = catch_unwind(AssertUnwindSafe(|| {
+                pool.install(|| render_scene(loaded, args, popts, ui, &mut claimed, &wtx))
+            }));
+            let r = r.unwrap_or_else(|_| Err(vec![format!("{}: stopped by the internal error above", shown(&file))]));
             if let Err(lines) = r {
                 ui.errors(&lines);
                 records.lock().unwrap_or_else(|p| p.into_inner()).push(ImageRecord::failed(
@@ -204,12 +222,47 @@ fn failure_lines(ui: &Ui, f: Failure) -> Vec<String> {
     f.errors.iter().map(ToString::to_string).collect()
 }
 
+/// The output files of a batch so far, each with the scene and camera that writes it.
+type Claims = std::collections::HashMap<PathBuf, (PathBuf, usize)>;
+
+/// Claims the output files of a scene's cameras before any is rendered. One already claimed by
+/// an earlier scene of the batch would silently replace that scene's image: a warning naming both, or with `--strict` an error (the scene is not rendered).
+fn claim_outputs(
+    claims: &mut Claims,
+    file: &Path,
+    outputs: &[PathBuf],
+    strict: bool,
+) -> Result<Vec<String>, Vec<String>> {
+    let mut clashes = Vec::new();
+    for (ci, out) in outputs.iter().enumerate() {
+        // (Two cameras of one scene with one name: the loader has warned.)
+        if let Some((other, oc)) = claims.get(out).filter(|(other, _)| other != file) {
+            let by = format!("{} (camera {})", shown(other), oc + 1);
+            clashes.push(format!(
+                "{}: camera {} writes {}, as {by} does: {}",
+                shown(file),
+                ci + 1,
+                shown(out),
+                if strict { "--strict: no image written" } else { "the later image replaces the earlier" }
+            ));
+        }
+    }
+    if strict && !clashes.is_empty() {
+        return Err(clashes);
+    }
+    for (ci, out) in outputs.iter().enumerate() {
+        claims.insert(out.clone(), (file.to_path_buf(), ci));
+    }
+    Ok(clashes)
+}
+
 /// Renders every camera of a scene and hands the images to the writer, all of them or none.
 fn render_scene(
     prepared: Result<Prepared, Failure>,
     args: &RenderArgs,
     popts: &pipeline::Options,
     ui: &Ui,
+    claims: &mut Claims,
     writer: &std::sync::mpsc::SyncSender<Vec<Finished>>,
 ) -> Result<(), Vec<String>> {
     let p = prepared.map_err(|f| failure_lines(ui, f))?;
@@ -219,7 +272,7 @@ fn render_scene(
     if args.stats {
         ui.result(&format!(
             "{}: {} object(s) ({} in the top-level BVH), {} plane(s), {} triangle(s) placed, {} light(s), {} camera(s)",
-            file.display(),
+            shown(file),
             scene.file_objects,
             scene.objects.len(),
             scene.planes.len(),
@@ -229,8 +282,13 @@ fn render_scene(
         ));
     }
     let outputs = (scene.cameras.iter())
-        .map(|cam| output_path(&args.output_dir, &cam.image_name).map_err(|e| vec![format!("{}: {e}", file.display())]))
+        .map(|cam| {
+            output_path(&args.output_dir, &cam.image_name)
+                .map_err(|e| vec![format!("{}: {}", shown(file), escape_controls(&e.to_string()))])
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    let clashes = claim_outputs(claims, file, &outputs, popts.strict)?;
+    ui.warning_lines(&clashes);
     let mut images = Vec::with_capacity(outputs.len());
     for (ci, (cam, out)) in scene.cameras.iter().zip(outputs).enumerate() {
         let bar = ui.image_bar(&cam.image_name, cam.width as u64 * cam.height as u64);
@@ -242,7 +300,7 @@ fn render_scene(
         let (stats, render_s) = (r.stats, r.render_s);
         let mut summary = format!(
             "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
-            out.display(),
+            shown(&out),
             cam.width,
             cam.height,
             p.parse_s,
@@ -263,7 +321,7 @@ fn render_scene(
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
         images.push(Finished { path: out, film: r.film, develop: popts.develop, summary, record });
     }
-    writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
+    writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", shown(file))])
 }
 
 /// Where an image goes: only the file name of `ImageName` inside the output directory, so no scene
@@ -381,6 +439,14 @@ fn convert(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
 
 fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     use glint::report::{ReportOptions, build_report_with, collect::CollectOptions, collect::collect_entries};
+    // A missing --images folder would otherwise mean: no image found, render them all.
+    if let Some(dir) = &args.images
+        && !dir.is_dir()
+    {
+        let why = if dir.exists() { "is not a directory" } else { "does not exist" };
+        eprintln!("error: --images {}: {why} (the folder of images to take instead of rendering)", shown(dir));
+        return Ok(ExitCode::from(2));
+    }
     let scenes = scene_files(&args.scenes)?;
     let opts = CollectOptions {
         scenes_root: args.scenes_root.clone(),
@@ -389,7 +455,7 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
         pipeline: args.flags.pipeline_options(),
     };
     let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |e| {
-        eprintln!("{}: {}", e.image_name, e.error.as_deref().unwrap_or("ok"));
+        eprintln!("{}: {}", escape_controls(&e.image_name), escape_controls(e.error.as_deref().unwrap_or("ok")));
     });
     let page_opts = ReportOptions { title: None, scenes_root: args.scenes_root.clone() };
     let summary = build_report_with(&entries, &args.output, &page_opts)?;

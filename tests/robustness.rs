@@ -619,3 +619,131 @@ fn files_that_cannot_be_read() {
     assert_eq!(r.code, Some(1), "{}", r.stderr);
     assert!(r.stderr.contains("cannot create the output directory"), "{}", r.stderr);
 }
+
+#[test]
+fn two_scenes_of_a_batch_writing_one_image_name() {
+    let dir = temp_dir("clash");
+    std::fs::write(dir.join("a.json"), BASE).unwrap();
+    std::fs::write(dir.join("b.json"), edit(&[("\"AmbientLight\": \"50 50 50\"", "\"AmbientLight\": \"90 90 90\"")]))
+        .unwrap();
+    let run = |extra: &[&str]| {
+        let _ = std::fs::remove_dir_all(dir.join("out"));
+        let mut args = vec!["render", "-q"];
+        args.extend_from_slice(extra);
+        glint_in(&dir, &args, &[Path::new("a.json"), Path::new("b.json"), Path::new("-o"), Path::new("out")])
+    };
+    // A warning that names both scenes, before b renders; b's image replaces a's.
+    let r = run(&[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("warning: b.json: camera 1 writes out/out.png, as a.json (camera 1) does: the later image replaces the earlier"),
+        "{}",
+        r.stderr
+    );
+    let b_image = std::fs::read(dir.join("out/out.png")).unwrap();
+    // With --strict, b fails before it renders and a's image stays.
+    let r = run(&["--strict"]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(
+        r.stderr.contains(
+            "error: b.json: camera 1 writes out/out.png, as a.json (camera 1) does: --strict: no image written"
+        ),
+        "{}",
+        r.stderr
+    );
+    assert_ne!(std::fs::read(dir.join("out/out.png")).unwrap(), b_image, "a's image was replaced");
+    // (Two cameras of one scene with one name: the loader's warning, Cameras.Camera[2].ImageName.)
+}
+
+#[test]
+fn control_characters_in_scene_text_and_paths_are_escaped() {
+    let dir = temp_dir("controls");
+    // A NUL and a newline in a key, echoed by its message.
+    let scene =
+        edit(&[("\"ImageName\": \"out.png\"", "\"ImageName\": \"out.png\", \"X\\u0000\\nerror: forged\": \"1\"")]);
+    let r = render(&dir, "nul.json", scene.as_bytes(), &[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(!r.stderr.contains('\0'), "{:?}", r.stderr);
+    assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
+    assert!(r.stderr.contains("\\0\\nerror: forged"), "{}", r.stderr);
+    // A scene path with a newline: one error line, the newline shown as \n.
+    let name = "bad\nerror: forged.json";
+    let r = render(&dir, name, b"{\"Scene\": ", &[]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
+    assert!(r.stderr.contains("bad\\nerror: forged.json"), "{}", r.stderr);
+    // And a path that is not there at all.
+    let r =
+        glint_in(&dir, &["render", "-q"], &[Path::new("gone\nerror: forged.json"), Path::new("-o"), Path::new("out")]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(!r.stderr.lines().any(|l| l.starts_with("error: forged")), "{}", r.stderr);
+}
+
+#[test]
+fn temporary_files_of_killed_runs_are_removed_on_the_next() {
+    let dir = temp_dir("stale");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // No process has pid 999999999 (Linux's pid_max is at most 4194304); this test's process
+    // is alive, and the other two are not our naming.
+    let live = format!(".out.png.tmp-{}-0", std::process::id());
+    let names = [".out.png.tmp-999999999-3", live.as_str(), ".notes.tmp-abc", "keep.tmp-999999999-0"];
+    for n in names {
+        std::fs::write(out.join(n), b"partial").unwrap();
+    }
+    let r = render(&dir, "base.json", BASE.as_bytes(), &[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let mut left = images(&dir);
+    left.sort();
+    if cfg!(target_os = "linux") {
+        assert_eq!(left, [".notes.tmp-abc", live.as_str(), "keep.tmp-999999999-0", "out.png"]);
+    }
+    // Quiet runs say nothing about it; a run that is not quiet notes what it removed.
+    std::fs::write(out.join(".out.png.tmp-999999999-4"), b"partial").unwrap();
+    let r = glint_in(&dir, &["render"], &[Path::new("base.json"), Path::new("-o"), Path::new("out")]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    if cfg!(target_os = "linux") {
+        assert!(
+            r.stderr.contains(
+                "note: out: removed 1 temporary file(s) left by an interrupted run (.out.png.tmp-999999999-4)"
+            ),
+            "{}",
+            r.stderr
+        );
+    }
+}
+
+#[test]
+fn report_refuses_a_missing_images_folder_and_says_which_scenes_failed() {
+    let dir = temp_dir("report");
+    std::fs::write(dir.join("base.json"), BASE).unwrap();
+    std::fs::write(dir.join("broken.json"), "{\"Scene\": ").unwrap();
+    let page = |extra: &[&str]| {
+        let mut args = vec!["report", "--images-out", "imgs", "-o", "page.html"];
+        args.extend_from_slice(extra);
+        glint_in(&dir, &args, &[Path::new("base.json"), Path::new("broken.json")])
+    };
+    // A missing --images folder is an error, not "no image found: render everything".
+    let r = page(&["--images", "no-such-dir"]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("error: --images no-such-dir: does not exist"), "{}", r.stderr);
+    assert!(!dir.join("imgs").exists() && !dir.join("page.html").exists());
+    // A scene that fails to parse is reported as failed, not as lacking a reference.
+    let r = page(&[]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    let html = std::fs::read_to_string(dir.join("page.html")).unwrap();
+    assert_eq!(html.matches("no reference found").count(), 1, "only base.json lacks a reference");
+    assert!(html.contains("the scene failed: no image to look a reference up for"));
+}
+
+/// `compare --diff`'s help describes the map it writes: equal pixels are a dim gray copy of
+/// the image under test (src/image/diff.rs), not black.
+#[test]
+fn compare_diff_help_matches_the_map() {
+    let r = glint(&["compare", "--help"], &[]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let help = r.stdout.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(!help.contains("black: equal"), "{help}");
+    assert!(help.contains("pixels within 2 levels show a dim gray copy of the image under test"), "{help}");
+    assert!(help.contains("blue: 8 levels; green: 16; yellow: 32; red: 64 or more"), "{help}");
+}
