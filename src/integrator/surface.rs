@@ -21,27 +21,6 @@ pub struct Surface<'a> {
     pub dielectric: bool,
     /// The reflection model for light from the lights, around [`Surface::light_normal`].
     pub bsdf: Bsdf,
-    /// How far off the surface rays leave: `ShadowRayEpsilon`, or more where the hit point's
-    /// own rounding is larger (see [`origin_error`]).
-    pub offset: f32,
-}
-
-/// A bound on how far the f32 hit point `o + t*d` of a ray from `o` may lie off the true
-/// surface, relative to its coordinates: the rounding of the product and the sum (about an ulp
-/// of `|o|` and of `|p|`), of `t` itself (a few ulps of `t*|d| <= |o| + |p|`: spheres and planes
-/// solve for `t` in f64), and of the offset point (an ulp of `|p|` more), with a margin.
-const ORIGIN_ERROR: f32 = 4.0 * f32::EPSILON;
-
-/// How far off the surface a secondary ray must start so that it cannot meet the surface it
-/// leaves: the rounding of the hit point `p` of a ray from `o` (see [`ORIGIN_ERROR`]). Below
-/// `ShadowRayEpsilon` 1e-3 wherever `|o| + |p|` stays under about 2000 (the course's scenes
-/// but for far hits on their infinite planes; their images are unchanged); far from the
-/// origin, where an ulp of a coordinate outgrows the epsilon (4e-3 at 50 000), it keeps rays
-/// from starting inside the surface they leave (shadow acne: isolated dark pixels on lit
-/// surfaces, bright ones in mirrors).
-#[inline(always)]
-pub fn origin_error(o: Vec3, p: Vec3) -> f32 {
-    (o.abs().max_element() + p.abs().max_element()) * ORIGIN_ERROR
 }
 
 impl<'a> Surface<'a> {
@@ -60,8 +39,7 @@ impl<'a> Surface<'a> {
         // viewer's side.
         let light_normal = if dielectric { ns } else { it.ns };
         let bsdf = m.bsdf(light_normal);
-        let offset = scene.settings.shadow_epsilon.max(origin_error(ray.o, it.p));
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, offset }
+        Surface { it, m, wo, front, ng, ns, dielectric, bsdf }
     }
 
     /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
@@ -77,11 +55,10 @@ impl<'a> Surface<'a> {
         self.bsdf.n
     }
 
-    /// Where shadow rays leave: [`Surface::offset`] (`ShadowRayEpsilon`) off the surface along
-    /// the light normal.
+    /// Where shadow rays leave: `ShadowRayEpsilon` off the surface along the light normal.
     #[inline]
-    pub fn light_origin(&self) -> Vec3 {
-        self.it.p + self.light_normal() * self.offset
+    pub fn light_origin(&self, scene: &Scene) -> Vec3 {
+        self.it.p + self.light_normal() * scene.settings.shadow_epsilon
     }
 
     /// Whether direct light can reach the viewer from here at all: mirrors and glass usually
@@ -92,11 +69,11 @@ impl<'a> Surface<'a> {
         !self.bsdf.is_black()
     }
 
-    /// A ray leaving the surface along `wi`, [`Surface::offset`] (`ShadowRayEpsilon`) off it on
-    /// the side `wi` goes to (the viewer's side unless `transmitted`).
+    /// A ray leaving the surface along `wi`, `ShadowRayEpsilon` off it on the side `wi` goes to
+    /// (the viewer's side unless `transmitted`).
     #[inline]
-    pub fn spawn(&self, ray: &Ray, wi: Vec3, transmitted: bool) -> Ray {
-        let eps = self.offset;
+    pub fn spawn(&self, scene: &Scene, ray: &Ray, wi: Vec3, transmitted: bool) -> Ray {
+        let eps = scene.settings.shadow_epsilon;
         let o = if transmitted { self.it.p - self.ng * eps } else { self.it.p + self.ng * eps };
         ray.spawn(o, wi)
     }
