@@ -26,6 +26,7 @@ pub mod render;
 pub mod report;
 pub mod sampling;
 pub mod scene;
+pub mod texture;
 pub mod video;
 
 pub use error::{Diagnostic, Error, Result};

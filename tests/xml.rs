@@ -96,10 +96,9 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
         if gists != want {
             problems.push(format!("{rel}: warnings differ from tests/xml.tsv"));
         }
-        // Files that use textures, BRDFs, tone mapping, new lights or path tracing say so.
+        // Files that use BRDFs, tone mapping, new lights or path tracing say so.
         let text = std::fs::read_to_string(file).unwrap();
         for (element, feature) in [
-            ("<Textures>", "textures"),
             ("<BRDFs>", "BRDFs"),
             ("<Tonemap>", "tone mapping"),
             ("<Renderer>", "path tracing"),
@@ -114,7 +113,7 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
             }
         }
         // Building reads the PLY files: it may fail only for files the MANIFEST lists as absent
-        // (only textures are absent, and glint does not read them yet).
+        // (every texture image the scenes name is present).
         if let Err(e) = build(&desc, &cache) {
             problems.push(format!("{rel}: does not build: {e}"));
         }

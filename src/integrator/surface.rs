@@ -4,6 +4,7 @@
 use crate::geometry::Ray;
 use crate::material::{Bsdf, Material, MaterialKind};
 use crate::scene::{Hit, Scene, SurfaceInteraction};
+use crate::texture::{Decal, Lookup};
 use glam::Vec3;
 
 /// What shading needs of a hit.
@@ -21,6 +22,8 @@ pub struct Surface<'a> {
     pub dielectric: bool,
     /// The reflection model for light from the lights, around [`Surface::light_normal`].
     pub bsdf: Bsdf,
+    /// What a `replace_all` texture paints: the surface shows it unlit.
+    pub paint: Option<Vec3>,
 }
 
 impl<'a> Surface<'a> {
@@ -28,6 +31,9 @@ impl<'a> Surface<'a> {
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
         let it = scene.interaction(ray, hit);
         let m = &scene.materials[it.material as usize];
+        if let Some(set) = m.textures {
+            return Self::textured(scene, ray, it, m, set);
+        }
         let wo = -ray.d;
         let front = it.ng.dot(wo) >= 0.0;
         let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
@@ -39,13 +45,51 @@ impl<'a> Surface<'a> {
         // viewer's side.
         let light_normal = if dielectric { ns } else { it.ns };
         let bsdf = m.bsdf(light_normal);
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf }
+        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, paint: None }
+    }
+
+    /// [`Surface::new`] for a material with textures (kept out of the untextured path): the
+    /// colour maps resolve kd and ks, a normal or bump map replaces the shading normal, and a
+    /// `replace_all` map paints the surface.
+    #[inline(never)]
+    fn textured(scene: &'a Scene, ray: &Ray, mut it: SurfaceInteraction, m: &'a Material, set: u32) -> Self {
+        let mut bsdf = m.bsdf(it.ns);
+        let mut paint = None;
+        // Solid textures (checkerboard, Perlin) read the world-space point.
+        let at = Lookup { uv: it.uv, p: it.p };
+        for &t in &scene.texture_sets[set as usize] {
+            let map = &scene.textures[t as usize];
+            match map.decal {
+                Decal::ReplaceKd => bsdf.kd = map.colour(at),
+                Decal::BlendKd => bsdf.kd = (bsdf.kd + map.colour(at)) * 0.5,
+                Decal::ReplaceKs => bsdf.ks = map.colour(at),
+                Decal::ReplaceAll => paint = Some(map.colour(at)),
+                Decal::ReplaceNormal | Decal::BumpNormal => it.ns = map.normal(at, it.ns, it.dpdu, it.dpdv),
+                Decal::ReplaceBackground => {}
+            }
+        }
+        // The shading normal stays on the geometric normal's side.
+        if it.ns.dot(it.ng) < 0.0 {
+            it.ns = -it.ns;
+        }
+        let wo = -ray.d;
+        let front = it.ng.dot(wo) >= 0.0;
+        let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
+        let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
+        bsdf.n = if dielectric { ns } else { it.ns };
+        if paint.is_some() {
+            (bsdf.kd, bsdf.ks) = (Vec3::ZERO, Vec3::ZERO);
+        }
+        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, paint }
     }
 
     /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
     /// match this by 20 dB over adding it); other surfaces a ray meets inside a medium do.
     #[inline]
     pub fn ambient(&self, scene: &Scene, medium: Option<Vec3>) -> Vec3 {
+        if let Some(c) = self.paint {
+            return c;
+        }
         if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.m.ambient * scene.ambient }
     }
 

@@ -46,7 +46,7 @@ fn trace(
     stats.rays += 1;
     let cull = opts.cull_backfaces && depth == 0 && medium.is_none();
     let Some(hit) = scene.intersect(ray, f32::INFINITY, cull) else {
-        return if depth == 0 { scene.settings.background } else { Vec3::ZERO };
+        return if depth == 0 { scene.background(ray) } else { Vec3::ZERO };
     };
     let s = Surface::new(scene, ray, &hit);
     let mut l = s.ambient(scene, medium);
@@ -118,7 +118,7 @@ pub fn camera_packet(
     let mut lit = 0u32;
     for i in lanes(p.active) {
         match &hits[i] {
-            None => out[i] = scene.settings.background,
+            None => out[i] = scene.background(&p.rays[i]),
             Some(h) => {
                 let s = Surface::new(scene, &p.rays[i], h);
                 out[i] = s.ambient(scene, None);

@@ -40,6 +40,9 @@ pub struct Material {
     pub kind: MaterialKind,
     /// The reflection model of light from the lights.
     pub brdf: Brdf,
+    /// The texture maps applied to objects of this material (an index into the scene's
+    /// `texture_sets`): objects with `Textures` get a material of their own.
+    pub textures: Option<u32>,
 }
 
 impl Default for Material {
@@ -53,6 +56,7 @@ impl Default for Material {
             roughness: 0.0,
             kind: MaterialKind::Plain,
             brdf: Brdf::default(),
+            textures: None,
         }
     }
 }

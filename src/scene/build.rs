@@ -5,6 +5,7 @@
 //! top-level BVH is built over every finite object. Infinite planes are kept beside it.
 
 use super::desc::{GeometryDesc, GeometrySource, SceneDesc, Settings};
+use super::desc::{TextureDesc, TextureSource};
 use super::ply;
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::Bvh;
@@ -18,6 +19,7 @@ use crate::geometry::transform::Transform;
 use crate::geometry::{Ray, Tolerance};
 use crate::light::Light;
 use crate::material::Material;
+use crate::texture::{Image, ImageTexture, Texture, TextureMap};
 use glam::{DMat4, Vec2, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -28,6 +30,8 @@ use std::sync::{Arc, Mutex};
 #[derive(Default)]
 pub struct GeometryCache {
     meshes: Mutex<HashMap<(PathBuf, bool), Arc<Mesh>>>,
+    /// Texture images, decoded once per run.
+    images: Mutex<HashMap<PathBuf, Arc<Image>>>,
 }
 
 impl GeometryCache {
@@ -48,6 +52,11 @@ pub struct Scene {
     pub objects: Vec<Object>,
     pub tlas: Bvh,
     pub planes: Vec<Plane>,
+    /// Texture maps, the lists of them that textured materials name ([`Material::textures`]),
+    /// and the map that replaces the background colour.
+    pub textures: Vec<TextureMap>,
+    pub texture_sets: Vec<Vec<u32>>,
+    pub background_texture: Option<u32>,
     /// Triangles as placed in the world (instances counted each time).
     pub triangle_count: usize,
     /// Meshes, mesh instances and spheres in the file (`objects` may hold fewer: small scenes
@@ -127,7 +136,11 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     for s in &desc.spheres {
         // A sphere under a similarity (rotation, uniform scale, translation) is a sphere in the
         // world: bake it there, so that it needs no transform per ray and can join the merge.
-        let (center, radius, m) = match similarity_scale(&s.world_from_object) {
+        // Not a textured one: its uv and tangents are those of its own space, which a rotation
+        // (or mirroring) would lose.
+        let textured = desc.materials.get(s.material as usize).is_some_and(|m| m.textures.is_some());
+        let baked = if textured { None } else { similarity_scale(&s.world_from_object) };
+        let (center, radius, m) = match baked {
             Some(k) => {
                 let c = s.world_from_object.transform_point3(s.center.as_dvec3()).as_vec3();
                 (c, (s.radius as f64 * k) as f32, DMat4::IDENTITY)
@@ -155,6 +168,7 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     let tlas = Bvh::build(&boxes);
     let mut slots: Vec<Option<Object>> = objects.into_iter().map(Some).collect();
     let objects = tlas.order.iter().map(|&i| slots[i as usize].take().expect("BVH order is a permutation")).collect();
+    let textures = textures(desc, cache)?;
     let scene = Scene {
         settings: desc.settings.clone(),
         tolerance: Tolerance::new(desc.settings.intersection_epsilon),
@@ -165,6 +179,9 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         objects,
         tlas,
         planes: desc.planes.clone(),
+        textures,
+        texture_sets: desc.texture_sets.clone(),
+        background_texture: desc.background_texture,
         triangle_count,
         file_objects: desc.meshes.len() + desc.spheres.len(),
     };
@@ -239,11 +256,51 @@ fn merge(objects: &[Object]) -> Object {
     Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
 
+/// The texture maps, with their images decoded (once per run: through the cache) in parallel.
+fn textures(desc: &SceneDesc, cache: &GeometryCache) -> Result<Vec<TextureMap>> {
+    let built: Vec<Result<TextureMap>> = desc.textures.par_iter().map(|t| texture(desc, t, cache)).collect();
+    built.into_iter().collect()
+}
+
+fn texture(desc: &SceneDesc, t: &TextureDesc, cache: &GeometryCache) -> Result<TextureMap> {
+    let texture = match &t.source {
+        TextureSource::Checkerboard(c) => Texture::Checkerboard(*c),
+        TextureSource::Perlin(p) => Texture::Perlin(*p),
+        TextureSource::Image { path, interpolation } => {
+            let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
+            let cached =
+                cache.images.lock().map_err(|_| Error::Render("image cache poisoned".into()))?.get(&key).cloned();
+            let image = match cached {
+                Some(i) => i,
+                None => {
+                    let image = Image::read(path).map_err(|why| {
+                        Error::Scene(vec![Diagnostic {
+                            file: desc.file.clone(),
+                            loc: None,
+                            path: format!("{}.ImageId", t.origin),
+                            message: format!("texture image {} {why}", path.display()),
+                            help: Some("textures are PNG or JPEG files".into()),
+                        }])
+                    })?;
+                    let image = Arc::new(image);
+                    if let Ok(mut c) = cache.images.lock() {
+                        c.insert(key, image.clone());
+                    }
+                    image
+                }
+            };
+            Texture::Image(ImageTexture { image, interpolation: *interpolation })
+        }
+    };
+    Ok(TextureMap { texture, decal: t.decal, normalizer: t.normalizer, bump_factor: t.bump_factor })
+}
+
 /// Builds (or fetches from the cache) one geometry; the string is a warning worth showing.
 fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, Option<String>)> {
     match &g.source {
         GeometrySource::Inline { positions, triangles } => {
             let (mesh, dropped) = Mesh::new(positions.clone(), triangles.clone(), g.shading, None);
+            let mesh = mesh.with_uvs(g.uvs.clone());
             let warning = (dropped > 0).then(|| format!("{dropped} zero-area triangle(s) skipped"));
             Ok((Arc::new(mesh), warning))
         }
@@ -343,6 +400,33 @@ impl Scene {
         self.planes.iter().any(|p| p.intersect(ray.o, ray.d, tmax, self.tolerance).is_some())
     }
 
+    /// What a camera ray that hits nothing sees: the background colour, or the `replace_background`
+    /// texture as the near plane's (u, v from the near plane's left and top edges, so that pixel
+    /// (i, j) of a W x H image reads u = (i + 0.5) / W, v = (j + 0.5) / H). The camera is the
+    /// one the ray leaves from (the first, for rays of a lens).
+    #[inline]
+    pub fn background(&self, ray: &Ray) -> Vec3 {
+        match self.background_texture {
+            None => self.settings.background,
+            Some(t) => self.background_texel(t, ray),
+        }
+    }
+
+    #[cold]
+    fn background_texel(&self, t: u32, ray: &Ray) -> Vec3 {
+        let Some(cam) = self.cameras.iter().find(|c| c.position == ray.o).or(self.cameras.first()) else {
+            return self.settings.background;
+        };
+        let along = -ray.d.dot(cam.w);
+        if along <= 0.0 {
+            return self.settings.background;
+        }
+        let s = ray.d * (cam.near_distance / along);
+        let [l, r, b, top] = cam.near_plane;
+        let uv = Vec2::new((s.dot(cam.u) - l) / (r - l), (top - s.dot(cam.v)) / (top - b));
+        self.textures[t as usize].colour(crate::texture::Lookup { uv, p: ray.o + ray.d })
+    }
+
     /// The surface at a hit.
     #[inline(always)]
     pub fn interaction(&self, ray: &Ray, hit: &Hit) -> SurfaceInteraction {
@@ -405,6 +489,9 @@ mod tests {
             meshes: Vec::new(),
             spheres: Vec::new(),
             planes: Vec::new(),
+            textures: Vec::new(),
+            texture_sets: Vec::new(),
+            background_texture: None,
             warnings: Vec::new(),
         }
     }
@@ -419,6 +506,7 @@ mod tests {
                 source: GeometrySource::Inline { positions, triangles },
                 shading: Shading::Flat,
                 origin: "Objects.Mesh".into(),
+                uvs: None,
             });
         }
         let random_m = |r: &mut Lcg| {
@@ -626,6 +714,7 @@ mod tests {
             },
             shading: Shading::Flat,
             origin: "Objects.Mesh".into(),
+            uvs: None,
         });
         let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
         for m in [DMat4::IDENTITY, mirror] {
@@ -662,6 +751,7 @@ mod tests {
             source: GeometrySource::Ply(ply),
             shading: Shading::Flat,
             origin: "Objects.Mesh".into(),
+            uvs: None,
         });
         let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
         for m in [DMat4::IDENTITY, mirror] {

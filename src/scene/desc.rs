@@ -7,7 +7,8 @@ use crate::geometry::mesh::Shading;
 use crate::geometry::plane::Plane;
 use crate::light::Light;
 use crate::material::Material;
-use glam::{DMat4, Vec3};
+use crate::texture::{Checkerboard, Decal, Interpolation, Perlin};
+use glam::{DMat4, Vec2, Vec3};
 use std::path::PathBuf;
 
 /// Scene-wide settings with the defaults of the course.
@@ -37,6 +38,32 @@ pub struct GeometryDesc {
     pub source: GeometrySource,
     pub shading: Shading,
     /// Where it was defined, for messages (`Objects.Mesh[2]`).
+    pub origin: String,
+    /// Per-vertex texture coordinates of inline triangles (`TexCoordData`, indexed like the
+    /// compacted positions); PLY files carry their own.
+    pub uvs: Option<Vec<Vec2>>,
+}
+
+/// What a texture map reads, before images are decoded.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TextureSource {
+    /// An image file (absolute or relative to the working directory once resolved).
+    Image {
+        path: PathBuf,
+        interpolation: Interpolation,
+    },
+    Checkerboard(Checkerboard),
+    Perlin(Perlin),
+}
+
+/// A `Textures.TextureMap`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextureDesc {
+    pub source: TextureSource,
+    pub decal: Decal,
+    pub normalizer: f32,
+    pub bump_factor: f32,
+    /// Where it was defined, for messages (`Textures.TextureMap[2]`).
     pub origin: String,
 }
 
@@ -71,6 +98,11 @@ pub struct SceneDesc {
     pub meshes: Vec<MeshObjectDesc>,
     pub spheres: Vec<SphereDesc>,
     pub planes: Vec<Plane>,
+    /// Texture maps (`Textures.TextureMap`), and the lists of them that textured materials
+    /// ([`Material::textures`]) name; the map that replaces the background, if any.
+    pub textures: Vec<TextureDesc>,
+    pub texture_sets: Vec<Vec<u32>>,
+    pub background_texture: Option<u32>,
     /// Things that did not stop loading but deserve a word (unknown keys, ignored features).
     pub warnings: Vec<Diagnostic>,
 }

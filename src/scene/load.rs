@@ -37,6 +37,7 @@ mod meshes;
 mod objects;
 #[cfg(test)]
 mod tests;
+mod textures;
 mod transforms;
 mod values;
 
@@ -51,9 +52,10 @@ use super::tree::{Node, SourceLoc, Value};
 use crate::error::{Diagnostic, Error, Result};
 use crate::geometry::plane::Plane;
 use crate::material::{Material, MaterialKind};
-use glam::{DMat4, Vec3};
+use glam::{DMat4, Vec2, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use textures::Textures;
 
 /// Default `MaxRecursionDepth` when a scene does not give one.
 pub const DEFAULT_MAX_RECURSION_DEPTH: u32 = 6;
@@ -134,7 +136,15 @@ pub fn locate_in(root: &Node, path: &str) -> Option<SourceLoc> {
 
 /// Interprets a parsed tree; `file` names the source in messages and anchors relative paths.
 pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
-    let mut cx = Ctx { file: file.to_path_buf(), errors: Vec::new(), warnings: Vec::new(), index_base: 1 };
+    let mut cx = Ctx {
+        file: file.to_path_buf(),
+        errors: Vec::new(),
+        warnings: Vec::new(),
+        index_base: 1,
+        tex: Textures::default(),
+        tex_coords: Vec::new(),
+        material_count: 0,
+    };
     let scene = match root.get("Scene") {
         Some(s) if matches!(s.value, Value::Map(_)) => s,
         Some(s) => {
@@ -175,10 +185,6 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
             "ZeroBasedIndexing",
         ],
     );
-    if scene.get("TexCoordData").is_some_and(|t| t.value != Value::Null) {
-        cx.unsupported(scene, "Scene", "TexCoordData", "texture coordinates (TexCoordData)");
-    }
-    cx.unsupported(scene, "Scene", "Textures", "textures (images and texture maps)");
     cx.unsupported(scene, "Scene", "BRDFs", "BRDFs (Phong, Blinn-Phong and Torrance-Sparrow variants)");
     cx.index_base = match cx.flag(scene, "Scene", "ZeroBasedIndexing") {
         Ok(true) => 0,
@@ -191,13 +197,25 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
     let settings = cx.settings(scene);
     let transforms = cx.transformations(scene);
     let vertices = cx.vertices(scene);
-    let materials = cx.materials(scene);
+    let mut materials = cx.materials(scene);
+    cx.tex_coords = cx.tex_coords(scene);
+    cx.tex = cx.textures(scene);
+    cx.material_count = materials.list.len() as u32;
     cx.check_depth(scene, &settings, &materials.list);
     let cameras = cx.cameras(scene, &transforms);
     let (ambient, lights) = cx.lights(scene, &transforms);
     let objects = cx.objects(scene, &transforms, &vertices, &materials);
     if !cx.errors.is_empty() {
         return Err(Error::Scene(cx.errors));
+    }
+    // Objects with textures have materials of their own, numbered after the file's.
+    let tex = std::mem::take(&mut cx.tex);
+    let mut texture_sets = Vec::with_capacity(tex.materials.len());
+    for (k, (raw, maps)) in tex.materials.into_iter().enumerate() {
+        let mut m = materials.list[raw as usize];
+        m.textures = Some(k as u32);
+        materials.list.push(m);
+        texture_sets.push(maps);
     }
     Ok(SceneDesc {
         file: file.to_path_buf(),
@@ -210,6 +228,9 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
         meshes: objects.meshes,
         spheres: objects.spheres,
         planes: objects.planes,
+        textures: tex.list,
+        texture_sets,
+        background_texture: tex.background,
         warnings: cx.warnings,
     })
 }
@@ -221,6 +242,12 @@ struct Ctx {
     warnings: Vec<Diagnostic>,
     /// What the first vertex is numbered: 1, or 0 with `ZeroBasedIndexing`.
     index_base: u32,
+    /// The texture maps, and the materials objects with textures got.
+    tex: Textures,
+    /// `TexCoordData`.
+    tex_coords: Vec<Vec2>,
+    /// How many materials the file defines.
+    material_count: u32,
 }
 
 type R<T> = std::result::Result<T, Diagnostic>;

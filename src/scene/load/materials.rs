@@ -76,6 +76,7 @@ impl Ctx {
             roughness: self.opt_f32(node, path, "Roughness", 0.0)?,
             kind: MaterialKind::Plain,
             brdf: Brdf::BlinnPhong,
+            textures: None,
         };
         let ty = match node.get("_type") {
             Some(t) => self.text(t, &format!("{path}._type"))?.trim().to_ascii_lowercase(),

@@ -58,7 +58,6 @@ impl Ctx {
         let faces = self.require(node, path, "Faces")?;
         let fpath = format!("{path}.Faces");
         self.check_keys(faces, &fpath, &["_data", "_type", "_plyFile", "_vertexOffset", "_textureOffset"]);
-        self.unsupported(faces, &fpath, "_textureOffset", "texture coordinates (_textureOffset)");
         let shading = self.shading_of(node, path)?;
         if let Some(ply) = faces.get("_plyFile") {
             let ppath = format!("{fpath}._plyFile");
@@ -78,7 +77,12 @@ impl Ctx {
                     .diag(Some(ply), &ppath, format!("PLY file \"{}\" {problem}", abbreviate(rel)))
                     .with_help(format!("looked for {} (relative to the scene file's folder)", full.display())));
             }
-            return Ok(GeometryDesc { source: GeometrySource::Ply(full), shading, origin: path.to_string() });
+            return Ok(GeometryDesc {
+                source: GeometrySource::Ply(full),
+                shading,
+                origin: path.to_string(),
+                uvs: None,
+            });
         }
         if let Some(t) = faces.get("_type") {
             let ty = self.text(t, &format!("{fpath}._type"))?.trim();
@@ -90,6 +94,10 @@ impl Ctx {
         }
         let offset = match faces.get("_vertexOffset") {
             Some(n) => self.int_of(n, &format!("{fpath}._vertexOffset"), -(u32::MAX as i64), u32::MAX as i64)?,
+            None => 0,
+        };
+        let tex_offset = match faces.get("_textureOffset") {
+            Some(n) => self.int_of(n, &format!("{fpath}._textureOffset"), -(u32::MAX as i64), u32::MAX as i64)?,
             None => 0,
         };
         let data = match &faces.value {
@@ -160,7 +168,44 @@ impl Ctx {
                 })
             })
             .collect();
-        Ok(GeometryDesc { source: GeometrySource::Inline { positions, triangles }, shading, origin: path.to_string() })
+        // Texture coordinates: vertex g (0-based, after _vertexOffset) reads TexCoordData entry
+        // g - _vertexOffset + _textureOffset.
+        let uvs = if self.tex_coords.is_empty() {
+            None
+        } else {
+            let mut order: Vec<(u32, u32)> = remap.iter().map(|(&g, &k)| (k, g)).collect();
+            order.sort_unstable();
+            let mut uvs = Vec::with_capacity(order.len());
+            for (_, g) in order {
+                let t = i64::from(g) - offset + tex_offset;
+                match usize::try_from(t).ok().and_then(|t| self.tex_coords.get(t)) {
+                    Some(&uv) => uvs.push(uv),
+                    None => {
+                        let base = i64::from(self.index_base);
+                        return Err(self
+                            .diag(
+                                Some(data),
+                                &dpath,
+                                format!(
+                                    "a face uses texture coordinate {} (with _textureOffset {tex_offset}), which does not exist",
+                                    t + base
+                                ),
+                            )
+                            .with_help(format!(
+                                "TexCoordData has {} (u, v) pairs, numbered from {base}",
+                                self.tex_coords.len()
+                            )));
+                    }
+                }
+            }
+            Some(uvs)
+        };
+        Ok(GeometryDesc {
+            source: GeometrySource::Inline { positions, triangles },
+            shading,
+            origin: path.to_string(),
+            uvs,
+        })
     }
 
     pub(super) fn meshes_and_instances(
@@ -319,6 +364,7 @@ impl Ctx {
         out: &mut Objects,
     ) -> R<Resolved> {
         let material = self.material_ref(node, path, materials)?;
+        let material = self.object_material(node, path, material)?;
         let geometry = self.mesh_geometry(node, path, vertices)?;
         let m = self.transform_of(node, path, transforms)?;
         out.geometries.push(geometry);
@@ -326,7 +372,7 @@ impl Ctx {
     }
 
     fn instance(
-        &self,
+        &mut self,
         node: &Node,
         path: &str,
         base: Resolved,
@@ -336,6 +382,7 @@ impl Ctx {
         let (geometry, base_material, base_m) = base;
         let material =
             if node.get("Material").is_some() { self.material_ref(node, path, materials)? } else { base_material };
+        let material = self.object_material(node, path, material)?;
         let reset = self.flag(node, path, "_resetTransform")?;
         let own = self.transform_of(node, path, transforms)?;
         let m = if reset { own } else { own * base_m };

@@ -17,7 +17,7 @@ use crate::geometry::mesh::Shading;
 use crate::geometry::plane::Plane;
 use crate::scene::desc::{GeometryDesc, GeometrySource, MeshObjectDesc, SphereDesc};
 use crate::scene::tree::{Node, Value};
-use glam::{DMat4, DVec3, Vec3};
+use glam::{DMat4, DVec3, Vec2, Vec3};
 
 impl Ctx {
     pub(super) fn vertices(&mut self, scene: &Node) -> Vec<Vec3> {
@@ -155,7 +155,14 @@ impl Ctx {
                 let motion = self.opt_vec3(node, &path, "MotionBlur", Vec3::ZERO)?;
                 Ok((SphereDesc { center, radius: radius.abs(), material, world_from_object, motion }, radius < 0.0))
             })();
-            let Some((s, negative)) = self.keep(s) else { continue };
+            let Some((mut s, negative)) = self.keep(s) else { continue };
+            match self.object_material(node, &path, s.material) {
+                Ok(m) => s.material = m,
+                Err(d) => {
+                    self.errors.push(d);
+                    continue;
+                }
+            }
             if negative {
                 let d = self.diag(
                     node.get("Radius"),
@@ -197,9 +204,15 @@ impl Ctx {
                 }
                 Ok(Plane { point, normal, material })
             })();
-            if let Some(p) = self.keep(p) {
-                out.planes.push(p);
+            let Some(mut p) = self.keep(p) else { continue };
+            match self.object_material(node, &path, p.material) {
+                Ok(m) => p.material = m,
+                Err(d) => {
+                    self.errors.push(d);
+                    continue;
+                }
             }
+            out.planes.push(p);
         }
     }
 
@@ -213,7 +226,7 @@ impl Ctx {
         materials: &Materials,
         out: &mut Objects,
     ) {
-        let mut groups: Vec<(u32, DMat4, Vec<Vec3>, String)> = Vec::new();
+        let mut groups: Vec<TriangleGroup> = Vec::new();
         for (node, path) in elements(os, "Objects", "Triangle") {
             self.check_object_keys(node, &path, &["_id", "Material", "Indices", "Transformations", "Textures"]);
             let t = (|| {
@@ -222,6 +235,7 @@ impl Ctx {
                 let ipath = format!("{path}.Indices");
                 let v = self.numbers(n, &ipath, Some(3))?;
                 let mut corners = [Vec3::ZERO; 3];
+                let mut uvs = [Vec2::ZERO; 3];
                 for (k, &i) in v.iter().enumerate() {
                     let base = f64::from(self.index_base);
                     let help = || format!("VertexData has {} vertices, numbered from {base}", vertices.len());
@@ -234,27 +248,40 @@ impl Ctx {
                         return Err(self.diag(Some(n), &ipath, format!("vertex {i} does not exist")).with_help(help()));
                     }
                     corners[k] = vertices[(i - base) as usize];
+                    uvs[k] = self.tex_coords.get((i - base) as usize).copied().unwrap_or(Vec2::ZERO);
                 }
                 let m = self.transform_of(node, &path, transforms)?;
-                Ok((material, m, corners))
+                Ok((material, m, corners, uvs))
             })();
-            let Some((material, m, corners)) = self.keep(t) else { continue };
+            let Some((material, m, corners, uvs)) = self.keep(t) else { continue };
+            let material = match self.object_material(node, &path, material) {
+                Ok(m) => m,
+                Err(d) => {
+                    self.errors.push(d);
+                    continue;
+                }
+            };
             if zero_area(corners[0], corners[1], corners[2]) {
                 let d = self.diag(node.get("Indices"), &format!("{path}.Indices"), "zero-area triangle skipped");
                 self.warn(d);
                 continue;
             }
             match groups.iter_mut().find(|g| g.0 == material && g.1 == m) {
-                Some(g) => g.2.extend(corners),
-                None => groups.push((material, m, corners.to_vec(), path.clone())),
+                Some(g) => {
+                    g.2.extend(corners);
+                    g.3.extend(uvs);
+                }
+                None => groups.push((material, m, corners.to_vec(), uvs.to_vec(), path.clone())),
             }
         }
-        for (material, world_from_object, positions, origin) in groups {
+        let with_uvs = !self.tex_coords.is_empty();
+        for (material, world_from_object, positions, uvs, origin) in groups {
             let triangles = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
             out.geometries.push(GeometryDesc {
                 source: GeometrySource::Inline { positions, triangles },
                 shading: Shading::Flat,
                 origin,
+                uvs: with_uvs.then_some(uvs),
             });
             out.meshes.push(MeshObjectDesc {
                 geometry: out.geometries.len() - 1,
@@ -265,6 +292,9 @@ impl Ctx {
         }
     }
 }
+
+/// Loose triangles of one material and transformation: corners, their uvs, and where the first is.
+type TriangleGroup = (u32, DMat4, Vec<Vec3>, Vec<Vec2>, String);
 
 /// Whether a triangle has no area (or one that overflows), as the mesh builder judges it.
 pub(super) fn zero_area(a: Vec3, b: Vec3, c: Vec3) -> bool {

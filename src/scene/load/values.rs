@@ -67,7 +67,14 @@ impl Ctx {
     /// [`Ctx::check_keys`] for an object, whose `Textures` are read but not rendered yet.
     pub(super) fn check_object_keys(&mut self, node: &Node, path: &str, known: &[&str]) {
         self.check_keys(node, path, known);
-        self.unsupported(node, path, "Textures", "textures");
+    }
+
+    /// An object's material with its `Textures` (see `textures`); errors are recorded.
+    pub(super) fn object_material(&mut self, node: &Node, path: &str, material: u32) -> R<u32> {
+        let mut tex = std::mem::take(&mut self.tex);
+        let r = self.textured_material(node, path, material, self.material_count, &mut tex);
+        self.tex = tex;
+        r
     }
 
     /// Warns about a known key whose feature glint does not render yet.

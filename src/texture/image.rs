@@ -1,0 +1,140 @@
+//! Image textures: decoded PNG and JPEG files (through the `image` crate), looked up by uv as the
+//! course's references do (section 1.2): u runs along columns left to right, v along rows from
+//! the top (never flipped); nearest is texel (floor(u W), floor(v H)); bilinear blends the four
+//! texels around (u W, v H) with no half-texel shift; texels past an edge repeat the edge.
+
+use glam::{Vec2, Vec3};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Largest image decoded (texels): 2^28, a 16k x 16k image, 768 MiB of RGB bytes.
+pub const MAX_TEXELS: u64 = 1 << 28;
+
+/// An RGB image with 8 bits per channel, row 0 at the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Vec<[u8; 3]>,
+}
+
+/// How an image texture is read between texel centres (`Interpolation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    #[default]
+    Nearest,
+    Bilinear,
+}
+
+/// An image bound to its lookup.
+#[derive(Debug, Clone)]
+pub struct ImageTexture {
+    pub image: Arc<Image>,
+    pub interpolation: Interpolation,
+}
+
+impl ImageTexture {
+    /// The raw (0-255) value at `uv`.
+    #[inline]
+    pub fn lookup(&self, uv: Vec2) -> Vec3 {
+        match self.interpolation {
+            Interpolation::Nearest => self.image.nearest(uv),
+            Interpolation::Bilinear => self.image.bilinear(uv),
+        }
+    }
+}
+
+impl Image {
+    /// Decodes a PNG or JPEG file (grey, grey-alpha and RGBA become RGB; 16-bit channels keep
+    /// their high byte); refuses images over [`MAX_TEXELS`] before decoding them.
+    pub fn read(path: &Path) -> Result<Image, String> {
+        let reader = ::image::ImageReader::open(path)
+            .map_err(|e| format!("cannot be opened: {e}"))?
+            .with_guessed_format()
+            .map_err(|e| format!("cannot be read: {e}"))?;
+        let (w, h) = reader.into_dimensions().map_err(|e| format!("is not a readable PNG or JPEG image: {e}"))?;
+        if u64::from(w) * u64::from(h) > MAX_TEXELS {
+            return Err(format!("is {w} x {h} texels; glint reads textures up to {MAX_TEXELS} texels"));
+        }
+        let reader = ::image::ImageReader::open(path)
+            .map_err(|e| format!("cannot be opened: {e}"))?
+            .with_guessed_format()
+            .map_err(|e| format!("cannot be read: {e}"))?;
+        let img = reader.decode().map_err(|e| format!("is not a readable PNG or JPEG image: {e}"))?;
+        let rgb = img.into_rgb8();
+        let (width, height) = rgb.dimensions();
+        if width == 0 || height == 0 {
+            return Err("is an empty image".into());
+        }
+        let texels = rgb.into_raw().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        Ok(Image { width, height, texels })
+    }
+
+    /// The texel at column `x`, row `y` (clamped to the image), 0-255.
+    #[inline(always)]
+    pub fn texel(&self, x: i64, y: i64) -> Vec3 {
+        let x = x.clamp(0, self.width as i64 - 1) as usize;
+        let y = y.clamp(0, self.height as i64 - 1) as usize;
+        let [r, g, b] = self.texels[y * self.width as usize + x];
+        Vec3::new(r as f32, g as f32, b as f32)
+    }
+
+    /// The texel (floor(u W), floor(v H)).
+    #[inline]
+    pub fn nearest(&self, uv: Vec2) -> Vec3 {
+        let (x, y) = (uv.x * self.width as f32, uv.y * self.height as f32);
+        self.texel(to_index(x), to_index(y))
+    }
+
+    /// The four texels around (u W, v H), blended by the fractions (no half-texel shift).
+    #[inline]
+    pub fn bilinear(&self, uv: Vec2) -> Vec3 {
+        let (x, y) = (uv.x * self.width as f32, uv.y * self.height as f32);
+        let (p, q) = (x.floor(), y.floor());
+        let (dx, dy) = (x - p, y - q);
+        let (p, q) = (to_index(p), to_index(q));
+        self.texel(p, q) * ((1.0 - dx) * (1.0 - dy))
+            + self.texel(p + 1, q) * (dx * (1.0 - dy))
+            + self.texel(p, q + 1) * ((1.0 - dx) * dy)
+            + self.texel(p + 1, q + 1) * (dx * dy)
+    }
+}
+
+/// A texel coordinate's integer part (NaN reads texel 0).
+#[inline(always)]
+fn to_index(x: f32) -> i64 {
+    if x.is_nan() { 0 } else { x.floor().clamp(-1e9, 1e9) as i64 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> Image {
+        // 2 x 2: red, green / blue, white.
+        Image { width: 2, height: 2, texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]] }
+    }
+
+    #[test]
+    fn nearest_reads_floor_of_u_w_with_v_from_the_top() {
+        let g = grid();
+        assert_eq!(g.nearest(Vec2::new(0.1, 0.1)), Vec3::new(255.0, 0.0, 0.0));
+        assert_eq!(g.nearest(Vec2::new(0.6, 0.1)), Vec3::new(0.0, 255.0, 0.0));
+        assert_eq!(g.nearest(Vec2::new(0.1, 0.9)), Vec3::new(0.0, 0.0, 255.0));
+        // u = 1 and beyond repeat the edge.
+        assert_eq!(g.nearest(Vec2::new(1.0, 1.0)), Vec3::splat(255.0));
+        assert_eq!(g.nearest(Vec2::new(-0.5, f32::NAN)), Vec3::new(255.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn bilinear_has_no_half_texel_shift() {
+        let g = grid();
+        // At a texel's corner (u W integer) the texel itself.
+        assert_eq!(g.bilinear(Vec2::new(0.0, 0.0)), Vec3::new(255.0, 0.0, 0.0));
+        // A quarter of the way from the first column's corner to the second's (x = u W = 0.25).
+        let c = g.bilinear(Vec2::new(0.125, 0.0));
+        assert!((c - Vec3::new(191.25, 63.75, 0.0)).length() < 1e-3, "{c}");
+        // The last column blends with itself.
+        assert_eq!(g.bilinear(Vec2::new(0.75, 0.0)), Vec3::new(0.0, 255.0, 0.0));
+    }
+}
