@@ -2,6 +2,7 @@
 //! which side of the surface the viewer is on. Every integrator starts from one.
 
 use crate::geometry::Ray;
+use crate::geometry::object::Shape;
 use crate::material::{Bsdf, Material, MaterialKind};
 use crate::scene::{Hit, Scene, SurfaceInteraction};
 use crate::texture::{Decal, Lookup};
@@ -57,6 +58,15 @@ impl<'a> Surface<'a> {
         let mut paint = None;
         // Solid textures (checkerboard, Perlin) read the world-space point.
         let at = Lookup { uv: it.uv, p: it.p };
+        // Bump maps on transformed meshes displace in the mesh's own space (its tangents and
+        // normal there), and the normal found is taken to the world: bump_mapping_transformed's
+        // scaled (-0.05, 0.05, 0.05) floor matches this (45.2 dB against 21.0 in
+        // world space, where the 20 times shorter tangents tilt the normal 20 times as much).
+        // Spheres displace in world space, as FORMAT-HW4-6 1.5 measured (its 0.27 against 2.8).
+        let mesh_space = match &scene.objects.get(it.primitive.index as usize) {
+            Some(o) if !it.primitive.plane && matches!(o.shape, Shape::Mesh(_)) => o.transform.as_ref(),
+            _ => None,
+        };
         for &t in &scene.texture_sets[set as usize] {
             let map = &scene.textures[t as usize];
             match map.decal {
@@ -64,6 +74,15 @@ impl<'a> Surface<'a> {
                 Decal::BlendKd => bsdf.kd = (bsdf.kd + map.colour(at)) * 0.5,
                 Decal::ReplaceKs => bsdf.ks = map.colour(at),
                 Decal::ReplaceAll => paint = Some(map.colour(at)),
+                Decal::BumpNormal if mesh_space.is_some() => {
+                    let x = mesh_space.expect("checked");
+                    let n = (x.world_from_object.matrix3.transpose() * it.ns).normalize_or_zero();
+                    let (dpdu, dpdv) = (x.vector_to_object(it.dpdu), x.vector_to_object(it.dpdv));
+                    let bumped = x.normal_to_world(map.normal(at, n, dpdu, dpdv)).normalize_or_zero();
+                    if bumped.is_finite() && bumped != Vec3::ZERO {
+                        it.ns = bumped;
+                    }
+                }
                 Decal::ReplaceNormal | Decal::BumpNormal => it.ns = map.normal(at, it.ns, it.dpdu, it.dpdv),
                 Decal::ReplaceBackground => {}
             }

@@ -157,7 +157,12 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     }
     // Static meshes and untransformed spheres may merge into one world-space BVH; moving
     // objects and ellipsoids keep their own place in the top level.
-    let mergeable = |o: &Object| o.motion == Vec3::ZERO && (matches!(o.shape, Shape::Mesh(_)) || o.transform.is_none());
+    // Textured objects keep their own space too: bump maps on meshes displace there, and
+    // normal maps and uvs need their tangents.
+    let textured = |o: &Object| desc.materials.get(o.material as usize).is_some_and(|m| m.textures.is_some());
+    let mergeable = |o: &Object| {
+        o.motion == Vec3::ZERO && (matches!(o.shape, Shape::Mesh(_)) || o.transform.is_none()) && !textured(o)
+    };
     let (still, mut objects): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(mergeable);
     if still.len() > 1 && triangle_count <= opts.merge_budget {
         objects.push(merge(&still));
@@ -401,8 +406,11 @@ impl Scene {
     }
 
     /// What a camera ray that hits nothing sees: the background colour, or the `replace_background`
-    /// texture as the near plane's (u, v from the near plane's left and top edges, so that pixel
-    /// (i, j) of a W x H image reads u = (i + 0.5) / W, v = (j + 0.5) / H). The camera is the
+    /// texture as the near plane's (u, v from the near plane's left and top edges, pixel (i, j) of a
+    /// W x H image at u = i / W, v = j / H: galactica's bilinear 1280 x 720 galaxy on its
+    /// 1280 x 720 film shows each texel 1:1 in the reference), its raw texels as
+    /// radiance, like BackgroundColor (galactica's has no Normalizer, which would make it
+    /// black: its reference shows the image as it is). The camera is the
     /// one the ray leaves from (the first, for rays of a lens).
     #[inline]
     pub fn background(&self, ray: &Ray) -> Vec3 {
@@ -424,7 +432,10 @@ impl Scene {
         let s = ray.d * (cam.near_distance / along);
         let [l, r, b, top] = cam.near_plane;
         let uv = Vec2::new((s.dot(cam.u) - l) / (r - l), (top - s.dot(cam.v)) / (top - b));
-        self.textures[t as usize].colour(crate::texture::Lookup { uv, p: ray.o + ray.d })
+        // From the pixel's corner, not its centre: pixel (i, j) reads the texture at (i / W, j / H),
+        // so that an image the size of the film shows texel (i, j) whatever the interpolation.
+        let uv = uv - Vec2::new(0.5 / cam.width as f32, 0.5 / cam.height as f32);
+        self.textures[t as usize].background(crate::texture::Lookup { uv, p: ray.o + ray.d })
     }
 
     /// The surface at a hit.

@@ -98,6 +98,13 @@ impl TextureMap {
         }
     }
 
+    /// What a `replace_background` map shows: the raw texel (images: 0-255, the units of
+    /// BackgroundColor; Normalizer is not used).
+    #[inline]
+    pub fn background(&self, at: Lookup) -> Vec3 {
+        self.colour(at) * self.normalizer
+    }
+
     /// The shading normal the map gives to a surface with unit normal `n` and tangents `dpdu`,
     /// `dpdv` (world space, not normalised); `n` itself for colour maps.
     pub fn normal(&self, at: Lookup, n: Vec3, dpdu: Vec3, dpdv: Vec3) -> Vec3 {
