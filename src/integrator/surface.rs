@@ -56,8 +56,9 @@ impl<'a> Surface<'a> {
     fn textured(scene: &'a Scene, ray: &Ray, mut it: SurfaceInteraction, m: &'a Material, set: u32) -> Self {
         let mut bsdf = m.bsdf(it.ns);
         let mut paint = None;
-        // Solid textures (checkerboard, Perlin) read the world-space point.
-        let at = Lookup { uv: it.uv, p: it.p };
+        // Solid textures (checkerboard, Perlin) read the point in the object's own space
+        // (textured objects are not merged into the world; see the checkerboard).
+        let at = Lookup { uv: it.uv, p: it.p_object };
         // Bump maps on transformed meshes displace in the mesh's own space (its tangents and
         // normal there), and the normal found is taken to the world: bump_mapping_transformed's
         // scaled (-0.05, 0.05, 0.05) floor matches this (45.2 dB against 21.0 in
