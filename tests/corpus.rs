@@ -22,6 +22,29 @@ struct Row {
     cull: bool,
     /// Samples per pixel instead of the file's (`spp=N`), to keep the sampled scenes quick.
     spp: Option<u32>,
+    /// `region=X0:Y0:X1:Y1`: compare only the pixels with X0 <= x < X1 and Y0 <= y < Y1 (for a
+    /// reference that shows an object its scene file lacks).
+    region: Option<[u32; 4]>,
+}
+
+/// The pixels of `region` (or all) of a `width` x `height` image, row-major.
+fn region_mask(width: u32, height: u32, region: Option<[u32; 4]>) -> Vec<bool> {
+    let [x0, y0, x1, y1] = region.unwrap_or([0, 0, width, height]);
+    (0..height).flat_map(|y| (0..width).map(move |x| x >= x0 && x < x1 && y >= y0 && y < y1)).collect()
+}
+
+/// PSNR and the share of pixels differing by more than 8 levels, over the masked pixels.
+fn masked_scores(ours: &glint::image::RgbImage, reference: &glint::image::RgbImage, mask: &[bool]) -> (f64, f64, f64) {
+    let (mut sq, mut n, mut differing) = (0u64, 0u64, 0u64);
+    for ((a, b), _) in ours.data.chunks_exact(3).zip(reference.data.chunks_exact(3)).zip(mask).filter(|(_, m)| **m) {
+        let d: Vec<u64> = a.iter().zip(b).map(|(x, y)| u64::from(x.abs_diff(*y))).collect();
+        sq += d.iter().map(|d| d * d).sum::<u64>();
+        differing += u64::from(d.iter().any(|&d| d > 8));
+        n += 1;
+    }
+    let mse = sq as f64 / (3 * n.max(1)) as f64;
+    let psnr = if mse == 0.0 { f64::INFINITY } else { 10.0 * (255.0f64 * 255.0 / mse).log10() };
+    (psnr, differing as f64 / n.max(1) as f64, n as f64 / mask.len().max(1) as f64)
 }
 
 fn table() -> Vec<Row> {
@@ -34,7 +57,10 @@ fn table() -> Vec<Row> {
             let flags: Vec<&str> = f.get(5).copied().unwrap_or("").split(',').filter(|s| !s.is_empty()).collect();
             let spp = flags.iter().find_map(|f| f.strip_prefix("spp=")).map(|n| n.parse().expect("spp=N"));
             for flag in &flags {
-                assert!(*flag == "cull" || flag.starts_with("spp="), "corpus.tsv: unknown flag {flag:?}");
+                assert!(
+                    *flag == "cull" || flag.starts_with("region=") || flag.starts_with("spp="),
+                    "corpus.tsv: unknown flag {flag:?}"
+                );
             }
             Row {
                 scene: f[0].into(),
@@ -44,6 +70,10 @@ fn table() -> Vec<Row> {
                 max_share_percent: f[4].parse().expect("max share"),
                 cull: flags.contains(&"cull"),
                 spp,
+                region: flags.iter().find_map(|f| f.strip_prefix("region=")).map(|r| {
+                    let n: Vec<u32> = r.split(':').map(|n| n.parse().expect("region=X0:Y0:X1:Y1")).collect();
+                    n.try_into().expect("region=X0:Y0:X1:Y1")
+                }),
             }
         })
         .collect()
@@ -90,16 +120,30 @@ fn course_scenes_match_their_references() {
             .unwrap_or_else(|| panic!("{}: no camera writes {}", row.scene, row.image));
         let reference = read_png(&root.join(&row.reference)).unwrap();
         let c = compare(ours, &reference, 8).unwrap();
-        let share = c.differing_share * 100.0;
-        println!("{:<34} {:>7.2} dB  {:>6.3}% > 8 levels", row.image, c.psnr_db, share);
-        scores.push(c.psnr_db);
-        if c.psnr_db < row.min_psnr || share > row.max_share_percent {
+        let (psnr, share) = if row.region.is_some() {
+            let mask = region_mask(ours.width, ours.height, row.region);
+            let (psnr, share, kept) = masked_scores(ours, &reference, &mask);
+            println!(
+                "{:<34} (whole image {:.2} dB; {:.1}% of the pixels compared)",
+                row.image,
+                c.psnr_db,
+                kept * 100.0
+            );
+            (psnr, share * 100.0)
+        } else {
+            (c.psnr_db, c.differing_share * 100.0)
+        };
+        println!("{:<34} {:>7.2} dB  {:>6.3}% > 8 levels", row.image, psnr, share);
+        scores.push(psnr);
+        if psnr < row.min_psnr || share > row.max_share_percent {
             let stem = row.image.trim_end_matches(".png");
             write_png(&out_dir.join(format!("{stem}.actual.png")), ours).unwrap();
             write_png(&out_dir.join(format!("{stem}.diff.png")), &diff_image(ours, &reference).unwrap()).unwrap();
             failures.push(format!(
-                "{}: {} (needs >= {} dB and <= {}%; images in target/corpus/)",
+                "{}: {:.2} dB, {:.3}% > 8 levels (whole image: {}) (needs >= {} dB and <= {}%; images in target/corpus/)",
                 row.image,
+                psnr,
+                share,
                 c.summary(),
                 row.min_psnr,
                 row.max_share_percent

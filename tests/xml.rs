@@ -96,15 +96,14 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
         if gists != want {
             problems.push(format!("{rel}: warnings differ from tests/xml.tsv"));
         }
-        // Files that use textures, BRDFs, tone mapping, new lights or path tracing say so.
+        // Files that use textures, BRDFs, tone mapping, environment or object lights or path tracing
+        // say so.
         let text = std::fs::read_to_string(file).unwrap();
         for (element, feature) in [
             ("<Textures>", "textures"),
             ("<BRDFs>", "BRDFs"),
             ("<Tonemap>", "tone mapping"),
             ("<Renderer>", "path tracing"),
-            ("<SpotLight", "SpotLight"),
-            ("<DirectionalLight", "DirectionalLight"),
             ("<SphericalDirectionalLight", "SphericalDirectionalLight"),
             ("<LightMesh", "LightMesh"),
             ("<LightSphere", "LightSphere"),

@@ -4,7 +4,8 @@
 //! material's reflection model ([`crate::material::Bsdf`]; the course's Blinn-Phong gives
 //! `kd*max(0, n.l) + ks*max(0, n.h)^p`) and `weight` is what [`crate::light::Light::sample_li`]
 //! gives (`I/d^2` for point lights, `L_e * A * |n_l . l| / d^2` for one sampled point of each
-//! area light), plus, below `MaxRecursionDepth` bounces, the radiance along every specular
+//! area light, the radiance of a directional light, `s * I/d^2` inside a spot light's cone,
+//! evaluated at the hit point itself: see [`crate::light::Light::sample_li_surface`]), plus, below `MaxRecursionDepth` bounces, the radiance along every specular
 //! direction of the material times its weight ([`crate::material::Material::delta_lobes`]:
 //! mirrors, conductors, dielectrics, glossy with `Roughness`). Light travelling a distance `x`
 //! inside a dielectric is attenuated by `exp(-c*x)` (Beer's law). Camera rays that hit nothing
@@ -90,13 +91,13 @@ fn bounces(
     }
 }
 
-/// The sample of light number `index` seen from `origin` on a surface whose light normal is
-/// `n`, drawn with `u` (read only by lights with extent); `None` when the light is behind the
-/// surface.
+/// The sample of light number `index` for the surface point `p` whose shadow rays leave from
+/// `origin` and whose light normal is `n`, drawn with `u` (read only by lights with extent);
+/// `None` when the light is behind the surface.
 #[inline(always)]
-fn light_sample(light: &Light, origin: Vec3, n: Vec3, u: impl FnOnce() -> Vec2) -> Option<LightSample> {
+fn light_sample(light: &Light, p: Vec3, origin: Vec3, n: Vec3, u: impl FnOnce() -> Vec2) -> Option<LightSample> {
     let u = if light.needs_sample() { u() } else { Vec2::ZERO };
-    let ls = light.sample_li(origin, u)?;
+    let ls = light.sample_li_surface(p, origin, u)?;
     (n.dot(ls.wi) > 0.0).then_some(ls)
 }
 
@@ -138,7 +139,7 @@ pub fn camera_packet(
         for i in lanes(lit) {
             let Some(s) = &surfaces[i] else { continue };
             origin[i] = s.light_origin(scene);
-            let Some(ls) = light_sample(light, origin[i], s.light_normal(), || points[i]) else { continue };
+            let Some(ls) = light_sample(light, s.it.p, origin[i], s.light_normal(), || points[i]) else { continue };
             (wi[i], dist[i], weight[i], time[i]) = (ls.wi, ls.dist, ls.weight, p.rays[i].time);
             mask |= 1 << i;
         }
@@ -173,7 +174,7 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     let origin = s.light_origin(scene);
     for (i, light) in scene.lights.iter().enumerate() {
         let u = || ctx.get(depth, FIRST_LIGHT + i as u32);
-        let Some(ls) = light_sample(light, origin, s.light_normal(), u) else { continue };
+        let Some(ls) = light_sample(light, s.it.p, origin, s.light_normal(), u) else { continue };
         stats.shadow_rays += 1;
         if !scene.occluded(&ray.spawn(origin, ls.wi), ls.dist) {
             l += s.bsdf.eval(s.wo, ls.wi) * ls.weight;

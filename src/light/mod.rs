@@ -4,20 +4,26 @@
 //! - [`Light::sample_li`]: from a point, a direction towards the light (drawn with a 2D sample
 //!   for lights with extent), its distance, and the sample's weight: the radiance arriving
 //!   divided by the density it was drawn with (for a point light, `I / d^2`), so that a
-//!   single-sample estimate of the light's contribution is `eval(wo, wi) * weight`;
+//!   single-sample estimate of the light's contribution is `eval(wo, wi) * weight` (`None`
+//!   when nothing arrives: the point is on the light, or outside a spot light's cone);
 //! - [`Light::pdf_li`]: that density per unit solid angle for a direction the caller chose
-//!   (zero for lights no ray can hit, such as points), for multiple importance sampling;
+//!   (zero for lights no ray can hit: points, spots, directions), for multiple importance sampling;
 //! - [`Light::le`]: the radiance a ray sees when it reaches the light itself (zero for points and
 //!   for the course's square area lights, which are not geometry).
 //!
 //! Format: `Lights.AmbientLight` "r g b" (the scene's ambient term, not a [`Light`]);
-//! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]).
+//! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]); `Lights.DirectionalLight`
+//! ([`directional`]); `Lights.SpotLight` ([`spot`]).
 
 pub mod area;
+pub mod directional;
 pub mod point;
+pub mod spot;
 
 pub use area::AreaLight;
+pub use directional::DirectionalLight;
 pub use point::PointLight;
+pub use spot::SpotLight;
 
 use crate::geometry::Ray;
 use glam::{Vec2, Vec3};
@@ -26,6 +32,8 @@ use glam::{Vec2, Vec3};
 pub enum Light {
     Point(PointLight),
     Area(AreaLight),
+    Directional(DirectionalLight),
+    Spot(SpotLight),
 }
 
 /// A direction towards a light, from [`Light::sample_li`].
@@ -33,7 +41,8 @@ pub enum Light {
 pub struct LightSample {
     /// Unit direction from the shading point towards the light.
     pub wi: Vec3,
-    /// Distance to the sampled point of the light (what a shadow ray must cross unblocked).
+    /// Distance to the sampled point of the light (what a shadow ray must cross unblocked);
+    /// infinite for directional lights.
     pub dist: f32,
     /// Radiance arriving along `wi` over the density of drawing it (for a point light,
     /// its intensity over the squared distance).
@@ -49,7 +58,7 @@ impl Light {
     #[inline]
     pub fn needs_sample(&self) -> bool {
         match self {
-            Light::Point(_) => false,
+            Light::Point(_) | Light::Directional(_) | Light::Spot(_) => false,
             Light::Area(_) => true,
         }
     }
@@ -61,13 +70,29 @@ impl Light {
         match self {
             Light::Point(l) => l.sample_li(from),
             Light::Area(l) => l.sample_li(from, u),
+            Light::Directional(l) => l.sample_li(),
+            Light::Spot(l) => l.sample_li(from),
+        }
+    }
+
+    /// A sample for a surface point `p` whose shadow rays leave from `origin` (`p` moved
+    /// `ShadowRayEpsilon` off the surface): [`Light::sample_li`] from `origin`, except for spot
+    /// lights, whose cone, falloff and distance are evaluated at `p` itself. The course's
+    /// reference does so: on `hw5/dragon_spot_light_msaa`'s plane the falloff band evaluated at the
+    /// moved origin is 5-10% too bright (1e-3 is 6% of the band's 1 degree there), at `p` it
+    /// matches. (Point and area lights keep the origin, as the HW1-HW3 images always had it.)
+    #[inline(always)]
+    pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, u: Vec2) -> Option<LightSample> {
+        match self {
+            Light::Spot(l) => l.sample_li(p),
+            _ => self.sample_li(origin, u),
         }
     }
 
     /// The density of [`Light::sample_li`] from `from` drawing the unit direction `wi`.
     pub fn pdf_li(&self, from: Vec3, wi: Vec3) -> f32 {
         match self {
-            Light::Point(_) => 0.0,
+            Light::Point(_) | Light::Directional(_) | Light::Spot(_) => 0.0,
             Light::Area(l) => l.pdf_li(from, wi),
         }
     }
@@ -75,7 +100,7 @@ impl Light {
     /// Radiance a ray sees when it reaches the light.
     pub fn le(&self, _ray: &Ray) -> Vec3 {
         match self {
-            Light::Point(_) | Light::Area(_) => Vec3::ZERO,
+            Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) => Vec3::ZERO,
         }
     }
 }
@@ -127,5 +152,58 @@ mod tests {
         assert!(light.sample_li(Vec3::new(0.0, 2.0, 0.0), Vec2::ZERO).is_none());
         assert!(!light.needs_sample());
         assert_eq!(light.le(&Ray::new(Vec3::ZERO, Vec3::Y)), Vec3::ZERO);
+    }
+
+    #[test]
+    fn directional_lights_are_deltas_without_attenuation() {
+        let light = Light::Directional(DirectionalLight::new(Vec3::new(0.0, -2.0, 0.0), Vec3::splat(3.0)).unwrap());
+        for from in [Vec3::ZERO, Vec3::new(100.0, -50.0, 7.0)] {
+            let s = light.sample_li(from, Vec2::ZERO).unwrap();
+            assert_eq!((s.wi, s.dist, s.weight, s.pdf, s.delta), (Vec3::Y, f32::INFINITY, Vec3::splat(3.0), 1.0, true));
+            assert_eq!(light.pdf_li(from, Vec3::Y), 0.0);
+        }
+        assert!(!light.needs_sample());
+        assert_eq!(light.le(&Ray::new(Vec3::ZERO, Vec3::Y)), Vec3::ZERO);
+        assert!(DirectionalLight::new(Vec3::ZERO, Vec3::ONE).is_none());
+        assert!(DirectionalLight::new(Vec3::new(f32::NAN, 0.0, 1.0), Vec3::ONE).is_none());
+    }
+
+    #[test]
+    fn spot_lights_fall_off_between_half_angles_with_exponent_four() {
+        // At the origin, pointing down -y; coverage 60 degrees (half 30), falloff 20 (half 10).
+        let spot = SpotLight::new(Vec3::ZERO, Vec3::new(0.0, -5.0, 0.0), Vec3::splat(8.0), 60.0, 20.0).unwrap();
+        let light = Light::Spot(spot);
+        assert!(!light.needs_sample());
+        let at = |deg: f32, d: f32| {
+            let a = deg.to_radians();
+            Vec3::new(a.sin(), -a.cos(), 0.0) * d
+        };
+        // Inside the falloff cone: I / d^2, as a point light.
+        for deg in [0.0, 5.0, 9.9] {
+            let s = light.sample_li(at(deg, 2.0), Vec2::ZERO).unwrap();
+            assert!((s.weight - Vec3::splat(2.0)).abs().max_element() < 1e-5, "{deg}: {}", s.weight);
+            assert!((s.wi + at(deg, 1.0)).length() < 1e-5 && (s.dist - 2.0).abs() < 1e-5 && s.delta);
+            assert_eq!(light.pdf_li(at(deg, 2.0), s.wi), 0.0);
+        }
+        // In the band: ((cos a - cos 30) / (cos 10 - cos 30))^4 of it.
+        for deg in [12.0, 20.0, 29.0] {
+            let s = light.sample_li(at(deg, 2.0), Vec2::ZERO).unwrap();
+            let c = |d: f32| d.to_radians().cos();
+            let share = ((c(deg) - c(30.0)) / (c(10.0) - c(30.0))).powi(4);
+            assert!((s.weight.x - 2.0 * share).abs() < 1e-4 * 2.0, "{deg}: {} vs {}", s.weight.x, 2.0 * share);
+            assert!(s.weight.x < 2.0);
+        }
+        // At and beyond the coverage half angle, and behind the light: nothing.
+        for deg in [30.5, 45.0, 90.0, 180.0] {
+            assert!(light.sample_li(at(deg, 2.0), Vec2::ZERO).is_none(), "{deg}");
+        }
+        assert!(light.sample_li(Vec3::ZERO, Vec2::ZERO).is_none());
+        assert_eq!(spot.falloff(spot.cos_falloff), 1.0);
+        assert_eq!(spot.falloff(spot.cos_coverage), 0.0);
+        assert!(SpotLight::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE, 10.0, 8.0).is_none());
+        // A falloff wider than the coverage: full intensity up to the coverage, nothing beyond.
+        let wide = SpotLight::new(Vec3::ZERO, -Vec3::Y, Vec3::ONE, 20.0, 40.0).unwrap();
+        assert_eq!((wide.falloff(1.0), wide.falloff(15f32.to_radians().cos())), (1.0, 0.0));
+        assert_eq!(wide.falloff(9f32.to_radians().cos()), 1.0);
     }
 }
