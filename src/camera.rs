@@ -35,6 +35,9 @@ pub struct Camera {
     pub focus_distance: f32,
     /// How this camera's image is computed (the course's `Renderer`; Whitted until HW6).
     pub integrator: Integrator,
+    /// The camera's `Tonemap` entries: how its image is developed into PNGs
+    /// ([`crate::develop::tonemapped_outputs`]); empty for the HW1-HW3 path.
+    pub tonemaps: Vec<crate::develop::CameraTonemap>,
 }
 
 /// The shape of the lens of a thin-lens camera.
@@ -81,6 +84,7 @@ impl Camera {
             aperture: Aperture::Square,
             focus_distance: 1.0,
             integrator: Integrator::Whitted,
+            tonemaps: Vec::new(),
         })
     }
 

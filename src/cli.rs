@@ -3,7 +3,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
-use glint::develop::DevelopOptions;
+use glint::develop::{DevelopOptions, Photographic, Tonemap};
 use glint::integrator::{Integrator, Options};
 use glint::pipeline;
 use glint::render::{Quantize, RenderOptions};
@@ -47,6 +47,86 @@ pub enum Command {
     /// image with the course reference: ours | reference | difference, PSNR, times, features.
     #[command(after_help = EXIT_HELP)]
     Report(ReportArgs),
+    /// Develop a linear image (EXR, HDR, PFM) into a PNG with a tone map, as render does for a
+    /// camera's Tonemap entry: by default the photographic operator with the course's settings.
+    #[command(after_help = EXIT_HELP)]
+    Tonemap(TonemapArgs),
+}
+
+/// Tone-map operators `glint tonemap` offers.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum Tmo {
+    /// Reinhard's global operator with key, burn, saturation and gamma (the course's TMO Photographic).
+    Photographic,
+    /// No tone map: values are 8-bit levels, clamped to [0, 255] (as render writes HW1-HW3 PNGs).
+    Clamp,
+}
+
+fn positive(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("{s}: expected a positive number")),
+    }
+}
+
+fn percentage(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("{s}: expected a percentage from 0 to 100")),
+    }
+}
+
+fn png_path(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        Ok(p)
+    } else {
+        Err(format!("{s}: the output must be a .png"))
+    }
+}
+
+#[derive(Args)]
+pub struct TonemapArgs {
+    /// The linear image to read (.exr, .hdr or .pfm; a PNG is read as linear levels).
+    #[arg(value_name = "IN")]
+    pub input: PathBuf,
+    /// The PNG to write.
+    #[arg(short, long, value_name = "OUT.png", value_parser = png_path)]
+    pub output: PathBuf,
+    /// The operator.
+    #[arg(long, value_enum, default_value_t = Tmo::Photographic)]
+    pub tmo: Tmo,
+    /// The key: the display value the image's log-average luminance is mapped to.
+    #[arg(long, value_name = "K", default_value_t = 0.18, value_parser = positive)]
+    pub key: f32,
+    /// The percentage of the brightest pixels that burn out to white (0: Reinhard's simple operator).
+    #[arg(long, value_name = "B", default_value_t = 1.0, value_parser = percentage)]
+    pub burn: f32,
+    /// The saturation exponent of each channel's ratio to the luminance.
+    #[arg(long, value_name = "S", default_value_t = 1.0)]
+    pub saturation: f32,
+    /// The display gamma (a plain power, 1/G).
+    #[arg(long, value_name = "G", default_value_t = 2.2, value_parser = positive)]
+    pub gamma: f32,
+    /// Round to the nearest level instead of truncating (the course's references truncate).
+    #[arg(long)]
+    pub round: bool,
+}
+
+impl TonemapArgs {
+    pub fn develop_options(&self) -> DevelopOptions {
+        let tonemap = match self.tmo {
+            Tmo::Clamp => Tonemap::Clamp,
+            Tmo::Photographic => Tonemap::Photographic(Photographic {
+                key: self.key,
+                burn: self.burn,
+                saturation: self.saturation,
+                gamma: self.gamma,
+            }),
+        };
+        let quantize = if self.round { Quantize::Round } else { Quantize::Truncate };
+        DevelopOptions { tonemap, quantize }
+    }
 }
 
 /// A video name glint can write, checked before anything renders.

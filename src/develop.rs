@@ -2,26 +2,150 @@
 //! then [`Quantize`] takes those to 8-bit levels. The PNG writer uses this; the float writers
 //! (EXR, HDR, PFM) write the film as it is.
 //!
-//! Today's one operator is [`Tonemap::Clamp`], the HW1-HW3 path: film values are already in 8-bit
-//! levels, so they are clamped to [0, 255] and quantized, with no gamma. HW5's operators
-//! (Photographic, Filmic, ACES: `../shared/FORMAT-HW4-6.md` section 2.2) join [`Tonemap`] as
-//! variants; they need statistics of the whole film (the log-average luminance, a percentile for
-//! the burn), which is why [`develop`] takes the film rather than one pixel at a time.
+//! [`Tonemap::Clamp`] is the HW1-HW3 path: film values are already in 8-bit levels, so they are
+//! clamped to [0, 255] and quantized, with no gamma. [`Tonemap::Photographic`] is HW5's operator
+//! (Reinhard's global operator, [`Photographic`]); it needs statistics of the whole film (the
+//! log-average luminance, a percentile for the burn), which is why [`develop`] takes the film
+//! rather than one pixel at a time. (Filmic and ACES, 2025 only, would join as variants.)
 
 use crate::film::{Film, Quantize};
 use crate::image::RgbImage;
 
 /// How linear radiance becomes display values before quantization. A closed set: each operator
 /// is a variant, matched exhaustively by [`develop`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Tonemap {
     /// No tone map: the film's values are 8-bit levels, clamped to [0, 255] (HW1-HW3).
     #[default]
     Clamp,
+    /// Reinhard's photographic operator on linear radiance (HW5, `TMO Photographic`).
+    Photographic(Photographic),
+}
+
+/// The scene's `Tonemap` with `TMO` `Photographic`: `TMOOptions` "key burn%", `Saturation`,
+/// `Gamma` (`../shared/FORMAT-HW4-6.md` section 2.2, which reproduces the course's reference PNGs
+/// from their EXRs to one level):
+/// 1. luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B`;
+/// 2. the log average `Lw = exp(mean(ln(1e-6 + Y)))` over every pixel (black ones too);
+/// 3. `L = key / Lw * Y`;
+/// 4. with a burn above 0, `Lwhite` is `key / Lw` times the `Y` found at index
+///    `floor(N (100 - burn) / 100)` of all pixels' `Y` sorted, and `Yo = L (1 + L / Lwhite^2) /
+///    (1 + L)`; with no burn, `Yo = L / (1 + L)`;
+/// 5. each channel `C` becomes `Yo (C / Y)^saturation`;
+/// 6. clamped to [0, 1], then `255 C^(1/gamma)` (a plain power, not the sRGB curve), quantized
+///    (truncated by default, as the references are; the course text says round).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Photographic {
+    pub key: f32,
+    /// The percentage of the brightest pixels that burn out to white.
+    pub burn: f32,
+    pub saturation: f32,
+    pub gamma: f32,
+}
+
+impl Default for Photographic {
+    /// The course scenes' settings: key 0.18, burn 1%, saturation 1, gamma 2.2.
+    fn default() -> Self {
+        Photographic { key: 0.18, burn: 1.0, saturation: 1.0, gamma: 2.2 }
+    }
+}
+
+/// The luminance of linear RGB (Rec. 709 weights).
+#[inline]
+pub fn luminance(c: glam::Vec3) -> f32 {
+    0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
+}
+
+impl Photographic {
+    /// The film's display values in [0, 1] per channel, before the gamma (steps 1-5 and the
+    /// clamp of step 6).
+    pub fn map(&self, film: &Film) -> Vec<glam::Vec3> {
+        let n = film.pixels.len();
+        if n == 0 {
+            return Vec::new();
+        }
+        // Non-finite and negative luminances count as black in the statistics.
+        let ys: Vec<f32> =
+            film.pixels.iter().map(|&p| luminance(p)).map(|y| if y > 0.0 && y.is_finite() { y } else { 0.0 }).collect();
+        let log_sum: f64 = ys.iter().map(|&y| (1e-6 + y as f64).ln()).sum();
+        let log_avg = (log_sum / n as f64).exp();
+        let scale = self.key as f64 / log_avg;
+        let white2 = (self.burn > 0.0).then(|| {
+            let mut sorted = ys.clone();
+            sorted.sort_unstable_by(f32::total_cmp);
+            let index = ((n as f64 * (100.0 - self.burn as f64) / 100.0).floor().max(0.0) as usize).min(n - 1);
+            let white = scale * sorted[index] as f64;
+            white * white
+        });
+        film.pixels
+            .iter()
+            .zip(&ys)
+            .map(|(&c, &y)| {
+                if y <= 0.0 {
+                    return glam::Vec3::ZERO;
+                }
+                let l = scale * y as f64;
+                let yo = match white2 {
+                    Some(w2) if w2 > 0.0 => l * (1.0 + l / w2) / (1.0 + l),
+                    _ => l / (1.0 + l),
+                };
+                let channel = |v: f32| {
+                    let ratio = (v as f64 / y as f64).max(0.0);
+                    let o = yo * if self.saturation == 1.0 { ratio } else { ratio.powf(self.saturation as f64) };
+                    o.clamp(0.0, 1.0) as f32
+                };
+                glam::Vec3::new(channel(c.x), channel(c.y), channel(c.z))
+            })
+            .collect()
+    }
+}
+
+/// One of a camera's `Tonemap` entries: the operator and the `Extension` its PNG's name ends in
+/// (2025 scenes; none in the 2022 ones).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraTonemap {
+    pub tonemap: Tonemap,
+    pub extension: Option<String>,
+}
+
+/// The 8-bit images a camera's `Tonemap` entries ask for besides its image file `file_name` (an
+/// output file name, see [`crate::image::output_file_name`]): per entry, the name and the tone
+/// map (`../shared/FORMAT-HW4-6.md` section 2.1). The name is the stem of `file_name` followed by
+/// the entry's `Extension` (`cube.exr` with `_phot.png` gives `cube_phot.png`; an extension not
+/// ending in `.png` gets `.png` appended), or by `.png` without one. For a PNG image name the
+/// first entry develops that PNG itself (see [`main_tonemap`]) and is not listed here unless it
+/// names an extension; a later entry's name equal to one already listed is skipped.
+pub fn tonemapped_outputs(file_name: &str, tonemaps: &[CameraTonemap]) -> Vec<(String, Tonemap)> {
+    let path = std::path::Path::new(file_name);
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let is_png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let mut out: Vec<(String, Tonemap)> = Vec::new();
+    for (i, t) in tonemaps.iter().enumerate() {
+        let name = match &t.extension {
+            Some(ext) if ext.to_ascii_lowercase().ends_with(".png") => format!("{stem}{ext}"),
+            Some(ext) => format!("{stem}{ext}.png"),
+            None if is_png && i == 0 => continue,
+            None => format!("{stem}.png"),
+        };
+        if name != file_name && !out.iter().any(|(n, _)| *n == name) {
+            out.push((name, t.tonemap));
+        }
+    }
+    out
+}
+
+/// How a camera's image named `file_name` itself is developed when it is a PNG: with its first
+/// `Tonemap` entry, or the HW1-HW3 clamp without one.
+pub fn main_tonemap(file_name: &str, tonemaps: &[CameraTonemap]) -> Tonemap {
+    let is_png = std::path::Path::new(file_name).extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    match tonemaps.first() {
+        Some(t) if is_png && t.extension.is_none() => t.tonemap,
+        _ => Tonemap::Clamp,
+    }
 }
 
 /// Everything [`develop`] needs besides the film.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DevelopOptions {
     pub tonemap: Tonemap,
     pub quantize: Quantize,
@@ -36,6 +160,14 @@ pub fn develop(film: &Film, opts: &DevelopOptions) -> RgbImage {
             let q = opts.quantize;
             for (out, p) in img.data.chunks_exact_mut(3).zip(&film.pixels) {
                 out.copy_from_slice(&[q.apply(p.x), q.apply(p.y), q.apply(p.z)]);
+            }
+        }
+        Tonemap::Photographic(t) => {
+            let q = opts.quantize;
+            let inv_gamma = if t.gamma > 0.0 { 1.0 / t.gamma } else { 1.0 };
+            let level = |v: f32| q.apply(255.0 * v.powf(inv_gamma));
+            for (out, p) in img.data.chunks_exact_mut(3).zip(t.map(film)) {
+                out.copy_from_slice(&[level(p.x), level(p.y), level(p.z)]);
             }
         }
     }
@@ -76,5 +208,65 @@ mod tests {
                 assert_eq!(img.get(i as u32 % 4, i as u32 / 4), [q.apply(p.x), q.apply(p.y), q.apply(p.z)]);
             }
         }
+    }
+
+    #[test]
+    fn photographic_follows_reinhard_with_the_burn_percentile() {
+        // Four pixels: black, grey, a red and a bright one.
+        let f = film(&[[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [2.0, 0.0, 0.0], [50.0, 50.0, 50.0]]);
+        let ys = [0.0f64, 1.0, 0.4252, 50.0];
+        let log_avg = (ys.iter().map(|y| (1e-6 + y).ln()).sum::<f64>() / 4.0).exp();
+        for (burn, white_y) in [(0.0, None), (25.0, Some(50.0)), (50.0, Some(1.0))] {
+            let t = Photographic { key: 0.18, burn, saturation: 1.0, gamma: 2.2 };
+            let opts = DevelopOptions { tonemap: Tonemap::Photographic(t), ..Default::default() };
+            let img = develop(&f, &opts);
+            let scale = 0.18 / log_avg;
+            let yo = |y: f64| {
+                let l = scale * y;
+                match white_y {
+                    None => l / (1.0 + l),
+                    Some(w) => l * (1.0 + l / (scale * w).powi(2)) / (1.0 + l),
+                }
+            };
+            let level = |v: f64| (255.0 * v.clamp(0.0, 1.0).powf(1.0 / 2.2)).floor() as u8;
+            let grey = level(yo(1.0));
+            let red = level(yo(0.4252) * 2.0 / 0.4252);
+            let bright = level(yo(50.0));
+            assert_eq!(img.data, [0, 0, 0, grey, grey, grey, red, 0, 0, bright, bright, bright], "burn {burn}");
+        }
+        // Burning half the pixels: the grey one is at the white point, so it is white.
+        let t = Photographic { burn: 50.0, ..Default::default() };
+        let img = develop(&f, &DevelopOptions { tonemap: Tonemap::Photographic(t), ..Default::default() });
+        assert_eq!(img.get(1, 0), [255, 255, 255]);
+        // NaN and empty films do not panic.
+        let nan = film(&[[f32::NAN, 1.0, 1.0], [1.0, 1.0, 1.0]]);
+        let _ = develop(
+            &nan,
+            &DevelopOptions { tonemap: Tonemap::Photographic(Photographic::default()), ..Default::default() },
+        );
+        let empty = Film { width: 0, height: 0, pixels: vec![] };
+        assert!(Photographic::default().map(&empty).is_empty());
+    }
+
+    #[test]
+    fn tonemapped_outputs_are_named_by_stem_and_extension() {
+        let phot = Tonemap::Photographic(Photographic::default());
+        let other = Tonemap::Photographic(Photographic { key: 0.5, ..Default::default() });
+        let e = |t, ext: Option<&str>| CameraTonemap { tonemap: t, extension: ext.map(String::from) };
+        assert_eq!(tonemapped_outputs("cube.exr", &[e(phot, None)]), [("cube.png".to_string(), phot)]);
+        assert_eq!(main_tonemap("cube.exr", &[e(phot, None)]), Tonemap::Clamp);
+        let two = [e(phot, Some("_phot.png")), e(other, Some("_key05"))];
+        assert_eq!(
+            tonemapped_outputs("cube.hdr", &two),
+            [("cube_phot.png".to_string(), phot), ("cube_key05.png".to_string(), other)]
+        );
+        // A PNG name: its first entry without an extension develops the PNG itself.
+        assert!(tonemapped_outputs("a.png", &[e(phot, None)]).is_empty());
+        assert_eq!(main_tonemap("a.png", &[e(phot, None)]), phot);
+        assert_eq!(tonemapped_outputs("a.png", &two).len(), 2);
+        assert_eq!(main_tonemap("a.png", &two), Tonemap::Clamp);
+        assert_eq!(main_tonemap("a.png", &[]), Tonemap::Clamp);
+        // Repeats are written once.
+        assert_eq!(tonemapped_outputs("c.exr", &[e(phot, None), e(other, None)]).len(), 1);
     }
 }

@@ -12,8 +12,8 @@ mod ui;
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use cli::{BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, RenderArgs, ReportArgs, VideoArgs};
-use glint::develop::DevelopOptions;
+use cli::{BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, RenderArgs, ReportArgs, TonemapArgs, VideoArgs};
+use glint::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
 use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
 use glint::report::records::{ImageRecord, Measured, Timings};
@@ -44,6 +44,7 @@ fn main() -> ExitCode {
         Command::Video(args) => video(&args),
         Command::Report(args) => report(&args),
         Command::Convert(args) => convert(&args),
+        Command::Tonemap(args) => tonemap(&args),
     };
     match result {
         Ok(code) => code,
@@ -124,7 +125,12 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             for scene in wrx {
                 let mut ok = true;
                 for f in scene {
-                    let record = match write_film(&f.path, &f.film, &f.develop) {
+                    let written = write_film(&f.path, &f.film, &f.develop).and_then(|_| {
+                        f.tonemapped
+                            .iter()
+                            .try_for_each(|(path, develop)| write_film(path, &f.film, develop).map(|_| ()))
+                    });
+                    let record = match written {
                         Ok(_) => {
                             ui.result(&f.summary);
                             f.record
@@ -194,6 +200,8 @@ struct Finished {
     path: PathBuf,
     film: glint::render::Film,
     develop: DevelopOptions,
+    /// The PNGs of the camera's `Tonemap` entries, written after `path`.
+    tonemapped: Vec<(PathBuf, DevelopOptions)>,
     summary: String,
     record: ImageRecord,
 }
@@ -261,7 +269,13 @@ fn render_scene(
             rays: stats.total(),
         };
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
-        images.push(Finished { path: out, film: r.film, develop: popts.develop, summary, record });
+        let file_name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let develop = DevelopOptions { tonemap: main_tonemap(&file_name, &cam.tonemaps), ..popts.develop };
+        let tonemapped = tonemapped_outputs(&file_name, &cam.tonemaps)
+            .into_iter()
+            .map(|(name, tonemap)| (out.with_file_name(name), DevelopOptions { tonemap, ..popts.develop }))
+            .collect();
+        images.push(Finished { path: out, film: r.film, develop, tonemapped, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", file.display())])
 }
@@ -358,6 +372,20 @@ fn video(args: &VideoArgs) -> anyhow::Result<ExitCode> {
     }
     let made = glint::video::assemble(&frames, &args.output, args.fps)?;
     println!("{}", made.summary());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn tonemap(args: &TonemapArgs) -> anyhow::Result<ExitCode> {
+    let film = match image::read_image(&args.input)? {
+        AnyImage::Float(f) => f,
+        AnyImage::Rgb8(img) => glint::render::Film {
+            width: img.width,
+            height: img.height,
+            pixels: img.data.chunks_exact(3).map(|c| glam::Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)).collect(),
+        },
+    };
+    write_film(&args.output, &film, &args.develop_options())?;
+    println!("{}: {}x{} developed from {}", args.output.display(), film.width, film.height, args.input.display());
     Ok(ExitCode::SUCCESS)
 }
 

@@ -96,13 +96,12 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
         if gists != want {
             problems.push(format!("{rel}: warnings differ from tests/xml.tsv"));
         }
-        // Files that use textures, BRDFs, tone mapping, environment or object lights or path tracing
+        // Files that use textures, BRDFs, environment or object lights or path tracing
         // say so.
         let text = std::fs::read_to_string(file).unwrap();
         for (element, feature) in [
             ("<Textures>", "textures"),
             ("<BRDFs>", "BRDFs"),
-            ("<Tonemap>", "tone mapping"),
             ("<Renderer>", "path tracing"),
             ("<SphericalDirectionalLight", "SphericalDirectionalLight"),
             ("<LightMesh", "LightMesh"),

@@ -9,8 +9,14 @@
 //!   "NearDistance": "1", "ImageResolution": "...", "ImageName": "b.png"}]}
 //! ```
 //! A `lookAt` camera may give `Gaze` (a direction) instead of `GazePoint`, and `NearPlane` may
-//! carry a fifth number (both seen in course XML files; warned). `Tonemap`, `Renderer`,
+//! carry a fifth number (both seen in course XML files; warned). `Renderer`,
 //! `RendererParams`, `SplittingFactor` and `MinRecursionDepth` are named as not supported yet.
+//!
+//! `Tonemap` (one, or a list in 2025 scenes) is read into [`Camera::tonemaps`]:
+//! `{"TMO": "Photographic", "TMOOptions": "key burn%", "Saturation": "1.0", "Gamma": "2.2",
+//! "Extension": "_phot.png"}`; a missing `TMOOptions` is key 0.18 and burn 1, a missing burn 0,
+//! `Saturation` 1 and `Gamma` 2.2. Other operators (Filmic, ACES) are warned and skipped. Refused:
+//! a key or gamma that is not positive, a burn outside [0, 100].
 //! Refused: no camera; a resolution that is not two whole numbers from 1 to [`MAX_RESOLUTION`],
 //! or whose buffers would need more than [`MAX_FILM_BYTES`]; a zero gaze, an up vector that is zero
 //! or parallel to the gaze; a near plane of zero width or height; a non-positive near distance; a
@@ -22,6 +28,7 @@
 use super::values::{abbreviate, elements};
 use super::{Ctx, R, Transforms};
 use crate::camera::Camera;
+use crate::develop::{CameraTonemap, Photographic, Tonemap};
 use crate::image::output_file_name;
 use crate::scene::tree::{Node, Value};
 use glam::DMat4;
@@ -326,7 +333,7 @@ impl Ctx {
             }
             cam.focus_distance = f;
         }
-        self.unsupported(node, path, "Tonemap", "tone mapping");
+        cam.tonemaps = self.tonemaps(node, path)?;
         if let Some(r) = node.get("Renderer") {
             let name = self.text(r, &format!("{path}.Renderer")).map(str::trim).unwrap_or("").to_string();
             let what = if name.eq_ignore_ascii_case("pathtracing") {
@@ -381,6 +388,77 @@ impl Ctx {
     }
 
     /// The image name as written; it must have a file name to write.
+    fn tonemaps(&mut self, node: &Node, path: &str) -> R<Vec<CameraTonemap>> {
+        let mut out = Vec::new();
+        for (t, tpath) in elements(node, path, "Tonemap") {
+            self.check_keys(t, &tpath, &["TMO", "TMOOptions", "Saturation", "Gamma", "Extension"]);
+            let tmo = match t.get("TMO") {
+                Some(n) => self.text(n, &format!("{tpath}.TMO"))?.trim().to_string(),
+                None => "Photographic".to_string(),
+            };
+            if !tmo.eq_ignore_ascii_case("photographic") {
+                let d = self.diag(
+                    t.get("TMO"),
+                    &format!("{tpath}.TMO"),
+                    format!("the tone map \"{}\" is not supported yet; ignored", abbreviate(&tmo)),
+                );
+                self.warn(d.with_help("glint tone maps with TMO Photographic"));
+                continue;
+            }
+            let mut p = Photographic::default();
+            if let Some(n) = t.get("TMOOptions") {
+                let opath = format!("{tpath}.TMOOptions");
+                let text = self.text(n, &opath)?;
+                let nums: Vec<Option<f32>> = text.split_ascii_whitespace().map(|w| w.parse().ok()).collect();
+                match nums[..] {
+                    [Some(key)] => (p.key, p.burn) = (key, 0.0),
+                    [Some(key), Some(burn)] => (p.key, p.burn) = (key, burn),
+                    _ => {
+                        return Err(self
+                            .diag(Some(n), &opath, format!("expected \"key burn%\", found \"{}\"", abbreviate(text)))
+                            .with_help("for example \"0.18 1\": key 0.18, the brightest 1% of the pixels burn out"));
+                    }
+                }
+                if !(p.key > 0.0 && p.key.is_finite()) {
+                    return Err(self.diag(Some(n), &opath, format!("the key must be positive, found {}", p.key)));
+                }
+                if !(0.0..=100.0).contains(&p.burn) {
+                    return Err(self.diag(
+                        Some(n),
+                        &opath,
+                        format!("the burn percentage must be in [0, 100], found {}", p.burn),
+                    ));
+                }
+            }
+            if let Some(n) = t.get("Saturation") {
+                p.saturation = self.f64_of(n, &format!("{tpath}.Saturation"))? as f32;
+            }
+            if let Some(n) = t.get("Gamma") {
+                let gpath = format!("{tpath}.Gamma");
+                p.gamma = self.f64_of(n, &gpath)? as f32;
+                if !(p.gamma > 0.0 && p.gamma.is_finite()) {
+                    return Err(self.diag(Some(n), &gpath, format!("the gamma must be positive, found {}", p.gamma)));
+                }
+            }
+            let extension = match t.get("Extension") {
+                Some(n) => {
+                    let e = self.text(n, &format!("{tpath}.Extension"))?.trim();
+                    if e.contains(['/', '\\']) || e.chars().any(char::is_control) {
+                        return Err(self.diag(
+                            Some(n),
+                            &format!("{tpath}.Extension"),
+                            format!("the extension \"{}\" is not part of a file name", abbreviate(e)),
+                        ));
+                    }
+                    (!e.is_empty()).then(|| e.to_string())
+                }
+                None => None,
+            };
+            out.push(CameraTonemap { tonemap: Tonemap::Photographic(p), extension });
+        }
+        Ok(out)
+    }
+
     fn image_name(&mut self, node: &Node, path: &str) -> R<String> {
         let n = self.require(node, path, "ImageName")?;
         let npath = format!("{path}.ImageName");

@@ -332,3 +332,52 @@ fn transparency_marks_a_dielectric_and_is_otherwise_named_unused() {
     assert!(w.contains("Material[2].Transparency: Transparency is not used; a dielectric transmits"), "{w}");
     assert!(w.contains("Material[3].Transparency: Transparency is not used; only dielectrics"), "{w}");
 }
+
+#[test]
+fn directional_and_spot_lights_load_with_their_transformations() {
+    let d = scene(
+        r#""Transformations": {"Translation": {"_id": "1", "_data": "0 3 0"}, "Rotation": {"_id": "1", "_data": "90 0 0 1"}},
+        "Lights": {"DirectionalLight": {"_id": "1", "Direction": "1 0 0", "Radiance": "2 2 2", "Transformations": "r1 t1"},
+                   "SpotLight": {"_id": "1", "Position": "0 0 0", "Direction": "0 -1 0", "Intensity": "5 5 5",
+                                 "CoverageAngle": "30", "FallOffAngle": "20", "Transformations": "t1"}}"#,
+    )
+    .unwrap();
+    let crate::light::Light::Directional(dl) = d.lights[0] else { panic!("{:?}", d.lights[0]) };
+    // The rotation turns +x to +y; the translation does nothing to a direction.
+    assert!((dl.to_light + Vec3::Y).length() < 1e-6 && dl.radiance == Vec3::splat(2.0), "{dl:?}");
+    let crate::light::Light::Spot(s) = d.lights[1] else { panic!("{:?}", d.lights[1]) };
+    assert_eq!((s.position, s.axis, s.intensity), (Vec3::new(0.0, 3.0, 0.0), -Vec3::Y, Vec3::splat(5.0)));
+    assert!((s.cos_coverage - 15f32.to_radians().cos()).abs() < 1e-6);
+    assert!((s.cos_falloff - 10f32.to_radians().cos()).abs() < 1e-6);
+    let e = errors(r#""Lights": {"DirectionalLight": {"_id": "1", "Direction": "0 0 0", "Radiance": "1 1 1"}}"#);
+    assert!(e.contains("Lights.DirectionalLight.Direction: the light's direction is zero"), "{e}");
+    let e = errors(
+        r#""Lights": {"SpotLight": {"_id": "1", "Position": "0 0 0", "Direction": "0 -1 0", "Intensity": "1 1 1", "CoverageAngle": "0", "FalloffAngle": "0"}}"#,
+    );
+    assert!(
+        e.contains("Lights.SpotLight.CoverageAngle: the angle (full apex angle in degrees) must be in (0, 360]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn tonemaps_are_read_per_camera() {
+    let text = r#"{"Scene": {"Cameras": {"Camera": {"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
+        "NearPlane": "-1 1 -1 1", "ImageResolution": "4 4", "ImageName": "a.exr", "Tonemap": [
+        {"TMO": "Photographic", "TMOOptions": "0.5 2", "Saturation": "0.8", "Gamma": "2.0", "Extension": "_phot.png"},
+        {"TMO": "Photographic", "TMOOptions": "0.18"},
+        {"TMO": "ACES", "TMOOptions": "0.18 1"}]}}}}"#;
+    let d = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap();
+    use crate::develop::{Photographic, Tonemap};
+    let t = &d.cameras[0].tonemaps;
+    assert_eq!(t.len(), 2, "{t:?}");
+    let p = Photographic { key: 0.5, burn: 2.0, saturation: 0.8, gamma: 2.0 };
+    assert_eq!((t[0].tonemap, t[0].extension.as_deref()), (Tonemap::Photographic(p), Some("_phot.png")));
+    let p = Photographic { key: 0.18, burn: 0.0, ..Default::default() };
+    assert_eq!((t[1].tonemap, t[1].extension.as_deref()), (Tonemap::Photographic(p), None));
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("Cameras.Camera.Tonemap[3].TMO: the tone map \"ACES\" is not supported yet"), "{w}");
+    let bad = text.replace("\"0.5 2\"", "\"0.5 200\"");
+    let e = load_tree(&json::parse(&bad).unwrap(), Path::new("t.json")).unwrap_err().to_string();
+    assert!(e.contains("the burn percentage must be in [0, 100], found 200"), "{e}");
+}
