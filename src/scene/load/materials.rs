@@ -9,8 +9,10 @@
 //! ```
 //! An unknown `_type` is rendered as a plain material, with a warning; a repeated id keeps the
 //! first definition, with a warning. `Transparency` (older XML scenes: `dialect` makes such
-//! materials dielectrics) is used only as that mark; `_BRDF` and `_degamma` are named as not
-//! supported yet.
+//! materials dielectrics) is used only as that mark; `_BRDF` is named as not supported yet.
+//! `_degamma: "true"` (HW5, `../shared/FORMAT-HW4-6.md` section 2.3) linearizes the ambient,
+//! diffuse and specular reflectances as read: each channel `c` becomes `c^2.2` (the exponent is
+//! not stated anywhere; 2.2 is what every student version uses and every scene's `Gamma`).
 
 use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, R};
@@ -18,6 +20,9 @@ use crate::material::{Brdf, Material, MaterialKind};
 use crate::scene::tree::Node;
 use glam::Vec3;
 use std::collections::HashMap;
+
+/// The exponent `_degamma` raises reflectances to.
+const DEGAMMA: f32 = 2.2;
 
 impl Ctx {
     pub(super) fn materials(&mut self, scene: &Node) -> Materials {
@@ -66,7 +71,26 @@ impl Ctx {
             ],
         );
         self.unsupported(node, path, "_BRDF", "a BRDF (_BRDF, the material is shaded with Blinn-Phong)");
-        self.unsupported(node, path, "_degamma", "degamma (_degamma, the colours are used as written)");
+        let degamma = match node.get("_degamma") {
+            None => false,
+            Some(n) => {
+                let dpath = format!("{path}._degamma");
+                let v = self.text(n, &dpath)?.trim().to_ascii_lowercase();
+                match v.as_str() {
+                    "true" | "1" => true,
+                    "false" | "0" | "" => false,
+                    _ => {
+                        let d = self.diag(
+                            Some(n),
+                            &dpath,
+                            format!("\"{}\" is not true or false; the colours are used as written", abbreviate(&v)),
+                        );
+                        self.warn(d);
+                        false
+                    }
+                }
+            }
+        };
         let mut m = Material {
             ambient: self.opt_vec3(node, path, "AmbientReflectance", Vec3::ZERO)?,
             diffuse: self.opt_vec3(node, path, "DiffuseReflectance", Vec3::ZERO)?,
@@ -77,6 +101,10 @@ impl Ctx {
             kind: MaterialKind::Plain,
             brdf: Brdf::BlinnPhong,
         };
+        if degamma {
+            let linear = |c: Vec3| c.abs().powf(DEGAMMA) * c.signum();
+            (m.ambient, m.diffuse, m.specular) = (linear(m.ambient), linear(m.diffuse), linear(m.specular));
+        }
         let ty = match node.get("_type") {
             Some(t) => self.text(t, &format!("{path}._type"))?.trim().to_ascii_lowercase(),
             None => String::new(),

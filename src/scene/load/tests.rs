@@ -381,3 +381,21 @@ fn tonemaps_are_read_per_camera() {
     let e = load_tree(&json::parse(&bad).unwrap(), Path::new("t.json")).unwrap_err().to_string();
     assert!(e.contains("the burn percentage must be in [0, 100], found 200"), "{e}");
 }
+
+#[test]
+fn degamma_linearizes_the_reflectances() {
+    let text = format!(
+        r#"{{"Scene": {{ {CAMERA}, "Materials": {{"Material": [
+        {{"_id": "1", "_degamma": "true", "AmbientReflectance": "0.5 1 0", "DiffuseReflectance": "0.2 0.2 0.2", "SpecularReflectance": "1 1 1", "MirrorReflectance": "0.5 0.5 0.5"}},
+        {{"_id": "2", "_degamma": "false", "DiffuseReflectance": "0.2 0.2 0.2"}},
+        {{"_id": "3", "_degamma": "maybe", "DiffuseReflectance": "0.2 0.2 0.2"}}]}} }}}}"#
+    );
+    let d = load_tree(&json::parse(&text).unwrap(), Path::new("t.json")).unwrap();
+    let m = &d.materials;
+    assert!((m[0].ambient - Vec3::new(0.5f32.powf(2.2), 1.0, 0.0)).abs().max_element() < 1e-6);
+    assert!((m[0].diffuse - Vec3::splat(0.2f32.powf(2.2))).abs().max_element() < 1e-6);
+    assert_eq!((m[0].specular, m[0].mirror), (Vec3::ONE, Vec3::splat(0.5)));
+    assert_eq!((m[1].diffuse, m[2].diffuse), (Vec3::splat(0.2), Vec3::splat(0.2)));
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("Materials.Material[3]._degamma: \"maybe\" is not true or false"), "{w}");
+}
