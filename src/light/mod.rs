@@ -17,6 +17,7 @@
 
 pub mod area;
 pub mod directional;
+pub mod environment;
 pub mod point;
 pub mod spot;
 
