@@ -332,3 +332,65 @@ fn transparency_marks_a_dielectric_and_is_otherwise_named_unused() {
     assert!(w.contains("Material[2].Transparency: Transparency is not used; a dielectric transmits"), "{w}");
     assert!(w.contains("Material[3].Transparency: Transparency is not used; only dielectrics"), "{w}");
 }
+
+#[test]
+fn textures_bind_to_objects_and_bad_input_is_named() {
+    let dir = std::env::temp_dir().join(format!("glint-tex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("a.png"), b"not really a png").unwrap();
+    let file = dir.join("t.json");
+    let load = |textures: &str, objects: &str| {
+        let text = format!(
+            r#"{{"Scene": {{ {CAMERA}, "Materials": {{"Material": [{{"_id": "1"}}, {{"_id": "2"}}]}},
+            "VertexData": {{"_data": "0 0 0  1 0 0  0 1 0"}}, "TexCoordData": {{"_data": "0 0  1 0  0 1"}},
+            "Textures": {textures}, "Objects": {{ {objects} }} }}}}"#
+        );
+        load_tree(&json::parse(&text).expect("test JSON"), &file)
+    };
+    let maps = r#"{"Images": {"Image": [{"_id": "1", "_data": "a.png"}, {"_id": "2", "_data": "missing.jpg"}]},
+        "TextureMap": [{"_id": "1", "_type": "image", "ImageId": "1", "DecalMode": "replace_kd"},
+                       {"_id": "2", "_type": "image", "ImageId": "2", "DecalMode": "replace_kd"},
+                       {"_id": "3", "_type": "perlin", "DecalMode": "paint_it"},
+                       {"_id": "4", "_type": "checkerboard", "DecalMode": "blend_kd", "Scale": "2"}]}"#;
+    let d = load(
+        maps,
+        r#""Mesh": {"_id": "1", "Material": "1", "Textures": "1 4", "Faces": {"_data": "1 2 3"}},
+           "Sphere": [{"_id": "1", "Material": "1", "Center": "1", "Radius": "1", "Textures": "4 1"},
+                      {"_id": "2", "Material": "1", "Center": "1", "Radius": "1", "Textures": "2 3"},
+                      {"_id": "3", "Material": "2", "Center": "1", "Radius": "1"}]"#,
+    )
+    .unwrap();
+    // Maps 2 (its image is missing) and 3 (an unknown decal mode) are left out with warnings.
+    let warnings: Vec<String> = d.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(warnings.iter().any(|w| w.contains("\"missing.jpg\" cannot be opened") && w.contains("left out")));
+    assert!(warnings.iter().any(|w| w.contains("unknown decal mode \"paint_it\"; the texture map is left out")));
+    assert_eq!(d.textures.len(), 2);
+    // The mesh and the first sphere get textured materials of their own (the list in file order);
+    // the sphere whose maps were all left out keeps its material, as does the untextured one.
+    assert_eq!(d.materials.len(), 4);
+    assert_eq!(d.texture_sets, vec![vec![0, 1], vec![1, 0]]);
+    assert_eq!(d.meshes[0].material, 2);
+    assert_eq!(d.materials[2].textures, Some(0));
+    assert_eq!(d.spheres.iter().map(|s| s.material).collect::<Vec<_>>(), [3, 0, 1]);
+    assert_eq!(d.geometries[0].uvs.as_deref().map(<[_]>::len), Some(3));
+    // A map id that does not exist is an error that names the ones that do.
+    let e =
+        match load(maps, r#""Sphere": {"_id": "1", "Material": "1", "Center": "1", "Radius": "1", "Textures": "9"}"#) {
+            Err(Error::Scene(d)) => d.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n"),
+            other => panic!("expected an error, got {:?}", other.map(|d| d.textures.len())),
+        };
+    assert!(e.contains("Objects.Sphere.Textures: texture map 9 does not exist"), "{e}");
+    assert!(e.contains("defined texture map ids: 1, 4"), "{e}");
+    // An image that cannot be decoded fails the build, pointing at its map.
+    let desc = load(maps, r#""Sphere": {"_id": "1", "Material": "1", "Center": "1", "Radius": "1", "Textures": "1"}"#)
+        .unwrap();
+    let err = match crate::scene::build(&desc, &crate::scene::GeometryCache::new()) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("built with an unreadable image"),
+    };
+    assert!(
+        err.contains("Textures.TextureMap[1].ImageId") && err.contains("is not a readable PNG or JPEG image"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
