@@ -23,8 +23,8 @@ pub struct Surface<'a> {
     pub dielectric: bool,
     /// The reflection model for light from the lights, around [`Surface::light_normal`].
     pub bsdf: Bsdf,
-    /// What a `replace_all` texture paints: the surface shows it unlit.
-    pub paint: Option<Vec3>,
+    /// The ambient term outside dielectrics (`ka * Ia`; what a `replace_all` texture paints).
+    ambient: Vec3,
 }
 
 impl<'a> Surface<'a> {
@@ -46,7 +46,8 @@ impl<'a> Surface<'a> {
         // viewer's side.
         let light_normal = if dielectric { ns } else { it.ns };
         let bsdf = m.bsdf(light_normal);
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, paint: None }
+        let ambient = m.ambient * scene.ambient;
+        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient }
     }
 
     /// [`Surface::new`] for a material with textures (kept out of the untextured path): the
@@ -97,20 +98,22 @@ impl<'a> Surface<'a> {
         let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
         let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
         bsdf.n = if dielectric { ns } else { it.ns };
-        if paint.is_some() {
-            (bsdf.kd, bsdf.ks) = (Vec3::ZERO, Vec3::ZERO);
-        }
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, paint }
+        let ambient = match paint {
+            // Painted: no lighting, no ambient, no shadows.
+            Some(c) => {
+                (bsdf.kd, bsdf.ks) = (Vec3::ZERO, Vec3::ZERO);
+                c
+            }
+            None => m.ambient * scene.ambient,
+        };
+        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient }
     }
 
     /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
     /// match this by 20 dB over adding it); other surfaces a ray meets inside a medium do.
     #[inline]
-    pub fn ambient(&self, scene: &Scene, medium: Option<Vec3>) -> Vec3 {
-        if let Some(c) = self.paint {
-            return c;
-        }
-        if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.m.ambient * scene.ambient }
+    pub fn ambient(&self, _scene: &Scene, medium: Option<Vec3>) -> Vec3 {
+        if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.ambient }
     }
 
     /// The normal direct lighting uses (see [`Surface::new`]).
