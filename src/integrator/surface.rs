@@ -32,9 +32,6 @@ impl<'a> Surface<'a> {
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
         let it = scene.interaction(ray, hit);
         let m = &scene.materials[it.material as usize];
-        if let Some(set) = m.textures {
-            return Self::textured(scene, ray, it, m, set);
-        }
         let wo = -ray.d;
         let front = it.ng.dot(wo) >= 0.0;
         let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
@@ -47,15 +44,21 @@ impl<'a> Surface<'a> {
         let light_normal = if dielectric { ns } else { it.ns };
         let bsdf = m.bsdf(light_normal);
         let ambient = m.ambient * scene.ambient;
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient }
+        let mut s = Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient };
+        if let Some(set) = m.textures {
+            s.textured(scene, set);
+        }
+        s
     }
 
     /// [`Surface::new`] for a material with textures (kept out of the untextured path): the
     /// colour maps resolve kd and ks, a normal or bump map replaces the shading normal, and a
     /// `replace_all` map paints the surface.
+    #[cold]
     #[inline(never)]
-    fn textured(scene: &'a Scene, ray: &Ray, mut it: SurfaceInteraction, m: &'a Material, set: u32) -> Self {
-        let mut bsdf = m.bsdf(it.ns);
+    fn textured(&mut self, scene: &'a Scene, set: u32) {
+        let it = &mut self.it;
+        let mut bsdf = self.bsdf;
         let mut paint = None;
         // Solid textures (checkerboard, Perlin) read the point in the object's own space
         // (textured objects are not merged into the world; see the checkerboard).
@@ -93,20 +96,14 @@ impl<'a> Surface<'a> {
         if it.ns.dot(it.ng) < 0.0 {
             it.ns = -it.ns;
         }
-        let wo = -ray.d;
-        let front = it.ng.dot(wo) >= 0.0;
-        let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
-        let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
-        bsdf.n = if dielectric { ns } else { it.ns };
-        let ambient = match paint {
+        self.ns = if self.front { it.ns } else { -it.ns };
+        bsdf.n = if self.dielectric { self.ns } else { it.ns };
+        if let Some(c) = paint {
             // Painted: no lighting, no ambient, no shadows.
-            Some(c) => {
-                (bsdf.kd, bsdf.ks) = (Vec3::ZERO, Vec3::ZERO);
-                c
-            }
-            None => m.ambient * scene.ambient,
-        };
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient }
+            (bsdf.kd, bsdf.ks) = (Vec3::ZERO, Vec3::ZERO);
+            self.ambient = c;
+        }
+        self.bsdf = bsdf;
     }
 
     /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
