@@ -23,8 +23,8 @@ pub struct Surface<'a> {
     pub dielectric: bool,
     /// The reflection model for light from the lights, around [`Surface::light_normal`].
     pub bsdf: Bsdf,
-    /// What a `replace_all` texture paints: the surface shows it unlit.
-    pub paint: Option<Vec3>,
+    /// The ambient term outside dielectrics (`ka * Ia`; what a `replace_all` texture paints).
+    ambient: Vec3,
 }
 
 impl<'a> Surface<'a> {
@@ -32,9 +32,6 @@ impl<'a> Surface<'a> {
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
         let it = scene.interaction(ray, hit);
         let m = &scene.materials[it.material as usize];
-        if let Some(set) = m.textures {
-            return Self::textured(scene, ray, hit, it, m, set);
-        }
         let wo = -ray.d;
         let front = it.ng.dot(wo) >= 0.0;
         let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
@@ -46,16 +43,23 @@ impl<'a> Surface<'a> {
         // viewer's side.
         let light_normal = if dielectric { ns } else { it.ns };
         let bsdf = m.bsdf(light_normal);
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, paint: None }
+        let ambient = m.ambient * scene.ambient;
+        let mut s = Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient };
+        if let Some(set) = m.textures {
+            s.textured(scene, ray, hit, set);
+        }
+        s
     }
 
     /// [`Surface::new`] for a material with textures (kept out of the untextured path): the
     /// colour maps resolve kd and ks, a normal or bump map replaces the shading normal, and a
     /// `replace_all` map paints the surface.
+    #[cold]
     #[inline(never)]
-    fn textured(scene: &'a Scene, ray: &Ray, hit: &Hit, mut it: SurfaceInteraction, m: &'a Material, set: u32) -> Self {
-        let mut bsdf = m.bsdf(it.ns);
+    fn textured(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32) {
         let g = scene.uv_geometry(ray, hit);
+        let it = &mut self.it;
+        let mut bsdf = self.bsdf;
         let mut paint = None;
         // Solid textures (checkerboard, Perlin) read the point in the object's own space
         // (textured objects are not merged into the world; see the checkerboard).
@@ -93,25 +97,21 @@ impl<'a> Surface<'a> {
         if it.ns.dot(it.ng) < 0.0 {
             it.ns = -it.ns;
         }
-        let wo = -ray.d;
-        let front = it.ng.dot(wo) >= 0.0;
-        let (ng, ns) = if front { (it.ng, it.ns) } else { (-it.ng, -it.ns) };
-        let dielectric = matches!(m.kind, MaterialKind::Dielectric { .. });
-        bsdf.n = if dielectric { ns } else { it.ns };
-        if paint.is_some() {
+        self.ns = if self.front { it.ns } else { -it.ns };
+        bsdf.n = if self.dielectric { self.ns } else { it.ns };
+        if let Some(c) = paint {
+            // Painted: no lighting, no ambient, no shadows.
             (bsdf.kd, bsdf.ks) = (Vec3::ZERO, Vec3::ZERO);
+            self.ambient = c;
         }
-        Surface { it, m, wo, front, ng, ns, dielectric, bsdf, paint }
+        self.bsdf = bsdf;
     }
 
     /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
     /// match this by 20 dB over adding it); other surfaces a ray meets inside a medium do.
     #[inline]
-    pub fn ambient(&self, scene: &Scene, medium: Option<Vec3>) -> Vec3 {
-        if let Some(c) = self.paint {
-            return c;
-        }
-        if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.m.ambient * scene.ambient }
+    pub fn ambient(&self, _scene: &Scene, medium: Option<Vec3>) -> Vec3 {
+        if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.ambient }
     }
 
     /// The normal direct lighting uses (see [`Surface::new`]).
