@@ -6,19 +6,14 @@
 //!
 //! Skips (saying so) when the corpus is absent. `GLINT_SCENES` points at another copy.
 
+mod common;
+use common::corpus_root;
 use glint::image::RgbImage;
 use glint::render::{Quantize, render_with};
 use glint::scene::desc::{GeometryDesc, SceneDesc};
 use glint::scene::{GeometryCache, build, convert, dialect, load, source};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn corpus_root() -> Option<PathBuf> {
-    let root = std::env::var_os("GLINT_SCENES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes"));
-    root.is_dir().then_some(root)
-}
 
 fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else { return };

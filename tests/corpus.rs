@@ -5,13 +5,15 @@
 //! another copy. On failure, the rendered image and a difference map are left under
 //! `target/corpus/` and the PSNR and worst pixel are printed.
 
+mod common;
+use common::corpus_root;
 use glint::image::{compare, diff_image, read_png, write_png};
 use glint::integrator::Options;
 use glint::pipeline;
 use glint::render::RenderOptions;
 use glint::scene::GeometryCache;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 struct Row {
     scene: String,
@@ -77,13 +79,6 @@ fn table() -> Vec<Row> {
             }
         })
         .collect()
-}
-
-fn corpus_root() -> Option<PathBuf> {
-    let root = std::env::var_os("GLINT_SCENES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes"));
-    root.is_dir().then_some(root)
 }
 
 #[test]

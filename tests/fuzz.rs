@@ -24,6 +24,8 @@ mod mutate;
 #[path = "fuzz/tree.rs"]
 mod tree;
 
+mod common;
+use common::corpus_root;
 use glam::Vec3;
 use glint::geometry::mesh::{Mesh, Shading};
 use glint::integrator::Options;
@@ -54,11 +56,6 @@ fn base_seed() -> u64 {
 
 fn repo(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
-fn corpus_root() -> Option<PathBuf> {
-    let root = std::env::var_os("GLINT_SCENES").map(PathBuf::from).unwrap_or_else(|| repo("../shared/scenes"));
-    root.is_dir().then_some(root)
 }
 
 /// A seed: its bytes, and the path it pretends to live at (relative PLY paths resolve from there).

@@ -6,16 +6,11 @@
 //!
 //! Skips (saying so) when the corpus is absent. `GLINT_SCENES` points at another copy.
 
+mod common;
+use common::corpus_root;
 use glint::scene::{GeometryCache, build, load};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-fn corpus_root() -> Option<PathBuf> {
-    let root = std::env::var_os("GLINT_SCENES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes"));
-    root.is_dir().then_some(root)
-}
 
 /// Every `.xml` file under `dir`, sorted.
 fn xml_files(dir: &Path, out: &mut Vec<PathBuf>) {
