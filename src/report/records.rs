@@ -183,24 +183,10 @@ fn values(r: &ImageRecord) -> [Value; 13] {
     ]
 }
 
-/// `s` as a JSON string literal.
+/// `s` as a JSON string literal ([`crate::scene::json::write_string`]).
 pub fn json_string(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 || c == '\u{2028}' || c == '\u{2029}' => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
+    crate::scene::json::write_string(s, &mut out);
     out
 }
 

@@ -10,9 +10,9 @@
 //! spelling first ([`dialect::normalize_xml`]), and a JSON scene written as XML marks the materials
 //! XML would read differently ([`dialect::mark_plain_for_xml`]), so both files render the same.
 
-use super::dialect;
 use super::source::{self, Format};
 use super::tree::{Node, Value};
+use super::{dialect, json};
 use crate::error::{Diagnostic, Error, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -28,7 +28,7 @@ pub fn to_json(root: &Node) -> String {
 fn json_value(n: &Node, depth: usize, out: &mut String) {
     match &n.value {
         Value::Null => out.push_str("null"),
-        Value::Text(s) => json_string(s, out),
+        Value::Text(s) => json::write_string(s, out),
         Value::Map(entries) if entries.is_empty() => out.push_str("{}"),
         Value::List(items) if items.is_empty() => out.push_str("[]"),
         Value::Map(entries) => {
@@ -36,7 +36,7 @@ fn json_value(n: &Node, depth: usize, out: &mut String) {
             for (i, (k, v)) in entries.iter().enumerate() {
                 out.push_str(if i == 0 { "\n" } else { ",\n" });
                 indent(depth + 1, out);
-                json_string(k, out);
+                json::write_string(k, out);
                 out.push_str(": ");
                 json_value(v, depth + 1, out);
             }
@@ -56,24 +56,6 @@ fn json_value(n: &Node, depth: usize, out: &mut String) {
             out.push(']');
         }
     }
-}
-
-fn json_string(s: &str, out: &mut String) {
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
 }
 
 fn indent(depth: usize, out: &mut String) {

@@ -28,6 +28,28 @@ impl fmt::Display for JsonError {
     }
 }
 
+/// Appends `s` to `out` as a JSON string literal: quotes, backslashes and control characters
+/// escaped, and U+2028 / U+2029 too (valid in JSON, but line ends to JavaScript, where records and
+/// reports end up).
+pub fn write_string(s: &str, out: &mut String) {
+    use std::fmt::Write as _;
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if (c as u32) < 0x20 || c == '\u{2028}' || c == '\u{2029}' => {
+                let _ = write!(out, "\\u{:04x}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+}
+
 /// Parses a whole JSON document.
 pub fn parse(text: &str) -> Result<Node, JsonError> {
     let bom = if text.starts_with('\u{feff}') { 3 } else { 0 };
