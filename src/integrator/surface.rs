@@ -110,7 +110,7 @@ impl<'a> Surface<'a> {
     /// The ambient term. The inner side of a dielectric gets none (the HW1 glass references
     /// match this by 20 dB over adding it); other surfaces a ray meets inside a medium do.
     #[inline]
-    pub fn ambient(&self, _scene: &Scene, medium: Option<Vec3>) -> Vec3 {
+    pub fn ambient(&self, medium: Option<Vec3>) -> Vec3 {
         if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.ambient }
     }
 

@@ -50,7 +50,7 @@ fn trace(
         return if depth == 0 { scene.background(ray) } else { Vec3::ZERO };
     };
     let s = Surface::new(scene, ray, &hit);
-    let mut l = s.ambient(scene, medium);
+    let mut l = s.ambient(medium);
     l += direct(scene, ray, &s, depth, ctx, stats);
     bounces(scene, ray, &s, &mut l, depth, medium, opts, ctx, stats);
     if let Some(c) = medium {
@@ -122,7 +122,7 @@ pub fn camera_packet(
             None => out[i] = scene.background(&p.rays[i]),
             Some(h) => {
                 let s = Surface::new(scene, &p.rays[i], h);
-                out[i] = s.ambient(scene, None);
+                out[i] = s.ambient(None);
                 lit |= (s.lit() as u32) << i;
                 surfaces[i] = Some(s);
             }
