@@ -4,7 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
 use glint::develop::{DevelopOptions, Photographic, Tonemap};
-use glint::integrator::{Integrator, Options};
+use glint::integrator::{Integrator, Options, PathParams};
 use glint::pipeline;
 use glint::render::{Quantize, RenderOptions};
 use glint::sampling::SamplerKind;
@@ -28,7 +28,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Compare two images (PNG, EXR, HDR, PFM): PSNR over 8-bit RGB and the share of pixels that differ
     /// by more than 8 levels, a float image developed as render develops a PNG; for two float
-    /// images also the relative RMSE in linear space.
+    /// images also the relative RMSE in linear space, the ratio of mean luminances and the PSNR of
+    /// 8x8- and 16x16-pixel block averages (for sampled renders: agreement in expectation).
     #[command(after_help = EXIT_HELP)]
     Compare(CompareArgs),
     /// Trace a ray dump (../shared/bench/README.md) through glint's BVH and print JSON lines:
@@ -271,11 +272,23 @@ pub struct RenderFlags {
     /// gaussian (sigma 0.5, radius 1.5), tent (radius 1) or mitchell (B = C = 1/3, radius 2).
     #[arg(long, value_enum, default_value_t = FilterArg::Box)]
     pub filter: FilterArg,
-    /// What each pixel shows: whitted (the course's recursive ray tracing; the default), or a
+    /// What each pixel shows, for every camera instead of each camera's own renderer: whitted
+    /// (the course's recursive ray tracing; the default), path (the path tracer of HW6), or a
     /// debug view of the first surface each camera ray meets: normal (shading normal as RGB),
     /// albedo (diffuse reflectance) or ao (ambient occlusion within a tenth of the scene's size).
     #[arg(long, value_enum, value_name = "NAME")]
     pub integrator: Option<IntegratorArg>,
+    /// The renderer of every camera, as the course's Renderer names it: whitted or path (the
+    /// same as --integrator whitted|path). A path-traced camera keeps its own RendererParams;
+    /// others get NextEventEstimation ImportanceSampling RussianRoulette MIS.
+    #[arg(long, value_enum, value_name = "NAME", conflicts_with = "integrator")]
+    pub renderer: Option<RendererArg>,
+    /// The path tracer's options for every path-traced camera, as the course's RendererParams:
+    /// any of NextEventEstimation, ImportanceSampling, RussianRoulette, MIS_BALANCE, MIS (the power
+    /// heuristic), and SplittingFactor=N, MinRecursionDepth=N; "" is the course's default
+    /// (uniform sampling, no NEE, no Russian roulette).
+    #[arg(long, value_name = "WORDS", value_parser = path_params)]
+    pub renderer_params: Option<PathParams>,
     /// Shape of the lens of cameras with an ApertureSize: square (edge ApertureSize, as the
     /// course describes) or disk (diameter ApertureSize).
     #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
@@ -305,6 +318,7 @@ pub enum FilterArg {
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum IntegratorArg {
     Whitted,
+    Path,
     Normal,
     Albedo,
     Ao,
@@ -314,11 +328,42 @@ impl IntegratorArg {
     pub fn integrator(self) -> Integrator {
         match self {
             IntegratorArg::Whitted => Integrator::Whitted,
+            IntegratorArg::Path => Integrator::Path(PathParams::RECOMMENDED),
             IntegratorArg::Normal => Integrator::Normal,
             IntegratorArg::Albedo => Integrator::Albedo,
             IntegratorArg::Ao => Integrator::AmbientOcclusion,
         }
     }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum RendererArg {
+    Whitted,
+    Path,
+}
+
+/// `--renderer-params`: the course's words, plus `SplittingFactor=N` and `MinRecursionDepth=N`.
+fn path_params(s: &str) -> Result<PathParams, String> {
+    let mut p = PathParams::default();
+    let unknown = p.parse_flags(s);
+    for word in unknown {
+        let (key, value) = word.split_once('=').ok_or_else(|| unknown_word(&word))?;
+        let n: u32 = value.parse().map_err(|_| format!("{key}={value}: expected a whole number"))?;
+        match key.to_ascii_lowercase().as_str() {
+            "splittingfactor" if (1..=4096).contains(&n) => p.splitting = n,
+            "splittingfactor" => return Err(format!("SplittingFactor must be 1 to 4096, found {n}")),
+            "minrecursiondepth" => p.min_depth = n,
+            _ => return Err(unknown_word(&word)),
+        }
+    }
+    Ok(p)
+}
+
+fn unknown_word(word: &str) -> String {
+    format!(
+        "unknown word \"{word}\"; accepted: {}, SplittingFactor=N, MinRecursionDepth=N",
+        glint::integrator::path::PARAM_WORDS.join(", ")
+    )
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -358,7 +403,12 @@ impl RenderFlags {
         };
         RenderOptions {
             trace: Options { cull_backfaces: self.cull_backfaces },
-            integrator: self.integrator.map(IntegratorArg::integrator),
+            integrator: match self.renderer {
+                Some(RendererArg::Whitted) => Some(Integrator::Whitted),
+                Some(RendererArg::Path) => Some(Integrator::Path(PathParams::RECOMMENDED)),
+                None => self.integrator.map(IntegratorArg::integrator),
+            },
+            path_params: self.renderer_params,
             sampler,
             spp: self.spp,
             seed: self.seed,

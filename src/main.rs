@@ -372,6 +372,7 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     let _ = writeln!(std::io::stdout(), "{}", c.summary());
     if let Some(linear) = linear {
         let _ = writeln!(std::io::stdout(), "{}", linear.summary());
+        let _ = writeln!(std::io::stdout(), "{}", linear.agreement());
     }
     if let Some(out) = &args.diff {
         write_png(out, &image::diff_image(&a, &b)?)?;

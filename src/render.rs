@@ -14,7 +14,7 @@
 
 use crate::camera::Camera;
 use crate::geometry::packet::{F8, LANES, V8};
-use crate::integrator::{Integrator, LaneCtx, Options, RayStats};
+use crate::integrator::{Integrator, LaneCtx, Options, PathParams, RayStats};
 use crate::sampling::filter::Filter;
 use crate::sampling::{Dim, Sampler, SamplerKind};
 use crate::scene::Scene;
@@ -33,11 +33,26 @@ pub struct RenderOptions {
     pub trace: Options,
     /// The integrator of every camera instead of each camera's own.
     pub integrator: Option<Integrator>,
+    /// The path tracer's options for every path-traced camera instead of each camera's own.
+    pub path_params: Option<PathParams>,
     pub sampler: SamplerKind,
     /// Samples per pixel instead of the camera's `NumSamples`.
     pub spp: Option<u32>,
     pub seed: u32,
     pub filter: Filter,
+}
+
+impl RenderOptions {
+    /// What renders camera `cam`: the options' integrator, else the camera's own. A path tracer
+    /// takes the options' path parameters, else the camera's own when it is a path-traced camera
+    /// (a path tracer asked for a ray-traced camera keeps its recommended parameters).
+    pub fn integrator_of(&self, cam: &Camera) -> Integrator {
+        match (self.integrator.unwrap_or(cam.integrator), self.path_params, cam.integrator) {
+            (Integrator::Path(_), Some(p), _) => Integrator::Path(p),
+            (Integrator::Path(_), None, Integrator::Path(own)) => Integrator::Path(own),
+            (i, _, _) => i,
+        }
+    }
 }
 
 /// Renders camera `camera` of `scene` with default sampling and the given tracing options.
@@ -107,7 +122,7 @@ impl<'a> TileJob<'a> {
             cam,
             opts,
             sampler,
-            integrator: opts.integrator.unwrap_or(cam.integrator),
+            integrator: opts.integrator_of(cam),
             splat: (!matches!(filter, Filter::Box { radius } if radius == 0.5)).then_some(filter),
             margin: (filter.radius() - 0.5).max(0.0).ceil() as i64,
             thin_lens: cam.aperture_size > 0.0,

@@ -101,6 +101,13 @@ pub struct FloatComparison {
     pub rmse: f64,
     /// Channel values left out because they were NaN or infinite in either image.
     pub non_finite: u64,
+    /// Mean luminance of the image under test over that of the reference.
+    pub mean_ratio: f64,
+    /// PSNR of the images averaged over blocks of 8x8 and of 16x16 pixels, radiance clamped to
+    /// [0, 1] (peak 1): how far two renders of one scene agree in expectation, with most of
+    /// their per-pixel sampling noise averaged away.
+    pub block_psnr_8: f64,
+    pub block_psnr_16: f64,
 }
 
 impl FloatComparison {
@@ -112,6 +119,15 @@ impl FloatComparison {
             s += &format!(", {} non-finite values left out", self.non_finite);
         }
         s
+    }
+
+    /// A second line, for sampled renders: `mean luminance ratio 1.0012, block PSNR 44.10 dB
+    /// (8x8), 47.02 dB (16x16)`.
+    pub fn agreement(&self) -> String {
+        format!(
+            "mean luminance ratio {:.4}, block PSNR {:.2} dB (8x8), {:.2} dB (16x16)",
+            self.mean_ratio, self.block_psnr_8, self.block_psnr_16
+        )
     }
 }
 
@@ -137,7 +153,49 @@ pub fn compare_float(a: &Film, b: &Film) -> Result<FloatComparison, ImageError> 
     }
     let rmse = if n == 0 { 0.0 } else { (sum_sq / n as f64).sqrt() };
     let relative_rmse = if sum_sq == 0.0 { 0.0 } else { (sum_sq / sum_ref).sqrt() };
-    Ok(FloatComparison { relative_rmse, rmse, non_finite })
+    let mean_ratio = mean_luminance(a) / mean_luminance(b);
+    let (block_psnr_8, block_psnr_16) = (block_psnr(a, b, 8), block_psnr(a, b, 16));
+    Ok(FloatComparison { relative_rmse, rmse, non_finite, mean_ratio, block_psnr_8, block_psnr_16 })
+}
+
+/// Mean Rec. 709 luminance of the finite pixels.
+pub fn mean_luminance(f: &Film) -> f64 {
+    let (mut sum, mut n) = (0.0f64, 0u64);
+    for p in &f.pixels {
+        let y = 0.2126 * f64::from(p.x) + 0.7152 * f64::from(p.y) + 0.0722 * f64::from(p.z);
+        if y.is_finite() {
+            sum += y;
+            n += 1;
+        }
+    }
+    if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// PSNR (peak 1) of `a` against `b` after clamping to [0, 1] and averaging over `block` x
+/// `block` pixel blocks (partial blocks at the edges count as they are); non-finite values count
+/// as 0. The sizes must match.
+pub fn block_psnr(a: &Film, b: &Film, block: u32) -> f64 {
+    let (w, h) = (a.width, a.height);
+    let (bw, bh) = (w.div_ceil(block) as usize, h.div_ceil(block) as usize);
+    let means = |f: &Film| {
+        let mut s = vec![[0.0f64; 3]; bw * bh];
+        let mut n = vec![0u32; bw * bh];
+        for y in 0..h {
+            for x in 0..w {
+                let k = (y / block) as usize * bw + (x / block) as usize;
+                let p = f.pixels[(y * w + x) as usize].to_array();
+                for c in 0..3 {
+                    s[k][c] += if p[c].is_finite() { f64::from(p[c].clamp(0.0, 1.0)) } else { 0.0 };
+                }
+                n[k] += 1;
+            }
+        }
+        s.iter().zip(&n).map(|(s, &n)| s.map(|v| v / f64::from(n.max(1)))).collect::<Vec<_>>()
+    };
+    let (ma, mb) = (means(a), means(b));
+    let sq: f64 = ma.iter().zip(&mb).flat_map(|(x, y)| (0..3).map(move |c| (x[c] - y[c]).powi(2))).sum();
+    let mse = sq / (3 * ma.len().max(1)) as f64;
+    if mse == 0.0 { f64::INFINITY } else { -10.0 * mse.log10() }
 }
 
 #[cfg(test)]

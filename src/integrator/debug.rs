@@ -55,13 +55,14 @@ pub fn ao_packet(scene: &Scene, p: &RayPacket, opts: &Options, ctx: &LaneCtx, st
 
 #[cfg(test)]
 mod tests {
-    use super::super::Integrator;
+    use super::super::{Integrator, PathParams};
 
     #[test]
     fn every_integrator_has_a_name_that_finds_it() {
         for i in Integrator::ALL {
             assert_eq!(Integrator::by_name(i.name()), Some(i));
         }
-        assert_eq!(Integrator::by_name("path"), None);
+        assert_eq!(Integrator::by_name("path"), Some(Integrator::Path(PathParams::RECOMMENDED)));
+        assert_eq!(Integrator::by_name("bidirectional"), None);
     }
 }

@@ -4,6 +4,7 @@
 //! ([`crate::light`]).
 //!
 //! - [`whitted`]: the course's recursive model of HW1-HW3 (the default);
+//! - [`path`]: the path tracer of HW6 (`Renderer` `PathTracing`);
 //! - [`debug`]: views for finding what is wrong with a scene: shading normals, albedo, ambient
 //!   occlusion.
 //!
@@ -12,12 +13,14 @@
 
 pub mod ctx;
 pub mod debug;
+pub mod path;
 pub mod surface;
 pub mod whitted;
 
 pub use ctx::{LaneCtx, SampleCtx};
+pub use path::PathParams;
 
-use crate::geometry::packet::{LANES, RayPacket};
+use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::scene::Scene;
 use glam::Vec3;
 
@@ -41,11 +44,19 @@ pub enum Integrator {
     /// The share of a cosine-weighted hemisphere above each first hit that is open within a
     /// tenth of the scene's size (one direction per camera sample).
     AmbientOcclusion,
+    /// The path tracer, with its options.
+    Path(PathParams),
 }
 
 impl Integrator {
-    pub const ALL: [Integrator; 4] =
-        [Integrator::Whitted, Integrator::Normal, Integrator::Albedo, Integrator::AmbientOcclusion];
+    /// Every integrator, the path tracer with glint's recommended options.
+    pub const ALL: [Integrator; 5] = [
+        Integrator::Whitted,
+        Integrator::Normal,
+        Integrator::Albedo,
+        Integrator::AmbientOcclusion,
+        Integrator::Path(PathParams::RECOMMENDED),
+    ];
 
     /// The name `--integrator` takes.
     pub fn name(self) -> &'static str {
@@ -54,6 +65,7 @@ impl Integrator {
             Integrator::Normal => "normal",
             Integrator::Albedo => "albedo",
             Integrator::AmbientOcclusion => "ao",
+            Integrator::Path(_) => "path",
         }
     }
 
@@ -77,6 +89,13 @@ impl Integrator {
             Integrator::Normal => debug::normal_packet(scene, p, opts, stats),
             Integrator::Albedo => debug::albedo_packet(scene, p, opts, stats),
             Integrator::AmbientOcclusion => debug::ao_packet(scene, p, opts, ctx, stats),
+            Integrator::Path(params) => {
+                let mut out = [Vec3::ZERO; LANES];
+                for i in lanes(p.active) {
+                    out[i] = path::camera_ray(scene, &p.rays[i], &params, opts, &ctx.lane(i), stats);
+                }
+                out
+            }
         }
     }
 }

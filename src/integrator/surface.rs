@@ -114,6 +114,16 @@ impl<'a> Surface<'a> {
         if medium.is_some() && self.dielectric { Vec3::ZERO } else { self.ambient }
     }
 
+    /// The radiance the surface itself sends towards the viewer: an emissive object's, from its
+    /// front (FORMAT-HW4-6 3.3: a ray that hits one returns exactly its `Radiance`).
+    #[inline(always)]
+    pub fn emitted(&self) -> Vec3 {
+        match self.m.emitter {
+            Some(e) if self.front => e.radiance,
+            _ => Vec3::ZERO,
+        }
+    }
+
     /// The normal direct lighting uses (see [`Surface::new`]).
     #[inline]
     pub fn light_normal(&self) -> Vec3 {

@@ -8,7 +8,8 @@
 //! evaluated at the hit point itself: see [`crate::light::Light::sample_li_surface`]), plus, below `MaxRecursionDepth` bounces, the radiance along every specular
 //! direction of the material times its weight ([`crate::material::Material::delta_lobes`]:
 //! mirrors, conductors, dielectrics, glossy with `Roughness`). Light travelling a distance `x`
-//! inside a dielectric is attenuated by `exp(-c*x)` (Beer's law). Camera rays that hit nothing
+//! inside a dielectric is attenuated by `exp(-c*x)` (Beer's law). Emissive objects add their
+//! radiance where a ray meets their front, and light the scene as lights (one sample each). Camera rays that hit nothing
 //! see the background colour; secondary rays that hit nothing bring back black. Secondary rays
 //! start `ShadowRayEpsilon` off the surface.
 //!
@@ -50,7 +51,7 @@ fn trace(
         return if depth == 0 { scene.background(ray) } else { Vec3::ZERO };
     };
     let s = Surface::new(scene, ray, &hit);
-    let mut l = s.ambient(medium);
+    let mut l = s.ambient(medium) + s.emitted();
     l += direct(scene, ray, &s, depth, ctx, stats);
     bounces(scene, ray, &s, &mut l, depth, medium, opts, ctx, stats);
     if let Some(c) = medium {
@@ -122,7 +123,7 @@ pub fn camera_packet(
             None => out[i] = scene.background(&p.rays[i]),
             Some(h) => {
                 let s = Surface::new(scene, &p.rays[i], h);
-                out[i] = s.ambient(None);
+                out[i] = s.ambient(None) + s.emitted();
                 lit |= (s.lit() as u32) << i;
                 surfaces[i] = Some(s);
             }

@@ -9,32 +9,44 @@
 //! - [`Light::pdf_li`]: that density per unit solid angle for a direction the caller chose
 //!   (zero for lights no ray can hit: points, spots, directions), for multiple importance sampling;
 //! - [`Light::le`]: the radiance a ray sees when it reaches the light itself (zero for points and
-//!   for the course's square area lights, which are not geometry).
+//!   for the course's square area lights, which are not geometry; emissive objects are seen
+//!   through their material, [`crate::material::Emitter`]);
+//! - [`Light::pdf_hit`]: for emissive objects, the density of [`Light::sample_li`] drawing a
+//!   point that a ray found by hitting the object (for multiple importance sampling).
 //!
 //! Format: `Lights.AmbientLight` "r g b" (the scene's ambient term, not a [`Light`]);
 //! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]); `Lights.DirectionalLight`
-//! ([`directional`]); `Lights.SpotLight` ([`spot`]).
+//! ([`directional`]); `Lights.SpotLight` ([`spot`]); emissive objects, `Objects.LightMesh`
+//! ([`mesh`]) and `Objects.LightSphere` ([`sphere`]).
 
 pub mod area;
 pub mod directional;
 pub mod environment;
+pub mod mesh;
 pub mod point;
+pub mod sphere;
 pub mod spot;
 
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
+pub use mesh::MeshLight;
 pub use point::PointLight;
+pub use sphere::SphereLight;
 pub use spot::SpotLight;
 
 use crate::geometry::Ray;
 use glam::{Vec2, Vec3};
+use std::sync::Arc;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Light {
     Point(PointLight),
     Area(AreaLight),
     Directional(DirectionalLight),
     Spot(SpotLight),
+    /// An emissive mesh (its triangles, shared by the scene's copies).
+    Mesh(Arc<MeshLight>),
+    Sphere(SphereLight),
 }
 
 /// A direction towards a light, from [`Light::sample_li`].
@@ -60,7 +72,7 @@ impl Light {
     pub fn needs_sample(&self) -> bool {
         match self {
             Light::Point(_) | Light::Directional(_) | Light::Spot(_) => false,
-            Light::Area(_) => true,
+            Light::Area(_) | Light::Mesh(_) | Light::Sphere(_) => true,
         }
     }
 
@@ -73,6 +85,8 @@ impl Light {
             Light::Area(l) => l.sample_li(from, u),
             Light::Directional(l) => l.sample_li(),
             Light::Spot(l) => l.sample_li(from),
+            Light::Mesh(l) => l.sample_li(from, u),
+            Light::Sphere(l) => l.sample_li(from, u),
         }
     }
 
@@ -95,13 +109,31 @@ impl Light {
         match self {
             Light::Point(_) | Light::Directional(_) | Light::Spot(_) => 0.0,
             Light::Area(l) => l.pdf_li(from, wi),
+            // Emissive objects are found by hitting them: see `pdf_hit`.
+            Light::Mesh(_) | Light::Sphere(_) => 0.0,
+        }
+    }
+
+    /// For emissive objects: the density per unit solid angle of [`Light::sample_li`] from
+    /// `from` drawing the point `p` (unit normal `n`) that a ray found on the object; zero for
+    /// lights that are not geometry.
+    pub fn pdf_hit(&self, from: Vec3, p: Vec3, n: Vec3) -> f32 {
+        match self {
+            Light::Mesh(l) => l.pdf_hit(from, p, n),
+            Light::Sphere(l) => l.pdf_hit(from, p, n),
+            Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) => 0.0,
         }
     }
 
     /// Radiance a ray sees when it reaches the light.
     pub fn le(&self, _ray: &Ray) -> Vec3 {
         match self {
-            Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) => Vec3::ZERO,
+            Light::Point(_)
+            | Light::Area(_)
+            | Light::Directional(_)
+            | Light::Spot(_)
+            | Light::Mesh(_)
+            | Light::Sphere(_) => Vec3::ZERO,
         }
     }
 }

@@ -43,6 +43,17 @@ pub struct Material {
     /// The texture maps applied to objects of this material (an index into the scene's
     /// `texture_sets`): objects with `Textures` get a material of their own.
     pub textures: Option<u32>,
+    /// What the surface emits: emissive objects (`LightMesh`, `LightSphere`) get a material of
+    /// their own with it.
+    pub emitter: Option<Emitter>,
+}
+
+/// The emission of an emissive object's surface: `radiance` leaves its front in every
+/// direction, and `light` is the scene light (an index into its lights) that samples it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Emitter {
+    pub radiance: Vec3,
+    pub light: u32,
 }
 
 impl Default for Material {
@@ -57,6 +68,7 @@ impl Default for Material {
             kind: MaterialKind::Plain,
             brdf: Brdf::default(),
             textures: None,
+            emitter: None,
         }
     }
 }

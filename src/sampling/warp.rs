@@ -77,6 +77,22 @@ pub fn uniform_sphere(u: Vec2) -> Vec3 {
 /// Density of [`uniform_sphere`].
 pub const PDF_UNIFORM_SPHERE: f32 = 0.25 * FRAC_1_PI;
 
+/// A uniformly distributed direction of the cone around the z axis whose half angle has cosine
+/// `cos_max` (in `[-1, 1)`).
+#[inline]
+pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
+    let z = 1.0 - u.x * (1.0 - cos_max);
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = TAU * u.y;
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+/// Density of [`uniform_cone`] inside its cone.
+#[inline]
+pub fn pdf_uniform_cone(cos_max: f32) -> f32 {
+    1.0 / (TAU * (1.0 - cos_max))
+}
+
 /// A direction around the z axis with density proportional to `cos(theta)^exponent`
 /// (the Phong and Blinn lobes): `(exponent + 1) / (2 pi) * cos^exponent`.
 #[inline]
@@ -214,6 +230,10 @@ pub(crate) mod tests {
         check_warp("uniform sphere", uniform_sphere, |_| PDF_UNIFORM_SPHERE as f64);
         for e in [1.0, 10.0, 50.0] {
             check_warp(&format!("power cosine {e}"), |u| power_cosine(u, e), |d| pdf_power_cosine(d.z, e) as f64);
+        }
+        for cos_max in [0.9f32, 0.3, -0.5] {
+            let inside = move |d: Vec3| if d.z >= cos_max { pdf_uniform_cone(cos_max) as f64 } else { 0.0 };
+            check_warp(&format!("cone {cos_max}"), |u| uniform_cone(u, cos_max), inside);
         }
     }
 

@@ -174,12 +174,14 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     let mut slots: Vec<Option<Object>> = objects.into_iter().map(Some).collect();
     let objects = tlas.order.iter().map(|&i| slots[i as usize].take().expect("BVH order is a permutation")).collect();
     let textures = textures(desc, cache)?;
+    let mut lights = desc.lights.clone();
+    lights.extend(super::emitters::emitter_lights(desc, &meshes)?);
     let scene = Scene {
         settings: desc.settings.clone(),
         tolerance: Tolerance::new(desc.settings.intersection_epsilon),
         cameras: desc.cameras.clone(),
         ambient: desc.ambient,
-        lights: desc.lights.clone(),
+        lights,
         materials: desc.materials.clone(),
         objects,
         tlas,
@@ -201,7 +203,7 @@ pub const MERGE_BUDGET: usize = 1 << 20;
 
 /// The scale `k` when `m` is a similarity (its linear part is `k` times a rotation, possibly
 /// mirrored), to a relative 1e-9.
-fn similarity_scale(m: &DMat4) -> Option<f64> {
+pub(super) fn similarity_scale(m: &DMat4) -> Option<f64> {
     let l = glam::DMat3::from_mat4(*m);
     let g = l.transpose() * l;
     let k2 = (g.x_axis.x + g.y_axis.y + g.z_axis.z) / 3.0;
@@ -507,6 +509,7 @@ mod tests {
             meshes: Vec::new(),
             spheres: Vec::new(),
             planes: Vec::new(),
+            emitters: Vec::new(),
             textures: Vec::new(),
             texture_sets: Vec::new(),
             background_texture: None,

@@ -86,6 +86,25 @@ pub struct SphereDesc {
     pub motion: Vec3,
 }
 
+/// Which object an emitter is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EmitterShape {
+    /// An index into [`SceneDesc::meshes`].
+    Mesh(usize),
+    /// An index into [`SceneDesc::spheres`].
+    Sphere(usize),
+}
+
+/// An emissive object (`LightMesh`, `LightSphere`): its light is the scene's light number
+/// `lights.len() + k` for the `k`-th emitter, made by `build` from the object's geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmitterDesc {
+    pub shape: EmitterShape,
+    pub radiance: Vec3,
+    /// Where it was defined, for messages (`Objects.LightMesh[1]`).
+    pub origin: String,
+}
+
 #[derive(Debug, Clone)]
 pub struct SceneDesc {
     pub file: PathBuf,
@@ -98,6 +117,7 @@ pub struct SceneDesc {
     pub meshes: Vec<MeshObjectDesc>,
     pub spheres: Vec<SphereDesc>,
     pub planes: Vec<Plane>,
+    pub emitters: Vec<EmitterDesc>,
     /// Texture maps (`Textures.TextureMap`), and the lists of them that textured materials
     /// ([`Material::textures`]) name; the map that replaces the background, if any.
     pub textures: Vec<TextureDesc>,

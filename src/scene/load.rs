@@ -35,6 +35,7 @@ mod lights;
 mod materials;
 mod meshes;
 mod objects;
+mod renderer;
 #[cfg(test)]
 mod tests;
 mod textures;
@@ -51,7 +52,7 @@ use super::source::{self, Format};
 use super::tree::{Node, SourceLoc, Value};
 use crate::error::{Diagnostic, Error, Result};
 use crate::geometry::plane::Plane;
-use crate::material::{Material, MaterialKind};
+use crate::material::{Emitter, Material, MaterialKind};
 use glam::{DMat4, Vec2, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -183,6 +184,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
             "Textures",
             "BRDFs",
             "ZeroBasedIndexing",
+            "MinRecursionDepth",
         ],
     );
     cx.unsupported(scene, "Scene", "BRDFs", "BRDFs (Phong, Blinn-Phong and Torrance-Sparrow variants)");
@@ -204,7 +206,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
     cx.check_depth(scene, &settings, &materials.list);
     let cameras = cx.cameras(scene, &transforms);
     let (ambient, lights) = cx.lights(scene, &transforms);
-    let objects = cx.objects(scene, &transforms, &vertices, &materials);
+    let mut objects = cx.objects(scene, &transforms, &vertices, &materials);
     if !cx.errors.is_empty() {
         return Err(Error::Scene(cx.errors));
     }
@@ -217,6 +219,17 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
         materials.list.push(m);
         texture_sets.push(maps);
     }
+    // Emissive objects, too, numbered after those: each names its own light.
+    for (k, e) in objects.emitters.iter().enumerate() {
+        let material = match e.shape {
+            EmitterShape::Mesh(i) => &mut objects.meshes[i].material,
+            EmitterShape::Sphere(i) => &mut objects.spheres[i].material,
+        };
+        let mut m = materials.list[*material as usize];
+        m.emitter = Some(Emitter { radiance: e.radiance, light: (lights.len() + k) as u32 });
+        *material = materials.list.len() as u32;
+        materials.list.push(m);
+    }
     Ok(SceneDesc {
         file: file.to_path_buf(),
         settings,
@@ -228,6 +241,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
         meshes: objects.meshes,
         spheres: objects.spheres,
         planes: objects.planes,
+        emitters: objects.emitters,
         textures: tex.list,
         texture_sets,
         background_texture: tex.background,
@@ -267,6 +281,7 @@ struct Objects {
     meshes: Vec<MeshObjectDesc>,
     spheres: Vec<SphereDesc>,
     planes: Vec<Plane>,
+    emitters: Vec<EmitterDesc>,
 }
 
 impl Ctx {

@@ -5,6 +5,7 @@ pub mod build;
 pub mod convert;
 pub mod desc;
 pub mod dialect;
+mod emitters;
 pub mod json;
 pub mod load;
 pub mod packet;

@@ -10,7 +10,8 @@
 //! ```
 //! A `lookAt` camera may give `Gaze` (a direction) instead of `GazePoint`, and `NearPlane` may
 //! carry a fifth number (both seen in course XML files; warned). `Renderer`,
-//! `RendererParams`, `SplittingFactor` and `MinRecursionDepth` are named as not supported yet.
+//! `RendererParams`, `SplittingFactor` and `MinRecursionDepth` choose the camera's renderer (see
+//! `renderer`).
 //!
 //! `Tonemap` (one, or a list in 2025 scenes) is read into [`Camera::tonemaps`]:
 //! `{"TMO": "Photographic", "TMOOptions": "key burn%", "Saturation": "1.0", "Gamma": "2.2",
@@ -92,7 +93,7 @@ impl Ctx {
         // File name written -> the camera that writes it first.
         let mut written: HashMap<String, String> = HashMap::new();
         for (node, path) in list {
-            let c = self.camera(node, &path, transforms);
+            let c = self.camera(scene, node, &path, transforms);
             let Some(c) = self.keep(c) else { continue };
             if let Ok(name) = output_file_name(&c.image_name) {
                 if let Some(first) = written.get(&name.file_name) {
@@ -111,7 +112,7 @@ impl Ctx {
         out
     }
 
-    fn camera(&mut self, node: &Node, path: &str, transforms: &Transforms) -> R<Camera> {
+    fn camera(&mut self, scene: &Node, node: &Node, path: &str, transforms: &Transforms) -> R<Camera> {
         self.check_keys(
             node,
             path,
@@ -334,18 +335,7 @@ impl Ctx {
             cam.focus_distance = f;
         }
         cam.tonemaps = self.tonemaps(node, path)?;
-        if let Some(r) = node.get("Renderer") {
-            let name = self.text(r, &format!("{path}.Renderer")).map(str::trim).unwrap_or("").to_string();
-            let what = if name.eq_ignore_ascii_case("pathtracing") {
-                "path tracing (Renderer PathTracing, the camera is ray traced)".to_string()
-            } else {
-                format!("the renderer \"{}\" (the camera is ray traced)", abbreviate(&name))
-            };
-            self.unsupported(node, path, "Renderer", &what);
-        }
-        self.unsupported(node, path, "RendererParams", "path tracing parameters (RendererParams)");
-        self.unsupported(node, path, "SplittingFactor", "path tracing parameters (SplittingFactor)");
-        self.unsupported(node, path, "MinRecursionDepth", "path tracing parameters (MinRecursionDepth)");
+        cam.integrator = self.renderer(scene, node, path)?;
         Ok(cam)
     }
 

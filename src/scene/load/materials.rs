@@ -101,6 +101,7 @@ impl Ctx {
             kind: MaterialKind::Plain,
             brdf: Brdf::BlinnPhong,
             textures: None,
+            emitter: None,
         };
         if degamma {
             let linear = |c: Vec3| c.abs().powf(DEGAMMA) * c.signum();

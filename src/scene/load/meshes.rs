@@ -18,7 +18,7 @@ use super::objects::zero_area;
 use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, Objects, R, Transforms};
 use crate::geometry::mesh::Shading;
-use crate::scene::desc::{GeometryDesc, GeometrySource, MeshObjectDesc};
+use crate::scene::desc::{EmitterDesc, EmitterShape, GeometryDesc, GeometrySource, MeshObjectDesc};
 use crate::scene::tree::{Node, Value};
 use glam::{DMat4, Vec3};
 use std::collections::HashMap;
@@ -369,6 +369,30 @@ impl Ctx {
         let m = self.transform_of(node, path, transforms)?;
         out.geometries.push(geometry);
         Ok((out.geometries.len() - 1, material, m))
+    }
+
+    /// `LightMesh`es: meshes with a `Radiance`, which are not instanced and do not move (their
+    /// ids are their own: the course's files number them from 1 beside the meshes).
+    pub(super) fn light_meshes(
+        &mut self,
+        os: &Node,
+        transforms: &Transforms,
+        vertices: &[Vec3],
+        materials: &Materials,
+        out: &mut Objects,
+    ) {
+        for (node, path) in elements(os, "Objects", "LightMesh") {
+            let known = ["_id", "_shadingMode", "Material", "Faces", "Transformations", "Textures", "Radiance"];
+            self.check_object_keys(node, &path, &known);
+            let r = self.radiance(node, &path).and_then(|radiance| {
+                let (geometry, material, world_from_object) =
+                    self.mesh(node, &path, transforms, vertices, materials, out)?;
+                Ok((radiance, MeshObjectDesc { geometry, material, world_from_object, motion: Vec3::ZERO }))
+            });
+            let Some((radiance, mesh)) = self.keep(r) else { continue };
+            out.meshes.push(mesh);
+            out.emitters.push(EmitterDesc { shape: EmitterShape::Mesh(out.meshes.len() - 1), radiance, origin: path });
+        }
     }
 
     fn instance(

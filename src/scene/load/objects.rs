@@ -15,7 +15,7 @@ use super::values::{NUMBER_LIMIT, abbreviate, elements};
 use super::{Ctx, Materials, Objects, R, Transforms};
 use crate::geometry::mesh::Shading;
 use crate::geometry::plane::Plane;
-use crate::scene::desc::{GeometryDesc, GeometrySource, MeshObjectDesc, SphereDesc};
+use crate::scene::desc::{EmitterDesc, EmitterShape, GeometryDesc, GeometrySource, MeshObjectDesc, SphereDesc};
 use crate::scene::tree::{Node, Value};
 use glam::{DMat4, DVec3, Vec2, Vec3};
 
@@ -111,16 +111,17 @@ impl Ctx {
             "Objects",
             &["Mesh", "MeshInstance", "Triangle", "Sphere", "Plane", "LightMesh", "LightSphere"],
         );
-        for key in ["LightMesh", "LightSphere"] {
-            self.unsupported(os, "Objects", key, key);
-        }
         self.meshes_and_instances(os, transforms, vertices, materials, &mut out);
+        self.light_meshes(os, transforms, vertices, materials, &mut out);
         self.triangles(os, transforms, vertices, materials, &mut out);
-        self.spheres(os, transforms, vertices, materials, &mut out);
+        self.spheres(os, transforms, vertices, materials, &mut out, false);
+        self.spheres(os, transforms, vertices, materials, &mut out, true);
         self.planes(os, transforms, vertices, materials, &mut out);
         out
     }
 
+    /// `Sphere`s, or with `emitting` the `LightSphere`s (spheres with a `Radiance`, which do not
+    /// move).
     fn spheres(
         &mut self,
         os: &Node,
@@ -128,13 +129,25 @@ impl Ctx {
         vertices: &[Vec3],
         materials: &Materials,
         out: &mut Objects,
+        emitting: bool,
     ) {
-        for (node, path) in elements(os, "Objects", "Sphere") {
-            self.check_object_keys(
-                node,
-                &path,
-                &["_id", "Material", "Center", "Radius", "Transformations", "MotionBlur", "Textures"],
-            );
+        let key = if emitting { "LightSphere" } else { "Sphere" };
+        for (node, path) in elements(os, "Objects", key) {
+            let known: &[&str] = if emitting {
+                &["_id", "Material", "Center", "Radius", "Transformations", "Textures", "Radiance"]
+            } else {
+                &["_id", "Material", "Center", "Radius", "Transformations", "MotionBlur", "Textures"]
+            };
+            self.check_object_keys(node, &path, known);
+            let radiance = if emitting {
+                let r = self.radiance(node, &path);
+                match self.keep(r) {
+                    Some(r) => r,
+                    None => continue,
+                }
+            } else {
+                Vec3::ZERO
+            };
             let s = (|| {
                 let material = self.material_ref(node, &path, materials)?;
                 let center = self.vertex_ref(node, &path, "Center", vertices)?;
@@ -152,7 +165,7 @@ impl Ctx {
                         "the sphere (placed by its transformations) reaches beyond the accepted range (1e18)",
                     ));
                 }
-                let motion = self.opt_vec3(node, &path, "MotionBlur", Vec3::ZERO)?;
+                let motion = if emitting { Vec3::ZERO } else { self.opt_vec3(node, &path, "MotionBlur", Vec3::ZERO)? };
                 Ok((SphereDesc { center, radius: radius.abs(), material, world_from_object, motion }, radius < 0.0))
             })();
             let Some((mut s, negative)) = self.keep(s) else { continue };
@@ -172,7 +185,24 @@ impl Ctx {
                 self.warn(d);
             }
             out.spheres.push(s);
+            if emitting {
+                out.emitters.push(EmitterDesc {
+                    shape: EmitterShape::Sphere(out.spheres.len() - 1),
+                    radiance,
+                    origin: path.clone(),
+                });
+            }
         }
+    }
+
+    /// The `Radiance` of an emissive object (required; negative is warned about).
+    pub(super) fn radiance(&mut self, node: &Node, path: &str) -> R<Vec3> {
+        let r = self.vec3(node, path, "Radiance")?;
+        if r.min_element() < 0.0 {
+            let d = self.diag(node.get("Radiance"), &format!("{path}.Radiance"), "negative radiance (it darkens)");
+            self.warn(d);
+        }
+        Ok(r)
     }
 
     fn planes(

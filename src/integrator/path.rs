@@ -1,0 +1,386 @@
+//! The path tracer of HW6 (`Renderer` `PathTracing`): one path per camera sample, estimating the
+//! radiance that arrives along it from emitters and lights.
+//!
+//! At each hit the path adds what the surface emits towards it (emissive objects), estimates the
+//! light arriving from the lights directly (next-event estimation, `NextEventEstimation`: one
+//! sample of every light, shadow ray and all) and continues in one direction: a perfectly
+//! specular one (mirrors, conductors, dielectrics, chosen by [`Material::sample_delta`]) or one
+//! drawn for the reflection model, uniformly over the hemisphere (the course's default) or by the
+//! model's own sampling (`ImportanceSampling`: the cosine lobe for diffuse surfaces, the specular
+//! lobes too). A surface that has both picks one of the two with probability proportional to
+//! their reflectance and divides by it.
+//!
+//! Emission that a direction drawn for the reflection model reaches is what next-event
+//! estimation has already counted: with NEE it adds nothing (the course's rule), or, with
+//! multiple importance sampling, its share by the balance (`MIS_BALANCE`) or power (`MIS`,
+//! glint's own) heuristic, the light samples taking the complementary share. Camera rays and
+//! specular bounces always see emission in full. Point, spot, directional and the course's square
+//! area lights are not geometry: only next-event estimation finds them (without NEE a path tracer
+//! ignores them, as the course's references do).
+//!
+//! Paths stop after `MaxRecursionDepth` bounces; with `RussianRoulette` they do not (the
+//! course's references do not), but from bounce `MinRecursionDepth` on continue with probability
+//! `q = min(1, max channel of the throughput)` and divide by it. `SplittingFactor` N traces N
+//! directions from a camera ray's first hit, each weighted 1/N. Light travelling inside a
+//! dielectric is attenuated by Beer's law, as in [`super::whitted`].
+//!
+//! Format (per camera): `"Renderer": "PathTracing"`, `"RendererParams": "NextEventEstimation
+//! ImportanceSampling RussianRoulette MIS_BALANCE"` (any order and subset; `MIS` for the power
+//! heuristic), `"SplittingFactor": "N"` (default 1), `"MinRecursionDepth": "k"` (default 0; also
+//! at scene level).
+//!
+//! Every random decision draws from the camera sample's own dimensions ([`SampleCtx`]), so a
+//! render is deterministic and a pixel's value does not depend on tiling or threads.
+
+use super::surface::Surface;
+use super::{Options, RayStats, SampleCtx};
+use crate::geometry::Ray;
+use crate::material::{Bsdf, Material};
+use crate::sampling::warp::{self, Frame};
+use crate::scene::Scene;
+use glam::{Vec2, Vec3};
+
+/// How emission found by directions drawn for the reflection model is weighed against light
+/// samples when next-event estimation is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mis {
+    /// Not at all: next-event estimation alone counts direct light (the course's rule).
+    #[default]
+    Off,
+    /// The balance heuristic (`MIS_BALANCE`).
+    Balance,
+    /// The power heuristic with exponent 2 (`MIS`; Veach's recommendation).
+    Power,
+}
+
+/// The path tracer's options (the course's `RendererParams`, `SplittingFactor`,
+/// `MinRecursionDepth`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PathParams {
+    pub next_event: bool,
+    /// Draw directions by the reflection model's own sampling instead of uniformly.
+    pub importance: bool,
+    pub russian_roulette: bool,
+    pub mis: Mis,
+    /// Directions traced from a camera ray's first hit (at least 1).
+    pub splitting: u32,
+    /// Bounces before Russian roulette may stop a path.
+    pub min_depth: u32,
+}
+
+impl Default for PathParams {
+    /// The course's default: uniform sampling, no NEE, no Russian roulette.
+    fn default() -> Self {
+        PathParams {
+            next_event: false,
+            importance: false,
+            russian_roulette: false,
+            mis: Mis::Off,
+            splitting: 1,
+            min_depth: 0,
+        }
+    }
+}
+
+/// The `RendererParams` words glint knows.
+pub const PARAM_WORDS: [&str; 5] = ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS"];
+
+impl PathParams {
+    /// What glint recommends when nothing is asked: NEE, importance sampling, Russian roulette
+    /// and the power heuristic.
+    pub const RECOMMENDED: PathParams = PathParams {
+        next_event: true,
+        importance: true,
+        russian_roulette: true,
+        mis: Mis::Power,
+        splitting: 1,
+        min_depth: 0,
+    };
+
+    /// Sets the flags of a `RendererParams` list (whitespace-separated, any order; case is
+    /// ignored); the words it does not know are returned.
+    pub fn parse_flags(&mut self, text: &str) -> Vec<String> {
+        let mut unknown = Vec::new();
+        for word in text.split_ascii_whitespace() {
+            match word.to_ascii_lowercase().as_str() {
+                "nexteventestimation" => self.next_event = true,
+                "importancesampling" => self.importance = true,
+                "russianroulette" => self.russian_roulette = true,
+                "mis_balance" => self.mis = Mis::Balance,
+                "mis" | "mis_power" => self.mis = Mis::Power,
+                _ => unknown.push(word.to_string()),
+            }
+        }
+        unknown
+    }
+
+    /// The flags as a `RendererParams` list.
+    pub fn flags(&self) -> String {
+        let mut words = Vec::new();
+        if self.next_event {
+            words.push("NextEventEstimation");
+        }
+        if self.importance {
+            words.push("ImportanceSampling");
+        }
+        if self.russian_roulette {
+            words.push("RussianRoulette");
+        }
+        match self.mis {
+            Mis::Off => {}
+            Mis::Balance => words.push("MIS_BALANCE"),
+            Mis::Power => words.push("MIS"),
+        }
+        words.join(" ")
+    }
+
+    fn mis_weight(&self, a: f32, b: f32) -> f32 {
+        match self.mis {
+            Mis::Off => 1.0,
+            Mis::Balance => a / (a + b),
+            Mis::Power => a * a / (a * a + b * b),
+        }
+    }
+}
+
+/// A safety stop for paths under Russian roulette, which has no depth limit of its own.
+const MAX_BOUNCES: u32 = 1024;
+
+/// Events of one bounce ([`crate::sampling::Dim::bounce`]): glossy reflection and refraction
+/// (as [`super::whitted`]), then the choice between specular and model (x) with Russian roulette
+/// (y), the model's direction, and one per light.
+const CHOICE: u32 = 2;
+const DIRECTION: u32 = 3;
+const FIRST_LIGHT: u32 = 4;
+
+/// Where a path is: the ray it follows and what it carries.
+#[derive(Debug, Clone, Copy)]
+struct PathState {
+    ray: Ray,
+    /// The product of the weights of the bounces so far.
+    beta: Vec3,
+    /// Bounces so far (0 for a camera ray).
+    depth: u32,
+    /// Whether emission reached by this ray counts in full: a camera ray, a specular bounce, or
+    /// a path without next-event estimation.
+    full_emission: bool,
+    /// For MIS: where the ray left and the density of the direction it was drawn with.
+    from: Vec3,
+    pdf: f32,
+    /// The absorption coefficient of the dielectric the ray travels in.
+    medium: Option<Vec3>,
+}
+
+/// Radiance arriving along a camera ray.
+pub fn camera_ray(
+    scene: &Scene,
+    ray: &Ray,
+    params: &PathParams,
+    opts: &Options,
+    ctx: &SampleCtx,
+    stats: &mut RayStats,
+) -> Vec3 {
+    let state =
+        PathState { ray: *ray, beta: Vec3::ONE, depth: 0, full_emission: true, from: ray.o, pdf: 0.0, medium: None };
+    walk(scene, state, params, opts, ctx, stats)
+}
+
+/// Follows a path from `state` to its end; splits at the first hit.
+fn walk(
+    scene: &Scene,
+    mut st: PathState,
+    params: &PathParams,
+    opts: &Options,
+    ctx: &SampleCtx,
+    stats: &mut RayStats,
+) -> Vec3 {
+    let mut l = Vec3::ZERO;
+    let max_depth = if params.russian_roulette { MAX_BOUNCES } else { scene.settings.max_recursion_depth };
+    loop {
+        stats.rays += 1;
+        let cull = opts.cull_backfaces && st.depth == 0 && st.medium.is_none();
+        let Some(hit) = scene.intersect(&st.ray, f32::INFINITY, cull) else {
+            if st.depth == 0 {
+                l += st.beta * scene.background(&st.ray);
+            }
+            return l;
+        };
+        if let Some(c) = st.medium {
+            st.beta *= (-c * hit.t).exp();
+        }
+        let s = Surface::new(scene, &st.ray, &hit);
+        l += st.beta * emission(scene, &s, &st, params);
+        if st.depth >= max_depth {
+            return l;
+        }
+        // The model around the normal on the viewer's side (a path never leaks through a wall).
+        let mut bsdf = s.bsdf;
+        bsdf.n = s.ns;
+        let lit = !bsdf.is_black();
+        let u = ctx.get_random(st.depth, CHOICE);
+        if params.russian_roulette && st.depth >= params.min_depth {
+            let q = st.beta.max_element().min(1.0);
+            if !(u.y < q) {
+                return l;
+            }
+            st.beta /= q;
+        }
+        // Which part of the material continues the path, and with what probability.
+        let p_delta = if !s.m.has_delta() {
+            0.0
+        } else if !lit {
+            1.0
+        } else {
+            delta_share(s.m, &bsdf)
+        };
+        if params.next_event && lit {
+            l += st.beta * next_event(scene, &s, &bsdf, &st, params, (1.0 - p_delta).max(0.0), ctx, stats);
+        }
+        let splits = if st.depth == 0 { params.splitting.max(1) } else { 1 };
+        if splits > 1 {
+            // N directions from the first hit, each with its own stream of samples.
+            for j in 0..splits {
+                let branch = SampleCtx { index: ctx.index * splits + j, ..*ctx };
+                let u = branch.get_random(0, CHOICE);
+                if let Some(next) = scatter(scene, &s, &bsdf, &st, params, p_delta, u.x, &branch) {
+                    let next = PathState { beta: next.beta / splits as f32, ..next };
+                    l += walk(scene, next, params, opts, &branch, stats);
+                }
+            }
+            return l;
+        }
+        match scatter(scene, &s, &bsdf, &st, params, p_delta, u.x, ctx) {
+            Some(next) => st = next,
+            None => return l,
+        }
+    }
+}
+
+/// What the surface emits towards the path, weighed as the module doc says.
+#[inline]
+fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> Vec3 {
+    let Some(e) = s.m.emitter else { return Vec3::ZERO };
+    if !s.front {
+        return Vec3::ZERO;
+    }
+    if st.full_emission {
+        return e.radiance;
+    }
+    if params.mis == Mis::Off {
+        return Vec3::ZERO;
+    }
+    let light_pdf = scene.lights[e.light as usize].pdf_hit(st.from, s.it.p, s.ng);
+    e.radiance * params.mis_weight(st.pdf, light_pdf)
+}
+
+/// The probability of continuing by the specular part of a material that also reflects light by
+/// its model: the specular part's mean weight against the model's mean reflectance.
+fn delta_share(m: &Material, bsdf: &Bsdf) -> f32 {
+    let mean = |v: Vec3| (v.x + v.y + v.z) / 3.0;
+    let specular = if matches!(m.kind, crate::material::MaterialKind::Dielectric { .. }) { 1.0 } else { mean(m.mirror) };
+    let model = mean(bsdf.kd) + mean(bsdf.ks);
+    if specular + model > 0.0 { specular / (specular + model) } else { 0.0 }
+}
+
+/// The density with which [`scatter`] draws `wi` by the reflection model (before the choice
+/// between specular and model).
+#[inline]
+fn model_pdf(bsdf: &Bsdf, wo: Vec3, wi: Vec3, params: &PathParams) -> f32 {
+    if params.importance { bsdf.pdf(wo, wi) } else { warp::pdf_uniform_hemisphere(bsdf.n.dot(wi)) }
+}
+
+/// One sample of every light, seen from the surface; `p_model` is the probability that the path
+/// continues by the reflection model (for the MIS weights).
+#[allow(clippy::too_many_arguments)]
+fn next_event(
+    scene: &Scene,
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_model: f32,
+    ctx: &SampleCtx,
+    stats: &mut RayStats,
+) -> Vec3 {
+    let mut l = Vec3::ZERO;
+    let eps = scene.settings.shadow_epsilon;
+    let origin = s.it.p + s.ng * eps;
+    for (i, light) in scene.lights.iter().enumerate() {
+        let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
+        let Some(ls) = light.sample_li_surface(s.it.p, origin, u) else { continue };
+        if ls.wi.dot(s.ng) <= 0.0 {
+            continue;
+        }
+        let f = bsdf.eval(s.wo, ls.wi);
+        if f == Vec3::ZERO {
+            continue;
+        }
+        stats.shadow_rays += 1;
+        if scene.occluded(&st.ray.spawn(origin, ls.wi), ls.dist) {
+            continue;
+        }
+        let w = if ls.delta || params.mis == Mis::Off {
+            1.0
+        } else {
+            params.mis_weight(ls.pdf, p_model * model_pdf(bsdf, s.wo, ls.wi, params))
+        };
+        l += f * ls.weight * w;
+    }
+    l
+}
+
+/// The path's next ray: by the specular part with probability `p_delta` (chosen by `choice`),
+/// else by the reflection model. `None` when the path ends here.
+#[allow(clippy::too_many_arguments)]
+fn scatter(
+    scene: &Scene,
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_delta: f32,
+    choice: f32,
+    ctx: &SampleCtx,
+) -> Option<PathState> {
+    let depth = st.depth;
+    let glossy = |event: u32| ctx.get_random(depth, event);
+    if choice < p_delta {
+        // The specular part: one of its lobes, by weight.
+        let pick = (choice / p_delta).min(1.0 - f32::EPSILON);
+        let (sample, lobe) = s.m.sample_delta(s.wo, s.ns, s.front, pick, glossy)?;
+        let medium = if !lobe.transmitted {
+            st.medium
+        } else if s.front {
+            s.m.medium()
+        } else {
+            None
+        };
+        let ray = s.spawn(scene, &st.ray, lobe.wi, lobe.transmitted);
+        let beta = st.beta * sample.f / (sample.pdf * p_delta);
+        return Some(PathState { ray, beta, depth: depth + 1, full_emission: true, from: s.it.p, pdf: 0.0, medium });
+    }
+    let p_model = 1.0 - p_delta;
+    let u = ctx.get_random(depth, DIRECTION);
+    let (wi, f, pdf) = if params.importance {
+        let b = bsdf.sample(s.wo, u)?;
+        (b.wi, b.f, b.pdf)
+    } else {
+        let wi = Frame::new(bsdf.n).to_world(warp::uniform_hemisphere(u));
+        (wi, bsdf.eval(s.wo, wi), warp::pdf_uniform_hemisphere(1.0))
+    };
+    // Directions below the geometric surface (a shading normal tilted past it) end the path.
+    if wi.dot(s.ng) <= 0.0 || pdf <= 0.0 || f == Vec3::ZERO {
+        return None;
+    }
+    let ray = s.spawn(scene, &st.ray, wi, false);
+    let beta = st.beta * f / (pdf * p_model);
+    Some(PathState {
+        ray,
+        beta,
+        depth: depth + 1,
+        full_emission: !params.next_event,
+        from: s.it.p,
+        pdf: pdf * p_model,
+        medium: st.medium,
+    })
+}
