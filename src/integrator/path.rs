@@ -83,7 +83,8 @@ impl Default for PathParams {
 }
 
 /// The `RendererParams` words glint knows.
-pub const PARAM_WORDS: [&str; 5] = ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS"];
+pub const PARAM_WORDS: [&str; 5] =
+    ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS"];
 
 impl PathParams {
     /// What glint recommends when nothing is asked: NEE, importance sampling, Russian roulette
@@ -220,7 +221,7 @@ fn walk(
         let u = ctx.get_random(st.depth, CHOICE);
         if params.russian_roulette && st.depth >= params.min_depth {
             let q = st.beta.max_element().min(1.0);
-            if !(u.y < q) {
+            if u.y >= q || q.is_nan() {
                 return l;
             }
             st.beta /= q;
@@ -277,7 +278,8 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
 /// its model: the specular part's mean weight against the model's mean reflectance.
 fn delta_share(m: &Material, bsdf: &Bsdf) -> f32 {
     let mean = |v: Vec3| (v.x + v.y + v.z) / 3.0;
-    let specular = if matches!(m.kind, crate::material::MaterialKind::Dielectric { .. }) { 1.0 } else { mean(m.mirror) };
+    let specular =
+        if matches!(m.kind, crate::material::MaterialKind::Dielectric { .. }) { 1.0 } else { mean(m.mirror) };
     let model = mean(bsdf.kd) + mean(bsdf.ks);
     if specular + model > 0.0 { specular / (specular + model) } else { 0.0 }
 }

@@ -9,7 +9,7 @@
 //! direction `d^2 / (A |n_l . w_i|)`. One sample contributes `L cos_l A / d^2`, which on the
 //! course's cornellbox_jaroslav_diffuse_area agrees with the reference to 0.1% (FORMAT 3.3).
 
-use super::{LightSample, towards};
+use super::{LightSample, SHADOW_REACH, towards};
 use glam::{Vec2, Vec3};
 
 /// A mesh that emits, in world space.
@@ -83,7 +83,7 @@ impl MeshLight {
             return None;
         }
         let pdf = d2 / (self.area * cos);
-        Some(LightSample { wi, dist, weight: self.radiance / pdf, pdf, delta: false })
+        Some(LightSample { wi, dist: dist * SHADOW_REACH, weight: self.radiance / pdf, pdf, delta: false })
     }
 
     /// The density per unit solid angle of [`MeshLight::sample_li`] from `from` drawing the point
@@ -155,7 +155,7 @@ mod tests {
         let mut est = 0.0f64;
         for _ in 0..m {
             let s = light.sample_li(Vec3::ZERO, rng.next_2d()).unwrap();
-            let p = s.wi * s.dist;
+            let p = s.wi * s.dist / SHADOW_REACH;
             assert!((light.pdf_hit(Vec3::ZERO, p, -Vec3::Y) - s.pdf).abs() < 1e-3 * s.pdf);
             est += (s.weight.x * s.wi.y) as f64 / m as f64;
         }

@@ -138,6 +138,10 @@ impl Light {
     }
 }
 
+/// The share of the distance to a sampled point of an emissive object that its shadow ray must
+/// cross unblocked: the object itself, at the full distance, must not block its own light.
+pub(crate) const SHADOW_REACH: f32 = 1.0 - 1e-4;
+
 /// From `from` towards `target`: the unit direction, the distance and its square, or `None`
 /// when they are not finite (`target` is `from`).
 #[inline(always)]

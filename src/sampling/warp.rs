@@ -231,7 +231,9 @@ pub(crate) mod tests {
         for e in [1.0, 10.0, 50.0] {
             check_warp(&format!("power cosine {e}"), |u| power_cosine(u, e), |d| pdf_power_cosine(d.z, e) as f64);
         }
-        for cos_max in [0.9f32, 0.3, -0.5] {
+        // Half angles of 22.5, 67.5 and 112.5 degrees: on edges of the test's theta bins, whose
+        // midpoint rule cannot integrate a step inside a bin closely enough for the test.
+        for cos_max in [22.5f32, 67.5, 112.5].map(|deg| deg.to_radians().cos()) {
             let inside = move |d: Vec3| if d.z >= cos_max { pdf_uniform_cone(cos_max) as f64 } else { 0.0 };
             check_warp(&format!("cone {cos_max}"), |u| uniform_cone(u, cos_max), inside);
         }

@@ -74,8 +74,8 @@ pub(super) fn emitter_lights(desc: &SceneDesc, meshes: &[Arc<Mesh>]) -> Result<V
 mod tests {
     use super::*;
     use crate::scene::GeometryCache;
-    use glam::Vec3;
     use crate::scene::load::load_bytes;
+    use glam::Vec3;
 
     #[test]
     fn emitters_become_lights_after_the_files_own() {

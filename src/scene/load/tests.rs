@@ -298,8 +298,8 @@ fn older_spellings_load_with_a_warning() {
     assert_eq!(d.cameras[0].near_plane, [-1.0, 1.0, -1.0, 1.0]);
     assert!(w.contains("Camera[2].Gaze: a lookAt camera with Gaze and no GazePoint"), "{w}");
     assert!((d.cameras[1].w - Vec3::Z).length() < 1e-6);
-    assert!(w.contains("Camera[2].Renderer: path tracing (Renderer PathTracing"), "{w}");
-    assert!(w.contains("Camera[2].RendererParams: path tracing parameters"), "{w}");
+    let nee = crate::integrator::PathParams { next_event: true, ..Default::default() };
+    assert_eq!(d.cameras[1].integrator, crate::integrator::Integrator::Path(nee));
     assert!(matches!(d.lights[0], crate::light::Light::Area(l) if l.radiance == Vec3::splat(5.0)));
     let e = load_tree(&json::parse(&text.replace("-1 1 -1 1 1", "-1 1 -1")).unwrap(), Path::new("t.json"));
     assert!(e.unwrap_err().to_string().contains("expected 4 numbers, found 3"));
@@ -460,4 +460,51 @@ fn textures_bind_to_objects_and_bad_input_is_named() {
         "{err}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn renderers_and_their_options_per_camera() {
+    use crate::integrator::Integrator;
+    use crate::integrator::path::{Mis, PathParams};
+    let cam = |id: u32, extra: &str| {
+        format!(
+            r#"{{"_id": "{id}", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0", "NearPlane": "-1 1 -1 1",
+            "ImageResolution": "4 4", "ImageName": "c{id}.exr" {extra}}}"#
+        )
+    };
+    let cams = [
+        cam(1, ""),
+        cam(2, r#", "Renderer": "PathTracing""#),
+        cam(
+            3,
+            r#", "Renderer": "PathTracing", "RendererParams": "russianroulette MIS_BALANCE NextEventEstimation ImportanceSampling Fast", "SplittingFactor": "5""#,
+        ),
+        cam(4, r#", "Renderer": "PathTracing", "MinRecursionDepth": "2""#),
+        cam(5, r#", "Renderer": "Photon", "SplittingFactor": "5""#),
+    ];
+    let text = format!(r#"{{"Scene": {{"MinRecursionDepth": "3", "Cameras": {{"Camera": [{}]}}}}}}"#, cams.join(","));
+    let d = load_tree(&json::parse(&text).unwrap(), Path::new("t.json")).unwrap();
+    let all = |c: usize| d.cameras[c].integrator;
+    assert_eq!(all(0), Integrator::Whitted);
+    // The course's default, with the scene's MinRecursionDepth.
+    assert_eq!(all(1), Integrator::Path(PathParams { min_depth: 3, ..Default::default() }));
+    let full = PathParams {
+        next_event: true,
+        importance: true,
+        russian_roulette: true,
+        mis: Mis::Balance,
+        splitting: 5,
+        min_depth: 3,
+    };
+    assert_eq!(all(2), Integrator::Path(full));
+    assert_eq!(all(3), Integrator::Path(PathParams { min_depth: 2, ..Default::default() }), "the camera's own wins");
+    assert_eq!(all(4), Integrator::Whitted);
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("Cameras.Camera[3].RendererParams: unknown path tracing option \"Fast\"; ignored"), "{w}");
+    assert!(w.contains("Cameras.Camera[5].Renderer: unknown renderer \"Photon\"; the camera is ray traced"), "{w}");
+    assert!(w.contains("Cameras.Camera[5].SplittingFactor: SplittingFactor is for path tracing"), "{w}");
+    // The flags read back as they are written.
+    let mut p = PathParams::default();
+    assert!(p.parse_flags(&full.flags()).is_empty());
+    assert_eq!(p, PathParams { splitting: 1, min_depth: 0, ..full });
 }

@@ -1,0 +1,119 @@
+//! The path tracer against answers known in closed form: a furnace (a closed diffuse box of
+//! albedo `a` that emits `Le` everywhere on its inside, the camera in it) sees
+//! `Le * (1 + a + ... + a^D)` after `D` bounces and `Le / (1 - a)` with Russian roulette. Every
+//! estimator (uniform or importance sampling, with and without next-event estimation, either MIS
+//! heuristic, splitting, Russian roulette) must converge to it within three standard errors.
+
+use glam::Vec3;
+use glint::integrator::Integrator;
+use glint::integrator::path::{Mis, PathParams};
+use glint::render::{RenderOptions, render_with};
+use glint::scene::{GeometryCache, build, load};
+use std::path::Path;
+
+/// The box [-1, 1]^3 as a LightMesh whose faces all face inwards, diffuse albedo `albedo` (the
+/// course's default model has no 1/pi: kd = albedo / pi), radiance 1.
+fn furnace(albedo: f32, depth: u32) -> String {
+    let mut vertices = Vec::new();
+    for axis in 0..3 {
+        for sign in [-1.0f32, 1.0] {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let corner = |a: f32, b: f32| {
+                let mut p = [0.0f32; 3];
+                (p[axis], p[u], p[v]) = (sign, a, b);
+                Vec3::from(p)
+            };
+            let [p00, p10, p11, p01] = [corner(-1., -1.), corner(1., -1.), corner(1., 1.), corner(-1., 1.)];
+            for mut t in [[p00, p10, p11], [p00, p11, p01]] {
+                // Counter-clockwise seen from inside: the normal points away from the face's side.
+                if (t[1] - t[0]).cross(t[2] - t[0])[axis] * sign > 0.0 {
+                    t.swap(1, 2);
+                }
+                vertices.extend(t);
+            }
+        }
+    }
+    let data: Vec<String> = vertices.iter().map(|p| format!("{} {} {}", p.x, p.y, p.z)).collect();
+    let faces: Vec<String> = (1..=vertices.len()).map(|i| i.to_string()).collect();
+    format!(
+        r#"{{"Scene": {{"MaxRecursionDepth": "{depth}",
+        "Cameras": {{"Camera": {{"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
+            "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "16 16", "ImageName": "furnace.exr"}}}},
+        "Materials": {{"Material": {{"_id": "1", "DiffuseReflectance": "{kd} {kd} {kd}"}}}},
+        "VertexData": {{"_data": "{data}"}},
+        "Objects": {{"LightMesh": {{"_id": "1", "Material": "1", "Radiance": "1 1 1", "Faces": {{"_data": "{faces}"}}}}}}}}}}"#,
+        kd = albedo / std::f32::consts::PI,
+        data = data.join("  "),
+        faces = faces.join(" "),
+    )
+}
+
+/// Mean and standard error of the pixels (each an independent estimate of the same radiance).
+fn render_mean(scene_json: &str, params: PathParams, spp: u32) -> (f64, f64) {
+    let desc = load::load_bytes(scene_json.as_bytes(), Path::new("furnace.json")).expect("loads");
+    let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
+    let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(spp), ..Default::default() };
+    let (film, _) = render_with(&scene, 0, &opts, &|_| {});
+    let values: Vec<f64> = film.pixels.iter().map(|p| f64::from(p.x + p.y + p.z) / 3.0).collect();
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+fn estimators() -> Vec<(&'static str, PathParams)> {
+    let p = PathParams::default();
+    let nee = PathParams { next_event: true, ..p };
+    let nee_is = PathParams { importance: true, ..nee };
+    vec![
+        ("uniform", p),
+        ("importance", PathParams { importance: true, ..p }),
+        ("nee", nee),
+        ("nee + importance", nee_is),
+        ("nee + importance + mis power", PathParams { mis: Mis::Power, ..nee_is }),
+        ("nee + uniform + mis balance", PathParams { mis: Mis::Balance, ..nee }),
+        ("nee + importance, splitting 4", PathParams { splitting: 4, ..nee_is }),
+    ]
+}
+
+fn assert_converges(name: &str, (mean, se): (f64, f64), expected: f64) {
+    let tolerance = 3.0 * se + 1e-4 * expected;
+    assert!(
+        (mean - expected).abs() <= tolerance,
+        "{name}: {mean:.5} +- {se:.5}, expected {expected:.5} (off by {:.1} standard errors)",
+        (mean - expected).abs() / se.max(1e-12)
+    );
+}
+
+#[test]
+fn every_estimator_converges_in_the_furnace() {
+    let (a, depth) = (0.5f64, 3);
+    let scene = furnace(a as f32, depth);
+    let expected: f64 = (0..=depth).map(|k| a.powi(k as i32)).sum();
+    for (name, params) in estimators() {
+        assert_converges(name, render_mean(&scene, params, 16), expected);
+    }
+}
+
+#[test]
+fn russian_roulette_converges_to_the_infinite_sum() {
+    let a = 0.6f64;
+    // MaxRecursionDepth is not a limit under Russian roulette (the course's references).
+    let scene = furnace(a as f32, 2);
+    let expected = 1.0 / (1.0 - a);
+    for (name, params) in estimators() {
+        for min_depth in [0, 3] {
+            let params = PathParams { russian_roulette: true, min_depth, ..params };
+            assert_converges(&format!("{name} + rr from {min_depth}"), render_mean(&scene, params, 16), expected);
+        }
+    }
+}
+
+#[test]
+fn a_wrong_estimator_would_fail() {
+    // The test can fail: the same furnace with a different albedo than the scene's.
+    let scene = furnace(0.5, 3);
+    let (mean, se) = render_mean(&scene, PathParams { next_event: true, importance: true, ..Default::default() }, 16);
+    let wrong: f64 = (0..=3).map(|k| 0.52f64.powi(k)).sum();
+    assert!((mean - wrong).abs() > 3.0 * se, "{mean} +- {se} cannot tell albedo 0.5 from 0.52");
+}
