@@ -1,6 +1,6 @@
-//! Materials of the course: a reflection model for light from the lights ([`Brdf`], today the
-//! course's Blinn-Phong), plus the specular part of mirrors, conductors and dielectrics
-//! ([`specular`]).
+//! Materials of the course: a reflection model for light from the lights ([`Brdf`]: the course's
+//! five of HW6, by default the HW1-HW3 Blinn-Phong), plus the specular part of mirrors,
+//! conductors and dielectrics ([`specular`]).
 //!
 //! A [`Material`] holds what the scene file gives; at a hit, [`Material::bsdf`] resolves its
 //! inputs (constants now, textures later) into the [`Bsdf`] that integrators evaluate and sample.
@@ -9,13 +9,14 @@
 //! `AmbientReflectance`, `DiffuseReflectance`, `SpecularReflectance` (r g b, default 0),
 //! `PhongExponent` (default 1), `MirrorReflectance` (mirror, conductor), `RefractionIndex`
 //! (conductor n, dielectric eta), `AbsorptionIndex` (conductor k), `AbsorptionCoefficient`
-//! (dielectric, per channel, Beer's law), `Roughness` (glossy, later homeworks).
+//! (dielectric, per channel, Beer's law), `Roughness` (glossy, later homeworks), `_BRDF` (the
+//! id of a `BRDFs` model, HW6; its `Exponent` replaces `PhongExponent`: `scene::load::brdfs`).
 
 pub mod brdf;
 pub mod fresnel;
 pub mod specular;
 
-pub use brdf::{Brdf, Bsdf, BsdfSample};
+pub use brdf::{Brdf, Bsdf, BsdfSample, Fresnel};
 pub use specular::DeltaLobe;
 
 use glam::Vec3;

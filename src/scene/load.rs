@@ -9,7 +9,7 @@
 //! renders anyway (each warning says what glint did instead).
 //!
 //! The work is split by part of the scene: `values` reads strings, numbers and ids;
-//! `transforms`, `materials`, `cameras`, `lights`, `objects` (vertices, spheres, planes,
+//! `transforms`, `materials` (and `brdfs`), `cameras`, `lights`, `objects` (vertices, spheres, planes,
 //! triangles) and `meshes` (meshes and instances) read their sections.
 //!
 //! Format fragment (all values are strings; one element or a list of them):
@@ -30,6 +30,7 @@
 //! }}
 //! ```
 
+mod brdfs;
 mod cameras;
 mod lights;
 mod materials;
@@ -185,7 +186,6 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
             "ZeroBasedIndexing",
         ],
     );
-    cx.unsupported(scene, "Scene", "BRDFs", "BRDFs (Phong, Blinn-Phong and Torrance-Sparrow variants)");
     cx.index_base = match cx.flag(scene, "Scene", "ZeroBasedIndexing") {
         Ok(true) => 0,
         Ok(false) => 1,

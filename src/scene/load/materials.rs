@@ -9,11 +9,13 @@
 //! ```
 //! An unknown `_type` is rendered as a plain material, with a warning; a repeated id keeps the
 //! first definition, with a warning. `Transparency` (older XML scenes: `dialect` makes such
-//! materials dielectrics) is used only as that mark; `_BRDF` is named as not supported yet.
+//! materials dielectrics) is used only as that mark. `_BRDF` names the material's reflection model
+//! (see `brdfs`; absent: the HW1-HW3 Blinn-Phong).
 //! `_degamma: "true"` (HW5, `../shared/FORMAT-HW4-6.md` section 2.3) linearizes the ambient,
 //! diffuse and specular reflectances as read: each channel `c` becomes `c^2.2` (the exponent is
 //! not stated anywhere; 2.2 is what every student version uses and every scene's `Gamma`).
 
+use super::brdfs::Brdfs;
 use super::values::{abbreviate, elements, id_list};
 use super::{Ctx, Materials, R};
 use crate::material::{Brdf, Material, MaterialKind};
@@ -27,11 +29,12 @@ const DEGAMMA: f32 = 2.2;
 impl Ctx {
     pub(super) fn materials(&mut self, scene: &Node) -> Materials {
         let mut out = Materials { list: Vec::new(), ids: HashMap::new() };
-        let Some(ms) = self.section(scene, "Materials", "\"Material\": {...} or a list of them") else { return out };
+        let ms = self.section(scene, "Materials", "\"Material\": {...} or a list of them");
+        let brdfs = self.brdfs(scene, ms);
+        let Some(ms) = ms else { return out };
         self.check_keys(ms, "Materials", &["Material", "BRDFs"]);
-        self.unsupported(ms, "Materials", "BRDFs", "BRDFs");
         for (node, path) in elements(ms, "Materials", "Material") {
-            let m = self.material(node, &path);
+            let m = self.material(node, &path, &brdfs);
             let Some((id, m)) = self.keep(m) else { continue };
             if out.ids.contains_key(&id) {
                 let d = self.diag(
@@ -48,7 +51,7 @@ impl Ctx {
         out
     }
 
-    fn material(&mut self, node: &Node, path: &str) -> R<(String, Material)> {
+    fn material(&mut self, node: &Node, path: &str, brdfs: &Brdfs) -> R<(String, Material)> {
         let id = self.id_of(node, path)?;
         self.check_keys(
             node,
@@ -70,7 +73,6 @@ impl Ctx {
                 "_degamma",
             ],
         );
-        self.unsupported(node, path, "_BRDF", "a BRDF (_BRDF, the material is shaded with Blinn-Phong)");
         let degamma = match node.get("_degamma") {
             None => false,
             Some(n) => {
@@ -99,9 +101,10 @@ impl Ctx {
             mirror: self.opt_vec3(node, path, "MirrorReflectance", Vec3::ZERO)?,
             roughness: self.opt_f32(node, path, "Roughness", 0.0)?,
             kind: MaterialKind::Plain,
-            brdf: Brdf::BlinnPhong,
+            brdf: Brdf::OriginalBlinnPhong,
             textures: None,
         };
+        self.material_brdf(node, path, brdfs, &mut m)?;
         if degamma {
             let linear = |c: Vec3| c.abs().powf(DEGAMMA) * c.signum();
             (m.ambient, m.diffuse, m.specular) = (linear(m.ambient), linear(m.diffuse), linear(m.specular));

@@ -1,0 +1,175 @@
+//! Reflection models for light that is not perfectly specular: what a surface sends towards the
+//! viewer from light arriving from one direction, and how to sample that direction.
+//!
+//! A [`Bsdf`] is a material's reflection model at one point, with its inputs resolved (today
+//! constants of the material, or textures) and the normal it is expressed around. Its three
+//! functions agree with each other:
+//! - `eval(wo, wi)`: the reflected radiance per unit of what arrives from `wi`, *including* the
+//!   cosine at the surface (`f(wo, wi) |n . wi|`, yocto-gl's `eval_bsdfcos`), so that the course's
+//!   direct lighting is `eval(wo, wi) * E`;
+//! - `sample(wo, u)`: a direction `wi` with `eval(wo, wi)` and the density `pdf(wo, wi)` it was
+//!   drawn with (per unit solid angle);
+//! - `pdf(wo, wi)`.
+//!
+//! Directions are unit vectors pointing away from the surface: `wo` towards the viewer, `wi`
+//! towards the light.
+//!
+//! Models ([`Brdf`], the course's five of HW6, `../shared/FORMAT-HW4-6.md` section 3.2): with
+//! `theta_i` the angle of `wi` to `n`, `alpha_r` the angle between `wo` and the mirror image of
+//! `wi` about `n`, `alpha_h` the angle between `n` and the half vector `h = norm(wi + wo)`, and
+//! every model zero for `n . wi <= 0`:
+//! - `OriginalBlinnPhong` ([`blinn_phong`]), the HW1-HW3 model and the default:
+//!   `f = kd + ks cos^p(alpha_h) / cos(theta_i)`;
+//! - `ModifiedBlinnPhong`: `f = kd + ks cos^p(alpha_h)`, normalized
+//!   `kd / pi + ks (p + 8) / (8 pi) cos^p(alpha_h)`;
+//! - `OriginalPhong` ([`phong`]): `f = kd + ks cos^p(alpha_r) / cos(theta_i)`;
+//! - `ModifiedPhong`: `f = kd + ks cos^p(alpha_r)`, normalized
+//!   `kd / pi + ks (p + 2) / (2 pi) cos^p(alpha_r)`;
+//! - `TorranceSparrow` ([`torrance_sparrow`]): `f = kd / pi + ks D F G / (4 cos(theta_i)
+//!   cos(theta_o))` (with `kdfresnel`, the diffuse term is `(1 - F) kd / pi`).
+//!
+//! Sampling ([`lobes`]) draws from a mixture of a cosine lobe (for `kd`) and a `cos^p` lobe (for
+//! `ks`): around the mirror direction of `wo` for the Phong models, of half vectors around `n` for
+//! the others, chosen in proportion to an estimate of each part's reflectance.
+
+pub mod blinn_phong;
+pub mod lobes;
+pub mod phong;
+#[cfg(test)]
+mod tests;
+pub mod torrance_sparrow;
+
+use glam::{Vec2, Vec3};
+
+/// The closed set of reflection models (the course's five, `BRDFs` in a scene file).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Brdf {
+    /// `kd cos + ks (n.h)^p`, as the course's HW1-HW3 define it (not energy conserving: the course
+    /// leaves out the 1/pi of a Lambertian surface). A material without `BRDF` uses it.
+    #[default]
+    OriginalBlinnPhong,
+    /// `(kd + ks (n.h)^p) cos`, or with `normalized` `(kd/pi + ks (p+8)/(8 pi) (n.h)^p) cos`.
+    ModifiedBlinnPhong { normalized: bool },
+    /// `kd cos + ks cos^p(alpha_r)`.
+    OriginalPhong,
+    /// `(kd + ks cos^p(alpha_r)) cos`, or with `normalized` `(kd/pi + ks (p+2)/(2 pi) cos^p(alpha_r)) cos`.
+    ModifiedPhong { normalized: bool },
+    /// A microfacet model with a Blinn distribution, the V-cavity shadowing term and `fresnel`;
+    /// with `kdfresnel` the diffuse part is scaled by `1 - F`.
+    TorranceSparrow { kdfresnel: bool, fresnel: Fresnel },
+}
+
+/// The Fresnel reflectance a Torrance-Sparrow surface uses, at `cos = wo . h`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fresnel {
+    /// The HW1 conductor formula with the material's `RefractionIndex` and `AbsorptionIndex`:
+    /// what the course's reference measurably uses (FORMAT-HW4-6 3.2, not the BRDF document's
+    /// Schlick approximation).
+    Conductor { n: f32, k: f32 },
+    /// A material with a `RefractionIndex` and no `AbsorptionIndex` (FORMAT-HW4-6 Q12: untested
+    /// by the course): the dielectric Fresnel reflectance from air into `n`.
+    Dielectric { n: f32 },
+    /// No index given: every microfacet reflects all (F = 1), and `kdfresnel` changes nothing.
+    One,
+}
+
+impl Fresnel {
+    /// The reflectance at `cos = wo . h` (in [0, 1]).
+    #[inline]
+    pub fn reflectance(self, cos: f32) -> f32 {
+        match self {
+            Fresnel::Conductor { n, k } => super::fresnel::conductor(cos, n, k),
+            // Total internal reflection (an index below 1) reflects everything.
+            Fresnel::Dielectric { n } => super::fresnel::dielectric(cos, 1.0, n).map_or(1.0, |(f, _)| f),
+            Fresnel::One => 1.0,
+        }
+    }
+}
+
+/// A reflection model at one point of a surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bsdf {
+    pub model: Brdf,
+    /// Diffuse and specular reflectances, and the specular exponent.
+    pub kd: Vec3,
+    pub ks: Vec3,
+    pub exponent: f32,
+    /// The unit normal the model is expressed around.
+    pub n: Vec3,
+}
+
+/// A direction drawn from a [`Bsdf`] (or from a material's specular part).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BsdfSample {
+    pub wi: Vec3,
+    /// `eval(wo, wi)` (for a specular event: the weight of its direction).
+    pub f: Vec3,
+    /// Density per unit solid angle (for a specular event: the probability of choosing it).
+    pub pdf: f32,
+    /// Whether `wi` is one direction of a perfectly specular event (no density to compare).
+    pub delta: bool,
+}
+
+impl Bsdf {
+    /// Whether the model reflects nothing from lights (mirrors and glass usually).
+    #[inline]
+    pub fn is_black(&self) -> bool {
+        self.kd == Vec3::ZERO && self.ks == Vec3::ZERO
+    }
+
+    /// `f(wo, wi) |n . wi|`.
+    #[inline(always)]
+    pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        // The HW1-HW5 default stays inline on the Whitted hot path; the others are a call away.
+        if let Brdf::OriginalBlinnPhong = self.model {
+            blinn_phong::original(self, wo, wi)
+        } else {
+            self.eval_other(wo, wi)
+        }
+    }
+
+    /// [`Bsdf::eval`] of the models other than the default.
+    #[inline(never)]
+    fn eval_other(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        match self.model {
+            Brdf::OriginalBlinnPhong => blinn_phong::original(self, wo, wi),
+            Brdf::ModifiedBlinnPhong { normalized } => blinn_phong::modified(self, wo, wi, normalized),
+            Brdf::OriginalPhong => phong::original(self, wo, wi),
+            Brdf::ModifiedPhong { normalized } => phong::modified(self, wo, wi, normalized),
+            Brdf::TorranceSparrow { kdfresnel, fresnel } => torrance_sparrow::eval(self, wo, wi, kdfresnel, fresnel),
+        }
+    }
+
+    /// A direction towards which light is reflected into `wo`, and its weight and density; `None`
+    /// when the model reflects nothing or the drawn direction is below the surface.
+    pub fn sample(&self, wo: Vec3, u: Vec2) -> Option<BsdfSample> {
+        if self.is_black() {
+            return None;
+        }
+        let wi = lobes::sample(self, wo, u);
+        let pdf = self.pdf(wo, wi);
+        if self.n.dot(wi) <= 0.0 || pdf <= 0.0 || !wi.is_finite() {
+            return None;
+        }
+        Some(BsdfSample { wi, f: self.eval(wo, wi), pdf, delta: false })
+    }
+
+    /// The density of [`Bsdf::sample`] drawing `wi` when seen from `wo`.
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if self.n.dot(wi) <= 0.0 || self.is_black() {
+            return 0.0;
+        }
+        lobes::pdf(self, wo, wi)
+    }
+}
+
+pub(crate) fn average(v: Vec3) -> f32 {
+    (v.x + v.y + v.z) / 3.0
+}
+
+/// `nh^p`. The course's exponents are whole numbers, for which repeated squaring is several
+/// times cheaper than `powf` (and as accurate to a few ulps).
+#[inline]
+pub(crate) fn phong_lobe(nh: f32, p: f32) -> f32 {
+    if p == p.trunc() && (0.0..=65536.0).contains(&p) { nh.powi(p as i32) } else { nh.powf(p) }
+}
