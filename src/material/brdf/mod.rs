@@ -128,7 +128,9 @@ impl Bsdf {
         }
     }
 
-    /// [`Bsdf::eval`] of the models other than the default.
+    /// [`Bsdf::eval`] of the models other than the default (out of the Whitted loop's way:
+    /// `cold` keeps its register saves off the default path).
+    #[cold]
     #[inline(never)]
     fn eval_other(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         match self.model {
