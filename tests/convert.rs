@@ -107,15 +107,24 @@ fn small_scenes_render_the_same_images_from_either_format() {
         let b = render_all(&load::load_bytes(&xml, &file.with_extension("xml")).unwrap());
         assert!(a == b, "{rel}: the XML renders differently");
     }
-    // A course XML scene (PLY meshes, transformations) and its JSON conversion (made in memory
-    // and read as if beside it: the corpus is read-only).
-    let file = root.join("hw5/inputs/cube_point.xml");
-    let (mut tree, _) = source::parse(&std::fs::read(&file).unwrap(), &file).unwrap();
-    assert!(dialect::normalize_xml(&mut tree, &file).is_empty());
-    let json = convert::to_json(&tree);
-    let a = render_all(&load::load_file(&file).unwrap());
-    let b = render_all(&load::load_bytes(json.as_bytes(), &file.with_extension("json")).unwrap());
-    assert!(a == b, "cube_point.xml and its JSON render differently");
+    // Course XML scenes (PLY meshes, transformations; HW6 BRDFs with their attributes) and their
+    // JSON conversions (made in memory and read as if beside them: the corpus is read-only).
+    for (rel, keys) in [
+        ("hw5/inputs/cube_point.xml", &[][..]),
+        ("hw6/inputs/brdf/brdf_torrancesparrow.xml", &["\"BRDFs\"", "\"_BRDF\"", "\"_kdfresnel\"", "\"Exponent\""][..]),
+        ("hw6/inputs/brdf/brdf_phong_modified_normalized.xml", &["\"_BRDF\"", "\"_normalized\""][..]),
+    ] {
+        let file = root.join(rel);
+        let (mut tree, _) = source::parse(&std::fs::read(&file).unwrap(), &file).unwrap();
+        assert!(dialect::normalize_xml(&mut tree, &file).is_empty());
+        let json = convert::to_json(&tree);
+        for key in keys {
+            assert!(json.contains(key), "{rel}: the JSON has no {key}");
+        }
+        let a = render_all(&load::load_file(&file).unwrap());
+        let b = render_all(&load::load_bytes(json.as_bytes(), &file.with_extension("json")).unwrap());
+        assert!(a == b, "{rel} and its JSON render differently");
+    }
 }
 
 #[test]

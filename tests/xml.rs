@@ -91,10 +91,9 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
         if gists != want {
             problems.push(format!("{rel}: warnings differ from tests/xml.tsv"));
         }
-        // Files that use BRDFs, environment or object lights or path tracing say so.
+        // Files that use environment or object lights or path tracing say so (BRDFs are rendered).
         let text = std::fs::read_to_string(file).unwrap();
         for (element, feature) in [
-            ("<BRDFs>", "BRDFs"),
             ("<Renderer>", "path tracing"),
             ("<SphericalDirectionalLight", "SphericalDirectionalLight"),
             ("<LightMesh", "LightMesh"),
@@ -140,6 +139,7 @@ const SAME_XML: &str = r#"<Scene>
     <Materials>
         <Material id="1" type="mirror"><DiffuseReflectance>0.5 0.5 0.5</DiffuseReflectance><MirrorReflectance>0.5 0.5 0.5</MirrorReflectance></Material>
         <Material id="2" type="dielectric"><RefractionIndex>1.5</RefractionIndex><AbsorptionCoefficient>0.1 0 0</AbsorptionCoefficient></Material>
+        <Material id="3" BRDF="1"><DiffuseReflectance>0.5 0.5 0.5</DiffuseReflectance></Material><Material id="4" BRDF="2"><RefractionIndex>0.37</RefractionIndex><AbsorptionIndex>2.82</AbsorptionIndex></Material>
     </Materials>
     <Transformations>
         <Translation id="1">0 0 -2</Translation>
@@ -156,6 +156,10 @@ const SAME_XML: &str = r#"<Scene>
         <Triangle id="1"><Material>1</Material><Indices>1 2 3</Indices></Triangle>
         <Plane id="1"><Material>1</Material><Point>1</Point><Normal>0 1 0</Normal></Plane>
     </Objects>
+    <BRDFs>
+        <ModifiedPhong id="1" normalized="true"><Exponent>20</Exponent></ModifiedPhong>
+        <TorranceSparrow id="2" kdfresnel="true"><Exponent>50</Exponent></TorranceSparrow>
+    </BRDFs>
 </Scene>"#;
 
 const SAME_JSON: &str = r#"{"Scene": {"MaxRecursionDepth": "4",
@@ -168,7 +172,11 @@ const SAME_JSON: &str = r#"{"Scene": {"MaxRecursionDepth": "4",
     "AreaLight": {"_id": "1", "Position": "0 4 0", "Normal": "0 -1 0", "Size": "2", "Radiance": "50 50 50"}},
   "Materials": {"Material": [
     {"_id": "1", "_type": "mirror", "DiffuseReflectance": "0.5 0.5 0.5", "MirrorReflectance": "0.5 0.5 0.5"},
-    {"_id": "2", "_type": "dielectric", "RefractionIndex": "1.5", "AbsorptionCoefficient": "0.1 0 0"}]},
+    {"_id": "2", "_type": "dielectric", "RefractionIndex": "1.5", "AbsorptionCoefficient": "0.1 0 0"},
+    {"_id": "3", "_BRDF": "1", "DiffuseReflectance": "0.5 0.5 0.5"},
+    {"_id": "4", "_BRDF": "2", "RefractionIndex": "0.37", "AbsorptionIndex": "2.82"}]},
+  "BRDFs": {"ModifiedPhong": {"_id": "1", "_normalized": "true", "Exponent": "20"},
+            "TorranceSparrow": {"_id": "2", "_kdfresnel": "true", "Exponent": "50"}},
   "Transformations": {"Translation": {"_id": "1", "_data": "0 0 -2"}, "Rotation": {"_id": "1", "_data": "30 0 1 0"},
     "Composite": {"_id": "1", "_data": "1 0 0 1 0 1 0 0 0 0 1 0 0 0 0 1"}},
   "VertexData": {"_data": "-1 0 0 1 0 0 0 1 0 0 0 -3", "_type": "xyz"},
@@ -192,9 +200,11 @@ fn an_xml_scene_loads_exactly_as_its_json_spelling() {
         )
     };
     assert_eq!(meaning(&xml), meaning(&json));
+    let brdfs = format!("{:?} {:?}", xml.materials[2].brdf, xml.materials[3].brdf);
+    assert!(brdfs.starts_with("ModifiedPhong { normalized: true } TorranceSparrow { kdfresnel: true"), "{brdfs}");
     assert_eq!((xml.cameras.len(), xml.meshes.len(), xml.spheres.len(), xml.planes.len()), (2, 3, 1, 1));
     // And an error in the XML points at the XML.
     let bad = SAME_XML.replace("<Radius>0.5</Radius>", "<Radius>zero</Radius>");
     let e = load::load_bytes(bad.as_bytes(), Path::new("same.xml")).unwrap_err().to_string();
-    assert!(e.contains("same.xml:34:72: Objects.Sphere.Radius: \"zero\" (item 1) is not a number"), "{e}");
+    assert!(e.contains("same.xml:35:72: Objects.Sphere.Radius: \"zero\" (item 1) is not a number"), "{e}");
 }
