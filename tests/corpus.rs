@@ -1,5 +1,6 @@
 //! Renders the complete course scenes of `../shared/scenes` and compares each image with the
-//! course's reference, against the per-scene thresholds of `tests/corpus.tsv`.
+//! course's reference, against the per-scene thresholds of `tests/corpus.tsv`. An HDR camera
+//! image is compared through the PNG its `Tonemap` develops (as `glint render` writes it).
 //!
 //! Skips (saying so) when the corpus is absent, as in a user's clone. `GLINT_SCENES` points at
 //! another copy. On failure, the rendered image and a difference map are left under
@@ -7,6 +8,7 @@
 
 mod common;
 use common::corpus_root;
+use glint::develop::{DevelopOptions, develop, tonemapped_outputs};
 use glint::image::{compare, diff_image, read_png, write_png};
 use glint::integrator::Options;
 use glint::pipeline;
@@ -106,6 +108,10 @@ fn course_scenes_match_their_references() {
             let mut by_name = HashMap::new();
             for (i, cam) in p.scene.cameras.iter().enumerate() {
                 let r = pipeline::render_camera(&p, i, &opts, &|_| {}).unwrap_or_else(|f| panic!("{}", f.summary()));
+                // And the PNGs `glint render` tone-maps an HDR image into (HW5-HW6 `Tonemap`).
+                for (name, tonemap) in tonemapped_outputs(&cam.image_name, &cam.tonemaps) {
+                    by_name.insert(name, develop(&r.film, &DevelopOptions { tonemap, ..opts.develop }));
+                }
                 by_name.insert(cam.image_name.clone(), pipeline::develop_image(&r, &opts));
             }
             images.insert(row.scene.clone(), by_name);
