@@ -59,7 +59,8 @@ pub enum Brdf {
     TorranceSparrow { kdfresnel: bool, fresnel: Fresnel },
 }
 
-/// The Fresnel reflectance a Torrance-Sparrow surface uses, at `cos = wo . h`.
+/// The Fresnel reflectance a Torrance-Sparrow surface uses, at `cos = n . wi` (what the course's
+/// reference measurably does; see [`torrance_sparrow`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fresnel {
     /// The HW1 conductor formula with the material's `RefractionIndex` and `AbsorptionIndex`:
@@ -74,7 +75,7 @@ pub enum Fresnel {
 }
 
 impl Fresnel {
-    /// The reflectance at `cos = wo . h` (in [0, 1]).
+    /// The reflectance at an angle of incidence with cosine `cos` (in [0, 1]).
     #[inline]
     pub fn reflectance(self, cos: f32) -> f32 {
         match self {

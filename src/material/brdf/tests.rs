@@ -76,14 +76,17 @@ fn course_f(model: Brdf, kd: f64, ks: f64, p: f64, wo: Vec3, wi: Vec3) -> f64 {
             let hl = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
             let h = [h[0] / hl, h[1] / hl, h[2] / hl];
             let cos_beta = wo[0] * h[0] + wo[1] * h[1] + wo[2] * h[2];
+            // FORMAT-HW4-6 says F at wo.h; the reference image says at cos(theta_i) (see
+            // torrance_sparrow's module doc), which is what glint follows.
+            let cos_f = theta_i.cos();
             let f = match fresnel {
-                Fresnel::Conductor { n, k } => conductor_fresnel(n as f64, k as f64, cos_beta),
+                Fresnel::Conductor { n, k } => conductor_fresnel(n as f64, k as f64, cos_f),
                 // Air into glass: the exact dielectric formula.
                 Fresnel::Dielectric { n: eta } => {
                     let eta = eta as f64;
-                    let cos_t = (1.0 - (1.0 - cos_beta * cos_beta) / (eta * eta)).sqrt();
-                    let rs = (cos_beta - eta * cos_t) / (cos_beta + eta * cos_t);
-                    let rp = (eta * cos_beta - cos_t) / (eta * cos_beta + cos_t);
+                    let cos_t = (1.0 - (1.0 - cos_f * cos_f) / (eta * eta)).sqrt();
+                    let rs = (cos_f - eta * cos_t) / (cos_f + eta * cos_t);
+                    let rp = (eta * cos_f - cos_t) / (eta * cos_f + cos_t);
                     (rs * rs + rp * rp) / 2.0
                 }
                 Fresnel::One => 1.0,
@@ -143,6 +146,8 @@ fn blinn_phong_terms() {
 fn torrance_sparrow_uses_the_conductor_fresnel_of_the_reference() {
     // Viewer and light along the normal: D = (p+2)/(2 pi), G = 1, F = F(1), so
     // eval = kd/pi + ks D F / 4 (FORMAT-HW4-6 3.2: the HW1 conductor formula, not Schlick).
+    // Here cos(theta_i) = wo.h = 1, so the angle F is taken at does not matter; the grazing
+    // case below does.
     let (kd, ks, p) = (0.5f32, 1.0f32, 50.0f32);
     let f0 = ((0.37f32 - 1.0).powi(2) + 2.82f32.powi(2)) / ((0.37f32 + 1.0).powi(2) + 2.82f32.powi(2));
     let d = (p + 2.0) / (2.0 * std::f32::consts::PI);
@@ -152,6 +157,13 @@ fn torrance_sparrow_uses_the_conductor_fresnel_of_the_reference() {
         let expected = diffuse + ks * d * f0 / 4.0;
         assert!((m.eval(Vec3::Z, Vec3::Z).x - expected).abs() < 1e-5, "kdfresnel {kdfresnel}");
     }
+    // Light at grazing incidence, viewer along n: F is taken at cos(theta_i) = 0.1, not at
+    // wo.h = 0.74 (what brdf_torrancesparrow.png shows on its rim).
+    let wi = Vec3::new((1.0f32 - 0.01).sqrt(), 0.0, 0.1);
+    let gold = bsdf(Brdf::TorranceSparrow { kdfresnel: false, fresnel: GOLD }, 0.0, 1.0, 5.0);
+    let one = bsdf(Brdf::TorranceSparrow { kdfresnel: false, fresnel: Fresnel::One }, 0.0, 1.0, 5.0);
+    let ratio = gold.eval(Vec3::Z, wi).x / one.eval(Vec3::Z, wi).x;
+    assert!((ratio - crate::material::fresnel::conductor(0.1, 0.37, 2.82)).abs() < 1e-5, "{ratio}");
     // A viewer below the surface sees no specular term (and no division by zero).
     let m = bsdf(Brdf::TorranceSparrow { kdfresnel: false, fresnel: GOLD }, 0.0, 1.0, p);
     assert_eq!(m.eval(Vec3::new(0.0, 0.6, -0.8), Vec3::Z), Vec3::ZERO);
