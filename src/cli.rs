@@ -238,6 +238,21 @@ pub struct RenderArgs {
     /// rays, Mrays/s, peak memory; or the error) to FILE: JSON if it ends in .json, CSV if .csv.
     #[arg(long, value_name = "FILE", value_parser = report_path)]
     pub report: Option<PathBuf>,
+    /// Stop each image after about this many seconds of rendering, with the samples done so far:
+    /// images render in passes of 1, 1, 2, 4, ... samples per pixel, and a pass that would not
+    /// fit in the time left is not started, so every pixel has the same count (the summary line
+    /// says how many). Without it, Ctrl-C still stops after the current pass and writes what
+    /// is done as NAME.interrupted-Nspp.EXT.
+    #[arg(long, value_name = "SECONDS", value_parser = seconds)]
+    pub time_limit: Option<f64>,
+}
+
+/// A positive, finite number of seconds.
+fn seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive number of seconds, found \"{s}\"")),
+    }
 }
 
 /// The flags that decide what a scene's images look like, shared by `render` and `report`.
@@ -383,7 +398,13 @@ impl RenderFlags {
             ApertureArg::Disk => Some(Aperture::Disk),
         };
         let develop = DevelopOptions { quantize, ..Default::default() };
-        pipeline::Options { render: self.render_options(), aperture, develop, strict: self.strict }
+        pipeline::Options {
+            render: self.render_options(),
+            aperture,
+            develop,
+            strict: self.strict,
+            budget: Default::default(),
+        }
     }
 
     pub fn render_options(&self) -> RenderOptions {

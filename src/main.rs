@@ -17,6 +17,7 @@ use glint::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
 use glint::error::{escape_controls, shown};
 use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
+use glint::render::Stopped;
 use glint::report::records::{ImageRecord, Measured, Timings};
 use glint::scene::GeometryCache;
 use std::io::Write;
@@ -112,7 +113,16 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let cache = GeometryCache::new();
-    let popts = args.flags.pipeline_options();
+    let mut popts = args.flags.pipeline_options();
+    popts.budget = glint::render::Budget { seconds: args.time_limit, interruptible: true };
+    // Ctrl-C: renders going in passes stop after the current one and their images are written
+    // as NAME.interrupted-Nspp.EXT; otherwise, or at a second Ctrl-C, the process ends at once.
+    let _ = ctrlc::set_handler(|| {
+        if glint::render::stop_requested() || glint::render::progressive_renders() == 0 {
+            std::process::exit(130);
+        }
+        glint::render::request_stop();
+    });
     let ui = Ui::new(args.quiet, files.len());
     let started = Instant::now();
     let mut failed = 0;
@@ -165,6 +175,9 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
         // Which scene (and camera) each output file was claimed by, to catch two writing one name.
         let mut claimed = Claims::new();
         for (file, loaded) in rx {
+            if glint::render::stop_requested() {
+                break;
+            }
             let r = catch_unwind(AssertUnwindSafe(|| {
                 pool.install(|| render_scene(loaded, args, popts, ui, &mut claimed, &wtx))
             }));
@@ -208,6 +221,12 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             eprintln!("error: {failed} of {} scene(s) failed", files.len());
         }
         return Ok(ExitCode::from(1));
+    }
+    if glint::render::stop_requested() {
+        eprintln!(
+            "interrupted: the images begun were written as NAME.interrupted-Nspp; later scenes were not rendered"
+        );
+        return Ok(ExitCode::from(130));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -306,6 +325,7 @@ fn render_scene(
         let r = r.map_err(|f| failure_lines(ui, f))?;
         ui.warnings(&r.warnings);
         let (stats, render_s) = (r.stats, r.render_s);
+        let out = if r.stopped == Some(Stopped::Interrupted) { interrupted_path(&out, r.samples) } else { out };
         let mut summary = format!(
             "{}: {}x{}, parse {:.3} s, build {:.3} s, render {:.3} s, {:.1} Mrays/s",
             shown(&out),
@@ -316,6 +336,13 @@ fn render_scene(
             render_s,
             stats.total() as f64 / render_s.max(1e-9) / 1e6
         );
+        if let Some(why) = r.stopped {
+            summary += &format!(", {} of {} samples per pixel", r.samples, r.asked);
+            summary += match why {
+                Stopped::TimeLimit => " (time limit)",
+                Stopped::Interrupted => " (interrupted)",
+            };
+        }
         if args.stats {
             summary += &format!("\n  rays: {} camera/secondary, {} shadow", stats.rays, stats.shadow_rays);
         }
@@ -336,6 +363,14 @@ fn render_scene(
         images.push(Finished { path: out, film: r.film, develop, tonemapped, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", shown(file))])
+}
+
+/// Where an interrupted render's image goes: `NAME.interrupted-Nspp.EXT` beside `out`, so that
+/// it never replaces a complete image of the same name.
+fn interrupted_path(out: &Path, samples: u32) -> PathBuf {
+    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let ext = out.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
+    out.with_file_name(format!("{stem}.interrupted-{samples}spp{ext}"))
 }
 
 /// Where an image goes: only the file name of `ImageName` inside the output directory, so no scene

@@ -15,7 +15,7 @@ use crate::develop::{DevelopOptions, develop};
 use crate::error::{Diagnostic, Error};
 use crate::image::RgbImage;
 use crate::integrator::RayStats;
-use crate::render::{Film, RenderOptions, render_with};
+use crate::render::{Budget, Film, Progressive, RenderOptions, Stopped, render_budgeted};
 use crate::scene::desc::SceneDesc;
 use crate::scene::load::{self, film_bytes, format_bytes};
 use crate::scene::tree::{Node, SourceLoc};
@@ -35,6 +35,8 @@ pub struct Options {
     pub develop: DevelopOptions,
     /// Warnings are errors: the stage that finds one fails and no image is made.
     pub strict: bool,
+    /// When each image may stop before all its samples (`--time-limit`, Ctrl-C).
+    pub budget: Budget,
 }
 
 /// Why a scene (or one of its images) could not be made: the errors, and the warnings found
@@ -147,6 +149,11 @@ pub struct Rendered {
     pub render_s: f64,
     /// Problems of this image (samples that came out NaN and were zeroed).
     pub warnings: Vec<Diagnostic>,
+    /// Samples per pixel rendered, of those asked, and why the render stopped early if it did
+    /// (see [`Options::budget`]).
+    pub samples: u32,
+    pub asked: u32,
+    pub stopped: Option<Stopped>,
 }
 
 fn internal(file: &Path, stage: &str) -> Diagnostic {
@@ -220,8 +227,9 @@ pub fn render_camera(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Rendered, Failure> {
     let t = Instant::now();
-    let rendered = catch_unwind(AssertUnwindSafe(|| render_with(&p.scene, camera, &opts.render, progress)));
-    let Ok((film, stats)) = rendered else {
+    let rendered =
+        catch_unwind(AssertUnwindSafe(|| render_budgeted(&p.scene, camera, &opts.render, &opts.budget, progress)));
+    let Ok(Progressive { film, stats, samples, asked, stopped }) = rendered else {
         return Err(Failure::new(&p.file, vec![internal(&p.file, "rendering")], Vec::new()));
     };
     let render_s = t.elapsed().as_secs_f64();
@@ -236,7 +244,7 @@ pub fn render_camera(
     if opts.strict && !warnings.is_empty() {
         return Err(strict_failure(&p.file, warnings));
     }
-    Ok(Rendered { camera, film, stats, render_s, warnings })
+    Ok(Rendered { camera, film, stats, render_s, warnings, samples, asked, stopped })
 }
 
 /// A rendered film as an 8-bit image (what a PNG holds).

@@ -20,6 +20,7 @@ use crate::sampling::{Dim, Sampler, SamplerKind};
 use crate::scene::Scene;
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 pub use crate::film::{Film, Quantize};
 
@@ -97,6 +98,138 @@ pub fn render_with(
     (Film { width: w, height: h, pixels }, stats)
 }
 
+/// When a render may stop before all its samples: at a deadline, or when [`request_stop`] is
+/// called (the binary's Ctrl-C handler). It then stops between passes, so every pixel has the
+/// same number of samples.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Budget {
+    /// Seconds the render may take.
+    pub seconds: Option<f64>,
+    /// Whether [`request_stop`] ends the render.
+    pub interruptible: bool,
+}
+
+impl Budget {
+    /// Whether the render of `integrator` goes in passes: with a time limit, or when
+    /// interruptible and path traced (the renders long enough to want stopping; others stop with
+    /// the process).
+    fn progressive(&self, integrator: Integrator) -> bool {
+        self.seconds.is_some() || (self.interruptible && matches!(integrator, Integrator::Path(_)))
+    }
+}
+
+/// What [`render_budgeted`] rendered.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progressive {
+    pub film: Film,
+    pub stats: RayStats,
+    /// Samples per pixel rendered, of those asked.
+    pub samples: u32,
+    pub asked: u32,
+    /// Why it stopped early, if it did.
+    pub stopped: Option<Stopped>,
+}
+
+/// Why a render stopped before all its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stopped {
+    TimeLimit,
+    Interrupted,
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+static PROGRESSIVE: AtomicUsize = AtomicUsize::new(0);
+
+/// Asks interruptible renders to stop after their current pass (safe from a signal handler).
+pub fn request_stop() {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// How many renders are going in passes now (which a stop request would end).
+pub fn progressive_renders() -> usize {
+    PROGRESSIVE.load(Ordering::Relaxed)
+}
+
+/// Whether [`request_stop`] has been called.
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::Relaxed)
+}
+
+/// Renders camera `camera` within `budget`: without limits exactly [`render_with`]; with them in
+/// passes of 1, 1, 2, 4, ... samples per pixel (each pass adds the next samples of every pixel
+/// into the same sums, so a render that completes is [`render_with`]'s image), stopping before a
+/// pass that the time left cannot fit (judged from the last pass) or after the pass during which
+/// a stop was requested. At least one pass is always rendered. `progress` counts pixels times
+/// the share of the samples each pass adds.
+pub fn render_budgeted(
+    scene: &Scene,
+    camera: usize,
+    opts: &RenderOptions,
+    budget: &Budget,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Progressive {
+    let cam = &scene.cameras[camera];
+    let asked = opts.spp.unwrap_or(cam.samples).max(1);
+    if !budget.progressive(opts.integrator_of(cam)) {
+        let (film, stats) = render_with(scene, camera, opts, progress);
+        return Progressive { film, stats, samples: asked, asked, stopped: None };
+    }
+    PROGRESSIVE.fetch_add(1, Ordering::Relaxed);
+    let start = std::time::Instant::now();
+    let (w, h) = (cam.width, cam.height);
+    let sampler = Sampler::new(opts.sampler, asked, opts.seed);
+    let job = TileJob::new(scene, cam, opts, &sampler);
+    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    let corners = |t: u32| {
+        let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
+        ((x0, y0), ((x0 + TILE).min(w), (y0 + TILE).min(h)))
+    };
+    let mut buffers: Vec<TileBuffer> = (0..tx * ty).map(|t| job.buffer(corners(t).0, corners(t).1)).collect();
+    let mut stats = RayStats::default();
+    let (mut done, mut stopped) = (0u32, None);
+    let (mut last_pass_s, mut last_size) = (0.0f64, 1u32);
+    while done < asked {
+        let size = done.max(1).min(asked - done);
+        if done > 0 {
+            if budget.interruptible && stop_requested() {
+                stopped = Some(Stopped::Interrupted);
+                break;
+            }
+            if let Some(limit) = budget.seconds {
+                // The next pass takes about the last one's time per sample times its samples.
+                let expected = last_pass_s * f64::from(size) / f64::from(last_size);
+                if start.elapsed().as_secs_f64() + expected > limit {
+                    stopped = Some(Stopped::TimeLimit);
+                    break;
+                }
+            }
+        }
+        let pass = std::time::Instant::now();
+        let range = done..done + size;
+        let pass_stats: Vec<RayStats> = buffers
+            .par_iter_mut()
+            .enumerate()
+            .map(|(t, buf)| {
+                let (from, to) = corners(t as u32);
+                let s = job.render_into(from, to, range.clone(), buf);
+                let pixels = u64::from((to.0 - from.0) * (to.1 - from.1));
+                progress(pixels * u64::from(size) / u64::from(asked));
+                s
+            })
+            .collect();
+        pass_stats.iter().for_each(|s| stats.merge(s));
+        (last_pass_s, last_size) = (pass.elapsed().as_secs_f64(), size);
+        done += size;
+    }
+    PROGRESSIVE.fetch_sub(1, Ordering::Relaxed);
+    let mut sum = vec![Vec4::ZERO; (w * h) as usize];
+    for buf in &buffers {
+        buf.add_into(&mut sum, w, h);
+    }
+    let pixels = sum.iter().map(|v| if v.w > 0.0 { v.truncate() / v.w } else { Vec3::ZERO }).collect();
+    Progressive { film: Film { width: w, height: h, pixels }, stats, samples: done, asked, stopped }
+}
+
 /// What every tile of one render shares.
 struct TileJob<'a> {
     scene: &'a Scene,
@@ -134,12 +267,37 @@ impl<'a> TileJob<'a> {
     /// compiled for AVX2 where the CPU has it (see [`TileJob::render_avx2`]), else for the
     /// target's baseline.
     fn render(&self, (x0, y0): (u32, u32), (x1, y1): (u32, u32)) -> (TileBuffer, RayStats) {
+        let mut buf = self.buffer((x0, y0), (x1, y1));
+        let stats = self.render_into((x0, y0), (x1, y1), 0..self.sampler.spp, &mut buf);
+        (buf, stats)
+    }
+
+    /// An empty buffer for the tile from `(x0, y0)` to `(x1, y1)`.
+    fn buffer(&self, (x0, y0): (u32, u32), (x1, y1): (u32, u32)) -> TileBuffer {
+        let margin = self.margin;
+        TileBuffer::new(
+            (x0 as i64 - margin, y0 as i64 - margin),
+            (x1 - x0 + 2 * margin as u32, y1 - y0 + 2 * margin as u32),
+            self.splat,
+            margin,
+        )
+    }
+
+    /// Adds samples `samples` of the tile's pixels to `buf`, in pixel then sample order (so
+    /// rendering `0..a` then `a..b` into one buffer sums what `0..b` does, in the same order).
+    fn render_into(
+        &self,
+        from: (u32, u32),
+        to: (u32, u32),
+        samples: std::ops::Range<u32>,
+        buf: &mut TileBuffer,
+    ) -> RayStats {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU has every feature `render_avx2` is compiled for.
-            return unsafe { self.render_avx2((x0, y0), (x1, y1)) };
+            return unsafe { self.render_avx2(from, to, samples, buf) };
         }
-        self.render_tile((x0, y0), (x1, y1))
+        self.render_tile(from, to, samples, buf)
     }
 
     /// The tile loop, and everything a camera sample runs that can be inlined into it (packet
@@ -153,19 +311,25 @@ impl<'a> TileJob<'a> {
     /// distance may take the other one; nothing else depends on the CPU.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
-    unsafe fn render_avx2(&self, from: (u32, u32), to: (u32, u32)) -> (TileBuffer, RayStats) {
-        self.render_tile(from, to)
+    unsafe fn render_avx2(
+        &self,
+        from: (u32, u32),
+        to: (u32, u32),
+        samples: std::ops::Range<u32>,
+        buf: &mut TileBuffer,
+    ) -> RayStats {
+        self.render_tile(from, to, samples, buf)
     }
 
     #[inline(always)]
-    fn render_tile(&self, (x0, y0): (u32, u32), (x1, y1): (u32, u32)) -> (TileBuffer, RayStats) {
-        let (sampler, margin) = (self.sampler, self.margin);
-        let mut buf = TileBuffer::new(
-            (x0 as i64 - margin, y0 as i64 - margin),
-            (x1 - x0 + 2 * margin as u32, y1 - y0 + 2 * margin as u32),
-            self.splat,
-            margin,
-        );
+    fn render_tile(
+        &self,
+        (x0, y0): (u32, u32),
+        (x1, y1): (u32, u32),
+        samples: std::ops::Range<u32>,
+        buf: &mut TileBuffer,
+    ) -> RayStats {
+        let sampler = self.sampler;
         let mut stats = RayStats::default();
         // Camera samples go in packets of eight, in pixel then sample order: a pixel's samples
         // (or, at one sample per pixel, neighbouring pixels) travel together.
@@ -176,16 +340,16 @@ impl<'a> TileJob<'a> {
         for y in y0..y1 {
             for x in x0..x1 {
                 let pixel_key = sampler.pixel_key(y * w + x);
-                for s in 0..sampler.spp {
+                for s in samples.clone() {
                     batch.push(pixel_key, s, (x, y));
                     if batch.len == LANES {
-                        batch.flush(scene, cam, integrator, opts, &mut stats, &mut buf);
+                        batch.flush(scene, cam, integrator, opts, &mut stats, buf);
                     }
                 }
             }
         }
-        batch.flush(scene, cam, integrator, opts, &mut stats, &mut buf);
-        (buf, stats)
+        batch.flush(scene, cam, integrator, opts, &mut stats, buf);
+        stats
     }
 }
 
@@ -377,12 +541,34 @@ mod tests {
             let sampler = Sampler::new(opts.sampler, spp, opts.seed);
             let job = TileJob::new(&scene, &scene.cameras[0], &opts, &sampler);
             assert!(job.thin_lens);
-            let (base, base_stats) = job.render_tile((0, 0), (40, 24));
+            let (mut base, mut avx2) = (job.buffer((0, 0), (40, 24)), job.buffer((0, 0), (40, 24)));
+            let base_stats = job.render_tile((0, 0), (40, 24), 0..spp, &mut base);
             // SAFETY: the CPU has AVX2 (checked above).
-            let (avx2, avx2_stats) = unsafe { job.render_avx2((0, 0), (40, 24)) };
+            let avx2_stats = unsafe { job.render_avx2((0, 0), (40, 24), 0..spp, &mut avx2) };
             assert!(base.sums.iter().any(|v| v.w > 0.0 && v.x > 0.0), "the tile is not black");
             assert_eq!(base.sums, avx2.sums, "spp {spp}, {filter:?}, culling {cull}");
             assert_eq!(base_stats, avx2_stats);
         }
+    }
+
+    /// A budgeted render that completes is the plain render, bit for bit (box filter); one
+    /// stopped early has every pixel at the same smaller sample count.
+    #[test]
+    fn passes_add_up_to_the_plain_render() {
+        use crate::scene::{GeometryCache, build, load};
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/showcase.json");
+        let (mut scene, _) = build(&load::load_file(&file).unwrap(), &GeometryCache::new()).unwrap();
+        (scene.cameras[0].width, scene.cameras[0].height) = (48, 32);
+        let opts = RenderOptions { spp: Some(11), ..Default::default() };
+        let (plain, plain_stats) = render_with(&scene, 0, &opts, &|_| {});
+        let budget = Budget { seconds: Some(1e9), interruptible: false };
+        let full = render_budgeted(&scene, 0, &opts, &budget, &|_| {});
+        assert_eq!((full.samples, full.asked, full.stopped), (11, 11, None));
+        assert_eq!(full.film, plain);
+        assert_eq!(full.stats, plain_stats);
+        // No time at all: one pass of one sample, which is the 1-sample render.
+        let short = render_budgeted(&scene, 0, &opts, &Budget { seconds: Some(0.0), interruptible: false }, &|_| {});
+        assert_eq!((short.samples, short.stopped), (1, Some(Stopped::TimeLimit)));
+        assert_ne!(short.film, plain);
     }
 }
