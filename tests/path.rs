@@ -1,6 +1,8 @@
 //! The path tracer against answers known in closed form: a furnace (a closed diffuse box of
 //! albedo `a` that emits `Le` everywhere on its inside, the camera in it) sees
-//! `Le * (1 + a + ... + a^D)` after `D` bounces and `Le / (1 - a)` with Russian roulette. Every
+//! `Le * (1 + a + ... + a^D)` with `MaxRecursionDepth` D, one term more with next-event
+//! estimation (the last surface still samples the lights), and `Le / (1 - a)` with Russian
+//! roulette. Every
 //! estimator (uniform or importance sampling, with and without next-event estimation, either MIS
 //! heuristic, splitting, Russian roulette) must converge to it within three standard errors.
 
@@ -89,8 +91,9 @@ fn assert_converges(name: &str, (mean, se): (f64, f64), expected: f64) {
 fn every_estimator_converges_in_the_furnace() {
     let (a, depth) = (0.5f64, 3);
     let scene = furnace(a as f32, depth);
-    let expected: f64 = (0..=depth).map(|k| a.powi(k as i32)).sum();
     for (name, params) in estimators() {
+        let terms = if params.next_event { depth + 1 } else { depth };
+        let expected: f64 = (0..=terms).map(|k| a.powi(k as i32)).sum();
         assert_converges(name, render_mean(&scene, params, 16), expected);
     }
 }
@@ -114,6 +117,6 @@ fn a_wrong_estimator_would_fail() {
     // The test can fail: the same furnace with a different albedo than the scene's.
     let scene = furnace(0.5, 3);
     let (mean, se) = render_mean(&scene, PathParams { next_event: true, importance: true, ..Default::default() }, 16);
-    let wrong: f64 = (0..=3).map(|k| 0.52f64.powi(k)).sum();
+    let wrong: f64 = (0..=4).map(|k| 0.52f64.powi(k)).sum();
     assert!((mean - wrong).abs() > 3.0 * se, "{mean} +- {se} cannot tell albedo 0.5 from 0.52");
 }

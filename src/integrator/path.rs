@@ -18,7 +18,8 @@
 //! area lights are not geometry: only next-event estimation finds them (without NEE a path tracer
 //! ignores them, as the course's references do).
 //!
-//! Paths stop after `MaxRecursionDepth` bounces; with `RussianRoulette` they do not (the
+//! Paths send at most `MaxRecursionDepth` rays on from their surfaces (the last surface still
+//! samples the lights, as the references show); with `RussianRoulette` there is no limit (the
 //! course's references do not), but from bounce `MinRecursionDepth` on continue with probability
 //! `q = min(1, max channel of the throughput)` and divide by it. `SplittingFactor` N traces N
 //! directions from a camera ray's first hit, each weighted 1/N. Light travelling inside a
@@ -211,21 +212,19 @@ fn walk(
         }
         let s = Surface::new(scene, &st.ray, &hit);
         l += st.beta * emission(scene, &s, &st, params);
-        if st.depth >= max_depth {
+        // MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last
+        // vertex still samples the lights, as Whitted shading does at its recursion limit. The
+        // course's NEE references measurably include it (diffuse_next_importance: mean luminance
+        // 0.953 of the reference without it, 0.993 with it, at the file's depth 3; the variants
+        // without NEE match at depth 3, 0.999).
+        let at_end = st.depth >= max_depth;
+        if at_end && !params.next_event {
             return l;
         }
         // The model around the normal on the viewer's side (a path never leaks through a wall).
         let mut bsdf = s.bsdf;
         bsdf.n = s.ns;
         let lit = !bsdf.is_black();
-        let u = ctx.get_random(st.depth, CHOICE);
-        if params.russian_roulette && st.depth >= params.min_depth {
-            let q = st.beta.max_element().min(1.0);
-            if u.y >= q || q.is_nan() {
-                return l;
-            }
-            st.beta /= q;
-        }
         // Which part of the material continues the path, and with what probability.
         let p_delta = if !s.m.has_delta() {
             0.0
@@ -235,7 +234,20 @@ fn walk(
             delta_share(s.m, &bsdf)
         };
         if params.next_event && lit {
-            l += st.beta * next_event(scene, &s, &bsdf, &st, params, (1.0 - p_delta).max(0.0), ctx, stats);
+            // At the last vertex no direction follows: light samples take all the weight.
+            let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
+            l += st.beta * next_event(scene, &s, &bsdf, &st, params, p_model, ctx, stats);
+        }
+        if at_end {
+            return l;
+        }
+        let u = ctx.get_random(st.depth, CHOICE);
+        if params.russian_roulette && st.depth >= params.min_depth {
+            let q = st.beta.max_element().min(1.0);
+            if u.y >= q || q.is_nan() {
+                return l;
+            }
+            st.beta /= q;
         }
         let splits = if st.depth == 0 { params.splitting.max(1) } else { 1 };
         if splits > 1 {
