@@ -58,6 +58,11 @@ pub enum Command {
 pub enum Tmo {
     /// Reinhard's global operator with key, burn, saturation and gamma (the course's TMO Photographic).
     Photographic,
+    /// Hable's filmic curve on the same key-scaled luminance, normalised by the burn's white point
+    /// (the 2025 course's TMO Filmic).
+    Filmic,
+    /// Narkowicz's ACES fit, used as Filmic is (the 2025 course's TMO ACES).
+    Aces,
     /// No tone map: values are 8-bit levels, clamped to [0, 255] (as render writes HW1-HW3 PNGs).
     Clamp,
 }
@@ -114,15 +119,17 @@ pub struct TonemapArgs {
 }
 
 impl TonemapArgs {
+    /// The key, burn, saturation and gamma every global operator takes.
+    fn parameters(&self) -> Photographic {
+        Photographic { key: self.key, burn: self.burn, saturation: self.saturation, gamma: self.gamma }
+    }
+
     pub fn develop_options(&self) -> DevelopOptions {
         let tonemap = match self.tmo {
             Tmo::Clamp => Tonemap::Clamp,
-            Tmo::Photographic => Tonemap::Photographic(Photographic {
-                key: self.key,
-                burn: self.burn,
-                saturation: self.saturation,
-                gamma: self.gamma,
-            }),
+            Tmo::Photographic => Tonemap::Photographic(self.parameters()),
+            Tmo::Filmic => Tonemap::Filmic(self.parameters()),
+            Tmo::Aces => Tonemap::Aces(self.parameters()),
         };
         let quantize = if self.round { Quantize::Round } else { Quantize::Truncate };
         DevelopOptions { tonemap, quantize }

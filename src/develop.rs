@@ -6,7 +6,8 @@
 //! clamped to [0, 255] and quantized, with no gamma. [`Tonemap::Photographic`] is HW5's operator
 //! (Reinhard's global operator, [`Photographic`]); it needs statistics of the whole film (the
 //! log-average luminance, a percentile for the burn), which is why [`develop`] takes the film
-//! rather than one pixel at a time. (Filmic and ACES, 2025 only, would join as variants.)
+//! rather than one pixel at a time. [`Tonemap::Filmic`] and [`Tonemap::Aces`] (2025 scenes) take
+//! the same parameters and statistics and replace Reinhard's curve ([`Curve`]).
 
 use crate::film::{Film, Quantize};
 use crate::image::RgbImage;
@@ -20,9 +21,89 @@ pub enum Tonemap {
     Clamp,
     /// Reinhard's photographic operator on linear radiance (HW5, `TMO Photographic`).
     Photographic(Photographic),
+    /// Hable's filmic curve (`TMO Filmic`, 2025) on the same key-scaled luminance, normalised by
+    /// the white point of the burn percentile ([`Curve::Filmic`]).
+    Filmic(Photographic),
+    /// Narkowicz's fit of the ACES curve (`TMO ACES`, 2025), used as [`Tonemap::Filmic`] is
+    /// ([`Curve::Aces`]).
+    Aces(Photographic),
 }
 
-/// The scene's `Tonemap` with `TMO` `Photographic`: `TMOOptions` "key burn%", `Saturation`,
+impl Tonemap {
+    /// The global operator's parameters and curve; `None` for [`Tonemap::Clamp`].
+    pub fn global(&self) -> Option<(Photographic, Curve)> {
+        match *self {
+            Tonemap::Clamp => None,
+            Tonemap::Photographic(p) => Some((p, Curve::Reinhard)),
+            Tonemap::Filmic(p) => Some((p, Curve::Filmic)),
+            Tonemap::Aces(p) => Some((p, Curve::Aces)),
+        }
+    }
+}
+
+/// How a global operator maps the key-scaled luminance `L` to display luminance, given the white
+/// point `Lw` (the burn percentile's luminance, scaled like `L`; `../shared/FORMAT-HW4-6.md`
+/// section 2.2 and its question Q10: the course published no text for the 2025 curves, and two
+/// independent 2025 students' code agree on these):
+/// - [`Curve::Reinhard`]: `L (1 + L / Lw^2) / (1 + L)` with a burn, `L / (1 + L)` without
+///   (Reinhard et al. 2002, "Photographic tone reproduction for digital images", eq. 3 and 4);
+/// - [`Curve::Filmic`]: `f(L) / f(Lw)` with John Hable's Uncharted 2 curve
+///   `f(x) = (x (A x + C B) + D E) / (x (A x + B) + D F) - E / F`, A = 0.22, B = 0.30,
+///   C = 0.10, D = 0.20, E = 0.01, F = 0.30 (Hable, "Filmic tonemapping operators", 2010);
+/// - [`Curve::Aces`]: `f(L) / f(Lw)` with Krzysztof Narkowicz's fit of the ACES reference
+///   rendering transform `f(x) = x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14)` ("ACES filmic
+///   tone mapping curve", 2016), without his 0.6 exposure (the key does that job here).
+///
+/// The filmic curves always normalise by a white point: without a burn it is the brightest
+/// pixel's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Curve {
+    Reinhard,
+    Filmic,
+    Aces,
+}
+
+impl Curve {
+    /// Hable's Uncharted 2 curve.
+    pub fn hable(x: f64) -> f64 {
+        const A: f64 = 0.22;
+        const B: f64 = 0.30;
+        const C: f64 = 0.10;
+        const D: f64 = 0.20;
+        const E: f64 = 0.01;
+        const F: f64 = 0.30;
+        (x * (A * x + C * B) + D * E) / (x * (A * x + B) + D * F) - E / F
+    }
+
+    /// Narkowicz's ACES fit.
+    pub fn aces(x: f64) -> f64 {
+        x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14)
+    }
+
+    /// Whether the curve needs the white point even without a burn.
+    fn needs_white(self) -> bool {
+        self != Curve::Reinhard
+    }
+
+    /// Display luminance (not clamped) of `l` with the white point `white` (scaled like `l`).
+    pub fn apply(self, l: f64, white: Option<f64>) -> f64 {
+        let normalised = |f: fn(f64) -> f64| match white.map(f) {
+            Some(fw) if fw > 0.0 && fw.is_finite() => f(l) / fw,
+            _ => f(l),
+        };
+        match self {
+            Curve::Reinhard => match white {
+                Some(w) if w > 0.0 => l * (1.0 + l / (w * w)) / (1.0 + l),
+                _ => l / (1.0 + l),
+            },
+            Curve::Filmic => normalised(Curve::hable),
+            Curve::Aces => normalised(Curve::aces),
+        }
+    }
+}
+
+/// The scene's `Tonemap` with `TMO` `Photographic` (and the parameters of `Filmic` and `ACES`,
+/// which replace step 4's curve: [`Curve`]): `TMOOptions` "key burn%", `Saturation`,
 /// `Gamma` (`../shared/FORMAT-HW4-6.md` section 2.2, which reproduces the course's reference PNGs
 /// from their EXRs to one level):
 /// 1. luminance `Y = 0.2126 R + 0.7152 G + 0.0722 B`;
@@ -60,6 +141,11 @@ impl Photographic {
     /// The film's display values in [0, 1] per channel, before the gamma (steps 1-5 and the
     /// clamp of step 6).
     pub fn map(&self, film: &Film) -> Vec<glam::Vec3> {
+        self.map_with(film, Curve::Reinhard)
+    }
+
+    /// [`Photographic::map`] with another curve for step 4.
+    pub fn map_with(&self, film: &Film, curve: Curve) -> Vec<glam::Vec3> {
         let n = film.pixels.len();
         if n == 0 {
             return Vec::new();
@@ -70,12 +156,11 @@ impl Photographic {
         let log_sum: f64 = ys.iter().map(|&y| (1e-6 + y as f64).ln()).sum();
         let log_avg = (log_sum / n as f64).exp();
         let scale = self.key as f64 / log_avg;
-        let white2 = (self.burn > 0.0).then(|| {
+        let white = (self.burn > 0.0 || curve.needs_white()).then(|| {
             let mut sorted = ys.clone();
             sorted.sort_unstable_by(f32::total_cmp);
             let index = ((n as f64 * (100.0 - self.burn as f64) / 100.0).floor().max(0.0) as usize).min(n - 1);
-            let white = scale * sorted[index] as f64;
-            white * white
+            scale * sorted[index] as f64
         });
         film.pixels
             .iter()
@@ -84,11 +169,7 @@ impl Photographic {
                 if y <= 0.0 {
                     return glam::Vec3::ZERO;
                 }
-                let l = scale * y as f64;
-                let yo = match white2 {
-                    Some(w2) if w2 > 0.0 => l * (1.0 + l / w2) / (1.0 + l),
-                    _ => l / (1.0 + l),
-                };
+                let yo = curve.apply(scale * y as f64, white);
                 let channel = |v: f32| {
                     let ratio = (v as f64 / y as f64).max(0.0);
                     let o = yo * if self.saturation == 1.0 { ratio } else { ratio.powf(self.saturation as f64) };
@@ -162,11 +243,12 @@ pub fn develop(film: &Film, opts: &DevelopOptions) -> RgbImage {
                 out.copy_from_slice(&[q.apply(p.x), q.apply(p.y), q.apply(p.z)]);
             }
         }
-        Tonemap::Photographic(t) => {
+        Tonemap::Photographic(t) | Tonemap::Filmic(t) | Tonemap::Aces(t) => {
+            let curve = opts.tonemap.global().map_or(Curve::Reinhard, |(_, c)| c);
             let q = opts.quantize;
             let inv_gamma = if t.gamma > 0.0 { 1.0 / t.gamma } else { 1.0 };
             let level = |v: f32| q.apply(255.0 * v.powf(inv_gamma));
-            for (out, p) in img.data.chunks_exact_mut(3).zip(t.map(film)) {
+            for (out, p) in img.data.chunks_exact_mut(3).zip(t.map_with(film, curve)) {
                 out.copy_from_slice(&[level(p.x), level(p.y), level(p.z)]);
             }
         }
@@ -246,6 +328,35 @@ mod tests {
         );
         let empty = Film { width: 0, height: 0, pixels: vec![] };
         assert!(Photographic::default().map(&empty).is_empty());
+    }
+
+    #[test]
+    fn filmic_and_aces_normalise_their_curves_by_the_white_point() {
+        // The published curves at a few points (Hable's and Narkowicz's formulas evaluated by hand).
+        assert!((Curve::hable(0.0)).abs() < 1e-12);
+        assert!((Curve::hable(1.0) - (0.22 + 0.03 + 0.002) / (0.22 + 0.30 + 0.06) + 0.01 / 0.30).abs() < 1e-12);
+        assert!((Curve::aces(1.0) - 2.54 / 3.16).abs() < 1e-12);
+        assert_eq!(Curve::aces(0.0), 0.0);
+        // The white point develops to 1, darker values below it, in order.
+        for c in [Curve::Filmic, Curve::Aces] {
+            assert!((c.apply(3.0, Some(3.0)) - 1.0).abs() < 1e-12);
+            let (a, b) = (c.apply(0.1, Some(3.0)), c.apply(0.5, Some(3.0)));
+            assert!(0.0 < a && a < b && b < 1.0, "{c:?}: {a} {b}");
+        }
+        // On a film: the brightest pixel (no burn) is white; the grey one is f(L) / f(Lw).
+        let f = film(&[[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [50.0, 50.0, 50.0]]);
+        let ys = [0.0f64, 1.0, 50.0];
+        let log_avg = (ys.iter().map(|y| (1e-6 + y).ln()).sum::<f64>() / 3.0).exp();
+        let scale = 0.18 / log_avg;
+        let p = Photographic { burn: 0.0, ..Default::default() };
+        for (t, f_of) in [(Tonemap::Filmic(p), Curve::hable as fn(f64) -> f64), (Tonemap::Aces(p), Curve::aces)] {
+            let img = develop(&f, &DevelopOptions { tonemap: t, ..Default::default() });
+            let grey = (255.0 * (f_of(scale) / f_of(50.0 * scale)).clamp(0.0, 1.0).powf(1.0 / 2.2)).floor() as u8;
+            assert_eq!(img.data, [0, 0, 0, grey, grey, grey, 255, 255, 255], "{t:?}");
+            assert!(grey > 0 && grey < 255);
+        }
+        assert_eq!(Tonemap::Aces(p).global(), Some((p, Curve::Aces)));
+        assert_eq!(Tonemap::Clamp.global(), None);
     }
 
     #[test]

@@ -15,7 +15,8 @@
 //! `Tonemap` (one, or a list in 2025 scenes) is read into [`Camera::tonemaps`]:
 //! `{"TMO": "Photographic", "TMOOptions": "key burn%", "Saturation": "1.0", "Gamma": "2.2",
 //! "Extension": "_phot.png"}`; a missing `TMOOptions` is key 0.18 and burn 1, a missing burn 0,
-//! `Saturation` 1 and `Gamma` 2.2. Other operators (Filmic, ACES) are warned and skipped. Refused:
+//! `Saturation` 1 and `Gamma` 2.2. `TMO` is `Photographic`, `Filmic` or `ACES` (any case; the
+//! 2025 curves take the same options, see [`crate::develop::Curve`]); another is warned and skipped. Refused:
 //! a key or gamma that is not positive, a burn outside [0, 100].
 //! Refused: no camera; a resolution that is not two whole numbers from 1 to [`MAX_RESOLUTION`],
 //! or whose buffers would need more than [`MAX_FILM_BYTES`]; a zero gaze, an up vector that is zero
@@ -396,15 +397,20 @@ impl Ctx {
                 Some(n) => self.text(n, &format!("{tpath}.TMO"))?.trim().to_string(),
                 None => "Photographic".to_string(),
             };
-            if !tmo.eq_ignore_ascii_case("photographic") {
-                let d = self.diag(
-                    t.get("TMO"),
-                    &format!("{tpath}.TMO"),
-                    format!("the tone map \"{}\" is not supported yet; ignored", abbreviate(&tmo)),
-                );
-                self.warn(d.with_help("glint tone maps with TMO Photographic"));
-                continue;
-            }
+            let operator: fn(Photographic) -> Tonemap = match tmo.to_ascii_lowercase().as_str() {
+                "photographic" => Tonemap::Photographic,
+                "filmic" => Tonemap::Filmic,
+                "aces" => Tonemap::Aces,
+                _ => {
+                    let d = self.diag(
+                        t.get("TMO"),
+                        &format!("{tpath}.TMO"),
+                        format!("the tone map \"{}\" is not supported; ignored", abbreviate(&tmo)),
+                    );
+                    self.warn(d.with_help("glint tone maps with TMO Photographic, Filmic or ACES"));
+                    continue;
+                }
+            };
             let mut p = Photographic::default();
             if let Some(n) = t.get("TMOOptions") {
                 let opath = format!("{tpath}.TMOOptions");
@@ -454,7 +460,7 @@ impl Ctx {
                 }
                 None => None,
             };
-            out.push(CameraTonemap { tonemap: Tonemap::Photographic(p), extension });
+            out.push(CameraTonemap { tonemap: operator(p), extension });
         }
         Ok(out)
     }

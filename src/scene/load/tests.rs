@@ -366,17 +366,21 @@ fn tonemaps_are_read_per_camera() {
         "NearPlane": "-1 1 -1 1", "ImageResolution": "4 4", "ImageName": "a.exr", "Tonemap": [
         {"TMO": "Photographic", "TMOOptions": "0.5 2", "Saturation": "0.8", "Gamma": "2.0", "Extension": "_phot.png"},
         {"TMO": "Photographic", "TMOOptions": "0.18"},
-        {"TMO": "ACES", "TMOOptions": "0.18 1"}]}}}}"#;
+        {"TMO": "ACES", "TMOOptions": "0.18 1"}, {"TMO": "filmic", "Extension": "_filmic.png"},
+        {"TMO": "Drago"}]}}}}"#;
     let d = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap();
     use crate::develop::{Photographic, Tonemap};
     let t = &d.cameras[0].tonemaps;
-    assert_eq!(t.len(), 2, "{t:?}");
+    assert_eq!(t.len(), 4, "{t:?}");
     let p = Photographic { key: 0.5, burn: 2.0, saturation: 0.8, gamma: 2.0 };
     assert_eq!((t[0].tonemap, t[0].extension.as_deref()), (Tonemap::Photographic(p), Some("_phot.png")));
     let p = Photographic { key: 0.18, burn: 0.0, ..Default::default() };
     assert_eq!((t[1].tonemap, t[1].extension.as_deref()), (Tonemap::Photographic(p), None));
+    let p = Photographic { key: 0.18, burn: 1.0, ..Default::default() };
+    assert_eq!((t[2].tonemap, t[2].extension.as_deref()), (Tonemap::Aces(p), None));
+    assert_eq!((t[3].tonemap, t[3].extension.as_deref()), (Tonemap::Filmic(p), Some("_filmic.png")));
     let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
-    assert!(w.contains("Cameras.Camera.Tonemap[3].TMO: the tone map \"ACES\" is not supported yet"), "{w}");
+    assert!(w.contains("Cameras.Camera.Tonemap[5].TMO: the tone map \"Drago\" is not supported; ignored"), "{w}");
     let bad = text.replace("\"0.5 2\"", "\"0.5 200\"");
     let e = load_tree(&json::parse(&bad).unwrap(), Path::new("t.json")).unwrap_err().to_string();
     assert!(e.contains("the burn percentage must be in [0, 100], found 200"), "{e}");
