@@ -284,7 +284,7 @@ fn texture(desc: &SceneDesc, t: &TextureDesc, cache: &GeometryCache) -> Result<T
                             loc: None,
                             path: format!("{}.ImageId", t.origin),
                             message: format!("texture image {} {why}", path.display()),
-                            help: Some("textures are PNG or JPEG files".into()),
+                            help: Some("textures are PNG or JPEG files, or EXR, HDR or PFM images".into()),
                         }])
                     })?;
                     let image = Arc::new(image);

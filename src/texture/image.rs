@@ -1,7 +1,13 @@
-//! Image textures: decoded PNG and JPEG files (through the `image` crate), looked up by uv as the
-//! course's references do (section 1.2): u runs along columns left to right, v along rows from
-//! the top (never flipped); nearest is texel (floor(u W), floor(v H)); bilinear blends the four
-//! texels around (u W, v H) with no half-texel shift; texels past an edge repeat the edge.
+//! Image textures: decoded PNG and JPEG files (through the `image` crate) with 8-bit texels, and
+//! HDR images (OpenEXR through [`crate::image::read_exr`]: RGB or RGBA, half or float, alpha
+//! dropped; Radiance `.hdr` through [`crate::image::read_hdr`]; PFM) with linear float texels,
+//! looked up by uv as the course's references do (section 1.2): u runs along columns left to
+//! right, v along rows from the top (never flipped); nearest is texel (floor(u W), floor(v H));
+//! bilinear blends the four texels around (u W, v H) with no half-texel shift; texels past an
+//! edge repeat the edge.
+//!
+//! A texel's raw value is 0-255 for 8-bit images and the stored float for HDR ones; both are
+//! divided by the map's `Normalizer` (the course's HDR textures set it to 1).
 
 use glam::{Vec2, Vec3};
 use std::path::Path;
@@ -10,12 +16,29 @@ use std::sync::Arc;
 /// Largest image decoded (texels): 2^28, a 16k x 16k image, 768 MiB of RGB bytes.
 pub const MAX_TEXELS: u64 = 1 << 28;
 
-/// An RGB image with 8 bits per channel, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
+/// An RGB image, row 0 at the top.
+#[derive(Clone, PartialEq)]
 pub struct Image {
     pub width: u32,
     pub height: u32,
-    pub texels: Vec<[u8; 3]>,
+    pub texels: Texels,
+}
+
+/// The texels of an [`Image`], row-major.
+#[derive(Clone, PartialEq)]
+pub enum Texels {
+    /// 8 bits per channel (PNG, JPEG).
+    Ldr(Vec<[u8; 3]>),
+    /// Linear float (EXR, HDR, PFM).
+    Hdr(Vec<Vec3>),
+}
+
+impl std::fmt::Debug for Image {
+    /// The size and kind, not the texels.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = if self.is_hdr() { "HDR" } else { "8-bit" };
+        write!(f, "Image({} x {} {kind})", self.width, self.height)
+    }
 }
 
 /// How an image texture is read between texel centres (`Interpolation`).
@@ -45,9 +68,40 @@ impl ImageTexture {
 }
 
 impl Image {
+    /// Whether the texels are linear floats.
+    pub fn is_hdr(&self) -> bool {
+        matches!(self.texels, Texels::Hdr(_))
+    }
+
+    /// Decodes an image file: HDR by its extension (`.exr`, `.hdr`, `.pfm`: [`Image::read_hdr`]),
+    /// otherwise PNG or JPEG ([`Image::read_ldr`]).
+    pub fn read(path: &Path) -> Result<Image, String> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        if matches!(ext.as_str(), "exr" | "hdr" | "pfm") { Image::read_hdr(path) } else { Image::read_ldr(path) }
+    }
+
+    /// Decodes an HDR image file (EXR, Radiance HDR or PFM, chosen by its first bytes or its
+    /// extension) into linear float texels; refuses images over [`MAX_TEXELS`].
+    pub fn read_hdr(path: &Path) -> Result<Image, String> {
+        let film = match crate::image::read_image(path).map_err(|e| format!("cannot be read: {e}"))? {
+            crate::image::AnyImage::Float(f) => f,
+            crate::image::AnyImage::Rgb8(_) => return Err("is not an HDR image (EXR, HDR or PFM)".into()),
+        };
+        if u64::from(film.width) * u64::from(film.height) > MAX_TEXELS {
+            return Err(format!(
+                "is {} x {} texels; glint reads textures up to {MAX_TEXELS} texels",
+                film.width, film.height
+            ));
+        }
+        if film.width == 0 || film.height == 0 {
+            return Err("is an empty image".into());
+        }
+        Ok(Image { width: film.width, height: film.height, texels: Texels::Hdr(film.pixels) })
+    }
+
     /// Decodes a PNG or JPEG file (grey, grey-alpha and RGBA become RGB; 16-bit channels keep
     /// their high byte); refuses images over [`MAX_TEXELS`] before decoding them.
-    pub fn read(path: &Path) -> Result<Image, String> {
+    pub fn read_ldr(path: &Path) -> Result<Image, String> {
         let reader = ::image::ImageReader::open(path)
             .map_err(|e| format!("cannot be opened: {e}"))?
             .with_guessed_format()
@@ -67,16 +121,23 @@ impl Image {
             return Err("is an empty image".into());
         }
         let texels = rgb.into_raw().chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        Ok(Image { width, height, texels })
+        Ok(Image { width, height, texels: Texels::Ldr(texels) })
     }
 
-    /// The texel at column `x`, row `y` (clamped to the image), 0-255.
+    /// The texel at column `x`, row `y` (clamped to the image): 0-255, or the float of an HDR
+    /// image.
     #[inline(always)]
     pub fn texel(&self, x: i64, y: i64) -> Vec3 {
         let x = x.clamp(0, self.width as i64 - 1) as usize;
         let y = y.clamp(0, self.height as i64 - 1) as usize;
-        let [r, g, b] = self.texels[y * self.width as usize + x];
-        Vec3::new(r as f32, g as f32, b as f32)
+        let i = y * self.width as usize + x;
+        match &self.texels {
+            Texels::Ldr(t) => {
+                let [r, g, b] = t[i];
+                Vec3::new(r as f32, g as f32, b as f32)
+            }
+            Texels::Hdr(t) => t[i],
+        }
     }
 
     /// The texel (floor(u W), floor(v H)).
@@ -112,7 +173,32 @@ mod tests {
 
     fn grid() -> Image {
         // 2 x 2: red, green / blue, white.
-        Image { width: 2, height: 2, texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]] }
+        Image { width: 2, height: 2, texels: Texels::Ldr(vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]]) }
+    }
+
+    #[test]
+    fn hdr_images_keep_their_floats_and_read_from_exr() {
+        let dir = std::env::temp_dir().join(format!("glint-hdr-texture-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let film = crate::film::Film {
+            width: 2,
+            height: 1,
+            pixels: vec![Vec3::new(0.25, 1e3, 0.0), Vec3::new(4.5, 0.125, 7.0)],
+        };
+        for name in ["t.exr", "t.pfm", "t.hdr"] {
+            let path = dir.join(name);
+            crate::image::write_film(&path, &film, &Default::default()).unwrap();
+            let img = Image::read(&path).unwrap();
+            assert!(img.is_hdr() && (img.width, img.height) == (2, 1), "{name}: {img:?}");
+            // RGBE keeps about 1%; the others every bit.
+            let tol = if name == "t.hdr" { 1e-2 } else { 0.0 };
+            assert!((img.nearest(Vec2::new(0.1, 0.5)) - film.pixels[0]).abs().max_element() <= tol * 1e3, "{name}");
+            let b = img.bilinear(Vec2::new(0.25, 0.0));
+            assert!((b - (film.pixels[0] * 0.5 + film.pixels[1] * 0.5)).abs().max_element() <= tol * 1e3, "{name}");
+        }
+        std::fs::write(dir.join("bad.exr"), b"not an exr").unwrap();
+        assert!(Image::read(&dir.join("bad.exr")).unwrap_err().contains("cannot be read"));
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub mod image;
 pub mod perlin;
 
 pub use checkerboard::Checkerboard;
-pub use image::{Image, ImageTexture, Interpolation};
+pub use image::{Image, ImageTexture, Interpolation, Texels};
 pub use perlin::{NoiseConversion, Perlin};
 
 use glam::{Vec2, Vec3};

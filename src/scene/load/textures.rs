@@ -12,8 +12,9 @@
 //! "Objects": {"Sphere": {..., "Textures": "1 2"}}   // also Mesh, MeshInstance, Triangle, Plane
 //! ```
 //! Image paths are relative to the scene file (they are decoded by `build`, where an unreadable or
-//! oversized image is an error). An image file that does not exist (or an HDR one, not supported
-//! yet), a map with an unknown type or decal mode, or one naming an image that does not exist, is
+//! oversized image is an error); PNG and JPEG images have 8-bit texels, EXR, HDR and PFM ones
+//! linear float texels (divided by `Normalizer` like the others). An image file that does not
+//! exist, a map with an unknown type or decal mode, or one naming an image that does not exist, is
 //! left out with a warning that says so; an object naming a map that does not exist is an error. The first
 //! `replace_background` map replaces the background colour. An object with textures gets a
 //! material of its own (its material plus the list of maps), shared with every object of the
@@ -37,6 +38,10 @@ pub(super) struct Textures {
     /// fail again.
     pub dropped: Vec<String>,
     pub background: Option<u32>,
+    /// The readable image files by id (texture maps and environment lights name them), and the
+    /// ids of images left out because their files are missing (their warning said so).
+    pub images: HashMap<String, std::path::PathBuf>,
+    pub missing_images: Vec<String>,
     /// Per textured material (numbered after the file's materials): the file's material and the
     /// maps.
     pub materials: Vec<(u32, Vec<u32>)>,
@@ -98,15 +103,11 @@ impl Ctx {
                         Ok(_) => Some("is not a regular file".to_string()),
                         Err(e) => Some(format!("cannot be opened: {e}")),
                     };
-                    let ext = full.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-                    let problem = problem.or_else(|| {
-                        matches!(ext.as_str(), "exr" | "hdr" | "pfm")
-                            .then(|| "is an HDR image; HDR textures are not supported yet".to_string())
-                    });
                     Ok((id, full, rel.to_string(), problem))
                 })();
                 let Some((id, full, rel, problem)) = self.keep(r) else { continue };
                 if let Some(problem) = problem {
+                    out.missing_images.push(id);
                     // The scene still renders, without the maps that use this image.
                     let d = self
                         .diag(
@@ -124,6 +125,7 @@ impl Ctx {
                 images.entry(id).or_insert((full, path));
             }
         }
+        out.images = images.iter().map(|(id, (file, _))| (id.clone(), file.clone())).collect();
         for (node, path) in elements(ts, "Textures", "TextureMap") {
             let Some(id) = self.keep(self.id_of(node, &path)) else { continue };
             match self.texture_map(node, &path, &images) {
