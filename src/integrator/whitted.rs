@@ -8,9 +8,13 @@
 //! evaluated at the hit point itself: see [`crate::light::Light::sample_li_surface`]), plus, below `MaxRecursionDepth` bounces, the radiance along every specular
 //! direction of the material times its weight ([`crate::material::Material::delta_lobes`]:
 //! mirrors, conductors, dielectrics, glossy with `Roughness`). Light travelling a distance `x`
-//! inside a dielectric is attenuated by `exp(-c*x)` (Beer's law). Camera rays that hit nothing
-//! see the background colour; secondary rays that hit nothing bring back black. Secondary rays
-//! start `ShadowRayEpsilon` off the surface.
+//! inside a dielectric is attenuated by `exp(-c*x)` (Beer's law). Rays that hit nothing see the
+//! environment lights at any depth; without one, camera rays see the background colour and
+//! secondary rays bring back black ([`Scene::escaped`]). Secondary rays start `ShadowRayEpsilon`
+//! off the surface. An environment light is one light sample per shading point, drawn as its
+//! `Sampler` says (over the hemisphere of the light normal, or by the map's luminance), with a
+//! shadow ray to infinity; its sample is random even at one sample per pixel, where the other
+//! lights take the centre of their square.
 //!
 //! Camera rays come in packets ([`camera_packet`]): their closest hits and their shadow rays
 //! towards each light are traced for all lanes at once; shading and the rays a surface sends on
@@ -22,6 +26,7 @@ use super::{LaneCtx, Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, V8, lanes};
 use crate::light::{Light, LightSample};
+use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 
@@ -47,7 +52,7 @@ fn trace(
     stats.rays += 1;
     let cull = opts.cull_backfaces && depth == 0 && medium.is_none();
     let Some(hit) = scene.intersect(ray, f32::INFINITY, cull) else {
-        return if depth == 0 { scene.background(ray) } else { Vec3::ZERO };
+        return scene.escaped(ray, depth);
     };
     let s = Surface::new(scene, ray, &hit);
     let mut l = s.ambient(medium);
@@ -97,7 +102,7 @@ fn bounces(
 #[inline(always)]
 fn light_sample(light: &Light, p: Vec3, origin: Vec3, n: Vec3, u: impl FnOnce() -> Vec2) -> Option<LightSample> {
     let u = if light.needs_sample() { u() } else { Vec2::ZERO };
-    let ls = light.sample_li_surface(p, origin, u)?;
+    let ls = light.sample_li_surface(p, origin, n, u)?;
     (n.dot(ls.wi) > 0.0).then_some(ls)
 }
 
@@ -119,7 +124,7 @@ pub fn camera_packet(
     let mut lit = 0u32;
     for i in lanes(p.active) {
         match &hits[i] {
-            None => out[i] = scene.background(&p.rays[i]),
+            None => out[i] = scene.escaped(&p.rays[i], 0),
             Some(h) => {
                 let s = Surface::new(scene, &p.rays[i], h);
                 out[i] = s.ambient(None);
@@ -131,7 +136,11 @@ pub fn camera_packet(
     // Direct light, a light at a time for every lane, the shadow rays traced as one packet.
     let mut direct = [Vec3::ZERO; LANES];
     for (li, light) in scene.lights.iter().enumerate() {
-        let points = if light.needs_sample() { ctx.get(0, FIRST_LIGHT + li as u32) } else { [Vec2::ZERO; LANES] };
+        let points = match light {
+            _ if !light.needs_sample() => [Vec2::ZERO; LANES],
+            Light::Environment(_) => ctx.draw(Dim::bounce(0, FIRST_LIGHT + li as u32)),
+            _ => ctx.get(0, FIRST_LIGHT + li as u32),
+        };
         let (mut origin, mut wi, mut dist) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [0.0; LANES]);
         let mut weight = [Vec3::ZERO; LANES];
         let mut time = [0.0; LANES];
@@ -173,7 +182,10 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     }
     let origin = s.light_origin(scene);
     for (i, light) in scene.lights.iter().enumerate() {
-        let u = || ctx.get(depth, FIRST_LIGHT + i as u32);
+        let u = || match light {
+            Light::Environment(_) => ctx.get_random(depth, FIRST_LIGHT + i as u32),
+            _ => ctx.get(depth, FIRST_LIGHT + i as u32),
+        };
         let Some(ls) = light_sample(light, s.it.p, origin, s.light_normal(), u) else { continue };
         stats.shadow_rays += 1;
         if !scene.occluded(&ray.spawn(origin, ls.wi), ls.dist) {

@@ -9,11 +9,18 @@
 //! - [`Light::pdf_li`]: that density per unit solid angle for a direction the caller chose
 //!   (zero for lights no ray can hit: points, spots, directions), for multiple importance sampling;
 //! - [`Light::le`]: the radiance a ray sees when it reaches the light itself (zero for points and
-//!   for the course's square area lights, which are not geometry).
+//!   for the course's square area lights, which are not geometry; for an environment, what a ray
+//!   that escapes the scene sees).
+//!
+//! Surface points ask through [`Light::sample_li_surface`] and [`Light::pdf_li_surface`], which
+//! also take the surface's normal: only an environment light reads it, when the scene asks for
+//! its directions to be drawn over the normal's hemisphere (`uniform`, `cosine`); without a
+//! normal ([`Light::sample_li`], [`Light::pdf_li`]) an environment is importance sampled.
 //!
 //! Format: `Lights.AmbientLight` "r g b" (the scene's ambient term, not a [`Light`]);
 //! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]); `Lights.DirectionalLight`
-//! ([`directional`]); `Lights.SpotLight` ([`spot`]).
+//! ([`directional`]); `Lights.SpotLight` ([`spot`]); `Lights.SphericalDirectionalLight`
+//! ([`environment`]).
 
 pub mod area;
 pub mod directional;
@@ -23,18 +30,21 @@ pub mod spot;
 
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
+pub use environment::{EnvMap, EnvMapping, EnvSampling, EnvironmentLight};
 pub use point::PointLight;
 pub use spot::SpotLight;
 
 use crate::geometry::Ray;
 use glam::{Vec2, Vec3};
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Light {
     Point(PointLight),
     Area(AreaLight),
     Directional(DirectionalLight),
     Spot(SpotLight),
+    /// An environment map (its image shared, not copied, by clones).
+    Environment(EnvironmentLight),
 }
 
 /// A direction towards a light, from [`Light::sample_li`].
@@ -60,7 +70,16 @@ impl Light {
     pub fn needs_sample(&self) -> bool {
         match self {
             Light::Point(_) | Light::Directional(_) | Light::Spot(_) => false,
-            Light::Area(_) => true,
+            Light::Area(_) | Light::Environment(_) => true,
+        }
+    }
+
+    /// The environment, for a light that is one.
+    #[inline]
+    pub fn environment(&self) -> Option<&EnvironmentLight> {
+        match self {
+            Light::Environment(e) => Some(e),
+            _ => None,
         }
     }
 
@@ -73,6 +92,7 @@ impl Light {
             Light::Area(l) => l.sample_li(from, u),
             Light::Directional(l) => l.sample_li(),
             Light::Spot(l) => l.sample_li(from),
+            Light::Environment(l) => l.sample_importance(u),
         }
     }
 
@@ -82,11 +102,22 @@ impl Light {
     /// reference does so: on `hw5/dragon_spot_light_msaa`'s plane the falloff band evaluated at the
     /// moved origin is 5-10% too bright (1e-3 is 6% of the band's 1 degree there), at `p` it
     /// matches. (Point and area lights keep the origin, as the HW1-HW3 images always had it.)
+    /// `n` is the surface's unit normal on the side lights are seen from: an environment light
+    /// whose scene asks for hemisphere sampling draws around it.
     #[inline(always)]
-    pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, n: Vec3, u: Vec2) -> Option<LightSample> {
         match self {
             Light::Spot(l) => l.sample_li(p),
+            Light::Environment(l) => l.sample_surface(n, u),
             _ => self.sample_li(origin, u),
+        }
+    }
+
+    /// The density of [`Light::sample_li_surface`] from `from` with the normal `n` drawing `wi`.
+    pub fn pdf_li_surface(&self, from: Vec3, n: Vec3, wi: Vec3) -> f32 {
+        match self {
+            Light::Environment(l) => l.pdf_surface(n, wi),
+            _ => self.pdf_li(from, wi),
         }
     }
 
@@ -95,13 +126,16 @@ impl Light {
         match self {
             Light::Point(_) | Light::Directional(_) | Light::Spot(_) => 0.0,
             Light::Area(l) => l.pdf_li(from, wi),
+            Light::Environment(l) => l.pdf_importance(wi),
         }
     }
 
-    /// Radiance a ray sees when it reaches the light.
-    pub fn le(&self, _ray: &Ray) -> Vec3 {
+    /// Radiance a ray sees when it reaches the light (for an environment: when it escapes the
+    /// scene along `ray.d`, a unit direction).
+    pub fn le(&self, ray: &Ray) -> Vec3 {
         match self {
             Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) => Vec3::ZERO,
+            Light::Environment(l) => l.le(ray.d),
         }
     }
 }

@@ -17,7 +17,7 @@ use crate::geometry::object::{Object, ObjectHit, Shape};
 use crate::geometry::plane::Plane;
 use crate::geometry::transform::Transform;
 use crate::geometry::{Ray, Tolerance};
-use crate::light::Light;
+use crate::light::{EnvMap, EnvironmentLight, Light};
 use crate::material::Material;
 use crate::texture::{Image, ImageTexture, Texture, TextureMap};
 use glam::{DMat4, Vec2, Vec3};
@@ -47,6 +47,8 @@ pub struct Scene {
     pub cameras: Vec<Camera>,
     pub ambient: Vec3,
     pub lights: Vec<Light>,
+    /// The environment lights among `lights` (what rays that escape see).
+    pub environments: Vec<EnvironmentLight>,
     pub materials: Vec<Material>,
     /// Finite objects, in top-level BVH slot order.
     pub objects: Vec<Object>,
@@ -174,12 +176,18 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     let mut slots: Vec<Option<Object>> = objects.into_iter().map(Some).collect();
     let objects = tlas.order.iter().map(|&i| slots[i as usize].take().expect("BVH order is a permutation")).collect();
     let textures = textures(desc, cache)?;
+    let environments = environments(desc, cache)?;
+    // Environment lights come after the file's other lights, whose sample dimensions stay as
+    // they were.
+    let mut lights = desc.lights.clone();
+    lights.extend(environments.iter().cloned().map(Light::Environment));
     let scene = Scene {
         settings: desc.settings.clone(),
         tolerance: Tolerance::new(desc.settings.intersection_epsilon),
         cameras: desc.cameras.clone(),
         ambient: desc.ambient,
-        lights: desc.lights.clone(),
+        lights,
+        environments,
         materials: desc.materials.clone(),
         objects,
         tlas,
@@ -272,32 +280,48 @@ fn texture(desc: &SceneDesc, t: &TextureDesc, cache: &GeometryCache) -> Result<T
         TextureSource::Checkerboard(c) => Texture::Checkerboard(*c),
         TextureSource::Perlin(p) => Texture::Perlin(*p),
         TextureSource::Image { path, interpolation } => {
-            let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
-            let cached =
-                cache.images.lock().map_err(|_| Error::Render("image cache poisoned".into()))?.get(&key).cloned();
-            let image = match cached {
-                Some(i) => i,
-                None => {
-                    let image = Image::read(path).map_err(|why| {
-                        Error::Scene(vec![Diagnostic {
-                            file: desc.file.clone(),
-                            loc: None,
-                            path: format!("{}.ImageId", t.origin),
-                            message: format!("texture image {} {why}", path.display()),
-                            help: Some("textures are PNG or JPEG files, or EXR, HDR or PFM images".into()),
-                        }])
-                    })?;
-                    let image = Arc::new(image);
-                    if let Ok(mut c) = cache.images.lock() {
-                        c.insert(key, image.clone());
-                    }
-                    image
-                }
-            };
+            let image = cached_image(desc, cache, path, &format!("{}.ImageId", t.origin))?;
             Texture::Image(ImageTexture { image, interpolation: *interpolation })
         }
     };
     Ok(TextureMap { texture, decal: t.decal, normalizer: t.normalizer, bump_factor: t.bump_factor })
+}
+
+/// The environment lights, with their images decoded (once per run: through the cache) and their
+/// importance distributions built, in parallel.
+fn environments(desc: &SceneDesc, cache: &GeometryCache) -> Result<Vec<EnvironmentLight>> {
+    let built: Vec<Result<EnvironmentLight>> = desc
+        .environments
+        .par_iter()
+        .map(|e| {
+            let image = cached_image(desc, cache, &e.path, &format!("{}.ImageId", e.origin))?;
+            Ok(EnvironmentLight::new(EnvMap { image, mapping: e.mapping }, e.sampling))
+        })
+        .collect();
+    built.into_iter().collect()
+}
+
+/// The image at `path`, decoded once per run; `origin` is what names it, for messages.
+fn cached_image(desc: &SceneDesc, cache: &GeometryCache, path: &std::path::Path, origin: &str) -> Result<Arc<Image>> {
+    let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let cached = cache.images.lock().map_err(|_| Error::Render("image cache poisoned".into()))?.get(&key).cloned();
+    if let Some(i) = cached {
+        return Ok(i);
+    }
+    let image = Image::read(path).map_err(|why| {
+        Error::Scene(vec![Diagnostic {
+            file: desc.file.clone(),
+            loc: None,
+            path: origin.to_string(),
+            message: format!("image {} {why}", path.display()),
+            help: Some("images are PNG or JPEG files, or EXR, HDR or PFM images".into()),
+        }])
+    })?;
+    let image = Arc::new(image);
+    if let Ok(mut c) = cache.images.lock() {
+        c.insert(key, image.clone());
+    }
+    Ok(image)
 }
 
 /// Builds (or fetches from the cache) one geometry; the string is a warning worth showing.
@@ -405,6 +429,28 @@ impl Scene {
         self.planes.iter().any(|p| p.intersect(ray.o, ray.d, tmax, self.tolerance).is_some())
     }
 
+    /// What a ray that hits nothing sees, `depth` bounces from the camera: the environment
+    /// lights' radiance along it at any depth (`../shared/FORMAT-HW4-6.md` section 2.6: the
+    /// references' backgrounds and mirror reflections show the map); without one, the
+    /// background ([`Scene::background`]) for camera rays and black for the others.
+    #[inline(always)]
+    pub fn escaped(&self, ray: &Ray, depth: u32) -> Vec3 {
+        if !self.environments.is_empty() {
+            self.environment_radiance(ray)
+        } else if depth == 0 {
+            self.background(ray)
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// The environment lights' radiance along `ray` (`ray.d` a unit direction).
+    #[inline(never)]
+    pub fn environment_radiance(&self, ray: &Ray) -> Vec3 {
+        let d = ray.d.normalize();
+        self.environments.iter().map(|e| e.le(d)).sum()
+    }
+
     /// What a camera ray that hits nothing sees: the background colour, or the `replace_background`
     /// texture as the near plane's (u, v from the near plane's left and top edges, pixel (i, j) of a
     /// W x H image at u = i / W, v = j / H: galactica's bilinear 1280 x 720 galaxy on its
@@ -510,6 +556,7 @@ mod tests {
             textures: Vec::new(),
             texture_sets: Vec::new(),
             background_texture: None,
+            environments: Vec::new(),
             warnings: Vec::new(),
         }
     }

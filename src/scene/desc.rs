@@ -5,7 +5,7 @@ use crate::camera::Camera;
 use crate::error::Diagnostic;
 use crate::geometry::mesh::Shading;
 use crate::geometry::plane::Plane;
-use crate::light::Light;
+use crate::light::{EnvMapping, EnvSampling, Light};
 use crate::material::Material;
 use crate::texture::{Checkerboard, Decal, Interpolation, Perlin};
 use glam::{DMat4, Vec2, Vec3};
@@ -67,6 +67,17 @@ pub struct TextureDesc {
     pub origin: String,
 }
 
+/// A `Lights.SphericalDirectionalLight`, before its image is decoded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvironmentDesc {
+    /// The image file (resolved against the scene file's folder).
+    pub path: PathBuf,
+    pub mapping: EnvMapping,
+    pub sampling: EnvSampling,
+    /// Where it was defined, for messages (`Lights.SphericalDirectionalLight[2]`).
+    pub origin: String,
+}
+
 /// A Mesh or MeshInstance placed in the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshObjectDesc {
@@ -103,6 +114,8 @@ pub struct SceneDesc {
     pub textures: Vec<TextureDesc>,
     pub texture_sets: Vec<Vec<u32>>,
     pub background_texture: Option<u32>,
+    /// Environment lights; `build` decodes their images and adds them after `lights`.
+    pub environments: Vec<EnvironmentDesc>,
     /// Things that did not stop loading but deserve a word (unknown keys, ignored features).
     pub warnings: Vec<Diagnostic>,
 }

@@ -31,6 +31,7 @@
 //! ```
 
 mod cameras;
+mod environment;
 mod lights;
 mod materials;
 mod meshes;
@@ -204,6 +205,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
     cx.check_depth(scene, &settings, &materials.list);
     let cameras = cx.cameras(scene, &transforms);
     let (ambient, lights) = cx.lights(scene, &transforms);
+    let environments = cx.environment_lights(scene);
     let objects = cx.objects(scene, &transforms, &vertices, &materials);
     if !cx.errors.is_empty() {
         return Err(Error::Scene(cx.errors));
@@ -231,6 +233,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
         textures: tex.list,
         texture_sets,
         background_texture: tex.background,
+        environments,
         warnings: cx.warnings,
     })
 }

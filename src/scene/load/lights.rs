@@ -1,5 +1,5 @@
 //! `Lights`: the ambient light, point lights, square area lights, directional lights and spot
-//! lights; `SphericalDirectionalLight` is named as not supported yet.
+//! lights (`SphericalDirectionalLight`, environment lights: [`super::environment`]).
 //!
 //! ```json
 //! "Lights": {"AmbientLight": "r g b",
@@ -187,7 +187,6 @@ impl Ctx {
             }
             lights.push(Light::Spot(l));
         }
-        self.unsupported(ls, "Lights", "SphericalDirectionalLight", "SphericalDirectionalLight");
         (ambient, lights)
     }
 

@@ -465,3 +465,41 @@ fn textures_bind_to_objects_and_bad_input_is_named() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn environment_lights_name_their_images_and_left_out_ones_are_warned() {
+    let dir = std::env::temp_dir().join(format!("glint-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("sky.exr"), b"decoded by build, not by load").unwrap();
+    let file = dir.join("e.json");
+    let load = |lights: &str| {
+        let text = format!(
+            r#"{{"Scene": {{ {CAMERA}, "Textures": {{"Images": {{"Image": [{{"_id": "1", "_data": "sky.exr"}},
+                {{"_id": "2", "_data": "missing.exr"}}]}}}}, "Lights": {{"SphericalDirectionalLight": {lights}}} }}}}"#
+        );
+        load_tree(&json::parse(&text).expect("test JSON"), &file)
+    };
+    use crate::light::{EnvMapping, EnvSampling};
+    let d = load(
+        r#"[{"_id": "1", "ImageId": "1"}, {"_id": "2", "_type": "probe", "ImageId": "1", "Sampler": "cosine"},
+            {"_id": "3", "_type": "cube", "ImageId": "1", "Sampler": "stratified"}, {"_id": "4", "ImageId": "2"}]"#,
+    )
+    .unwrap();
+    let e = &d.environments;
+    assert_eq!(e.len(), 3, "{e:?}");
+    assert_eq!((e[0].mapping, e[0].sampling), (EnvMapping::LatLong, EnvSampling::Importance));
+    assert_eq!((e[1].mapping, e[1].sampling), (EnvMapping::Probe, EnvSampling::Cosine));
+    assert_eq!((e[2].mapping, e[2].sampling), (EnvMapping::LatLong, EnvSampling::Importance));
+    assert_eq!(e[0].path, dir.join("sky.exr"));
+    assert_eq!(e[1].origin, "Lights.SphericalDirectionalLight[2]");
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("[3]._type: unknown environment mapping \"cube\"; latlong is used"), "{w}");
+    assert!(w.contains("[3].Sampler: unknown environment sampler \"stratified\""), "{w}");
+    assert!(w.contains("[4].ImageId: the image file of image 2 is missing; the environment light is left out"), "{w}");
+    assert!(!w.contains("not supported"), "{w}");
+    // An image id that is not defined is an error naming those that are.
+    let Err(Error::Scene(errs)) = load(r#"{"_id": "1", "ImageId": "9"}"#) else { panic!("loaded") };
+    let msg = errs.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(msg.contains("SphericalDirectionalLight.ImageId: image 9 does not exist"), "{msg}");
+    std::fs::remove_dir_all(&dir).ok();
+}
