@@ -33,6 +33,16 @@ impl SampleCtx<'_> {
     pub fn get_random(&self, depth: u32, event: u32) -> Vec2 {
         self.sampler.get_2d_keyed(self.pixel_key, self.index, Dim::bounce(depth, event))
     }
+
+    /// [`SampleCtx::get_random`] when `random`, else [`SampleCtx::get`].
+    #[inline]
+    pub fn get_or_random(&self, depth: u32, event: u32, random: bool) -> Vec2 {
+        if self.sampler.spp == 1 && !random {
+            Vec2::splat(0.5)
+        } else {
+            self.sampler.get_2d_keyed(self.pixel_key, self.index, Dim::bounce(depth, event))
+        }
+    }
 }
 
 /// Which camera samples the eight lanes of a packet are: a [`SampleCtx`] per lane, as arrays.
@@ -72,7 +82,13 @@ impl<'a> LaneCtx<'a> {
     /// [`SampleCtx::get`] for the eight lanes at once.
     #[inline]
     pub fn get(&self, depth: u32, event: u32) -> [Vec2; LANES] {
-        if self.sampler.spp == 1 {
+        self.get_or_random(depth, event, false)
+    }
+
+    /// [`SampleCtx::get_or_random`] for the eight lanes at once.
+    #[inline]
+    pub fn get_or_random(&self, depth: u32, event: u32, random: bool) -> [Vec2; LANES] {
+        if self.sampler.spp == 1 && !random {
             return [Vec2::splat(0.5); LANES];
         }
         self.draw(Dim::bounce(depth, event))

@@ -26,7 +26,6 @@ use super::{LaneCtx, Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, V8, lanes};
 use crate::light::{Light, LightSample};
-use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 
@@ -106,6 +105,13 @@ fn light_sample(light: &Light, p: Vec3, origin: Vec3, n: Vec3, u: impl FnOnce() 
     (n.dot(ls.wi) > 0.0).then_some(ls)
 }
 
+/// Whether the light's sample is random even at one sample per pixel (an environment: one
+/// direction for every pixel would paint the whole image with one sample of the sky).
+#[inline(always)]
+fn random_sample(light: &Light) -> bool {
+    matches!(light, Light::Environment(_))
+}
+
 /// Radiance arriving along each active camera ray of a packet (what [`camera_ray`] gives each,
 /// bit for bit): the packet is intersected at once, and so are its shadow rays towards each
 /// light; reflection and refraction continue lane by lane.
@@ -136,10 +142,10 @@ pub fn camera_packet(
     // Direct light, a light at a time for every lane, the shadow rays traced as one packet.
     let mut direct = [Vec3::ZERO; LANES];
     for (li, light) in scene.lights.iter().enumerate() {
-        let points = match light {
-            _ if !light.needs_sample() => [Vec2::ZERO; LANES],
-            Light::Environment(_) => ctx.draw(Dim::bounce(0, FIRST_LIGHT + li as u32)),
-            _ => ctx.get(0, FIRST_LIGHT + li as u32),
+        let points = if light.needs_sample() {
+            ctx.get_or_random(0, FIRST_LIGHT + li as u32, random_sample(light))
+        } else {
+            [Vec2::ZERO; LANES]
         };
         let (mut origin, mut wi, mut dist) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [0.0; LANES]);
         let mut weight = [Vec3::ZERO; LANES];
@@ -182,10 +188,7 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     }
     let origin = s.light_origin(scene);
     for (i, light) in scene.lights.iter().enumerate() {
-        let u = || match light {
-            Light::Environment(_) => ctx.get_random(depth, FIRST_LIGHT + i as u32),
-            _ => ctx.get(depth, FIRST_LIGHT + i as u32),
-        };
+        let u = || ctx.get_or_random(depth, FIRST_LIGHT + i as u32, random_sample(light));
         let Some(ls) = light_sample(light, s.it.p, origin, s.light_normal(), u) else { continue };
         stats.shadow_rays += 1;
         if !scene.occluded(&ray.spawn(origin, ls.wi), ls.dist) {

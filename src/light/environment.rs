@@ -216,7 +216,8 @@ impl EnvironmentLight {
 
     /// A direction drawn by the map's importance (whatever [`EnvironmentLight::sampling`] says:
     /// this is the sampler that needs no surface).
-    #[inline]
+    // Kept out of line: the Whitted light loop that calls it for every light stays small.
+    #[inline(never)]
     pub fn sample_importance(&self, u: Vec2) -> Option<LightSample> {
         let (uv, pdf_uv) = self.distribution.sample(u);
         let jacobian = self.map.jacobian(uv);
@@ -238,7 +239,8 @@ impl EnvironmentLight {
 
     /// A direction for a surface point with unit normal `n`, drawn as [`EnvironmentLight::sampling`]
     /// says (uniform and cosine over the hemisphere of `n`).
-    #[inline]
+    // Kept out of line: the Whitted light loop that calls it for every light stays small.
+    #[inline(never)]
     pub fn sample_surface(&self, n: Vec3, u: Vec2) -> Option<LightSample> {
         let (local, pdf) = match self.sampling {
             EnvSampling::Importance => return self.sample_importance(u),

@@ -106,10 +106,13 @@ impl Light {
     /// whose scene asks for hemisphere sampling draws around it.
     #[inline(always)]
     pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, n: Vec3, u: Vec2) -> Option<LightSample> {
+        // One flat match (a nested one through sample_li costs the Whitted light loop more).
         match self {
+            Light::Point(l) => l.sample_li(origin),
+            Light::Area(l) => l.sample_li(origin, u),
+            Light::Directional(l) => l.sample_li(),
             Light::Spot(l) => l.sample_li(p),
             Light::Environment(l) => l.sample_surface(n, u),
-            _ => self.sample_li(origin, u),
         }
     }
 
