@@ -177,9 +177,11 @@ fn an_exr_image_name_writes_the_linear_film_and_compare_reads_it() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let stdout = String::from_utf8_lossy(&r.stdout);
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 2, "{stdout}");
+    assert_eq!(lines.len(), 3, "{stdout}");
     assert!(lines[0].starts_with("PSNR ") && !lines[0].starts_with("PSNR inf"), "{stdout}");
     assert!(lines[1].starts_with("relative RMSE 0.100000 in linear space (RMSE "), "{stdout}");
+    // 10% brighter everywhere: the mean luminance ratio says so.
+    assert!(lines[2].starts_with("mean luminance ratio 1.1000, block PSNR "), "{stdout}");
     assert_eq!(glint::image::read_png(&diff).unwrap().width, 64);
     let r = glint().arg("compare").arg(&exr).arg(&exr).output().unwrap();
     assert!(String::from_utf8_lossy(&r.stdout).contains("\nrelative RMSE 0.000000 in linear space (RMSE 0.000000)\n"));

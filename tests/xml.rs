@@ -91,18 +91,6 @@ fn every_course_xml_scene_loads_and_names_what_it_does_not_render() {
         if gists != want {
             problems.push(format!("{rel}: warnings differ from tests/xml.tsv"));
         }
-        // Files that use environment or object lights or path tracing say so (BRDFs are rendered).
-        let text = std::fs::read_to_string(file).unwrap();
-        for (element, feature) in [
-            ("<Renderer>", "path tracing"),
-            ("<SphericalDirectionalLight", "SphericalDirectionalLight"),
-            ("<LightMesh", "LightMesh"),
-            ("<LightSphere", "LightSphere"),
-        ] {
-            if text.contains(element) && !gists.iter().any(|g| g.contains(feature)) {
-                problems.push(format!("{rel}: uses {element} but no warning names {feature}"));
-            }
-        }
         // Building reads the PLY files: it may fail only for files the MANIFEST lists as absent
         // (every texture image the scenes name is present).
         if let Err(e) = build(&desc, &cache) {

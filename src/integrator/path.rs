@@ -16,7 +16,8 @@
 //! glint's own) heuristic, the light samples taking the complementary share. Camera rays and
 //! specular bounces always see emission in full. Point, spot, directional and the course's square
 //! area lights are not geometry: only next-event estimation finds them (without NEE a path tracer
-//! ignores them, as the course's references do).
+//! ignores them, as the course's references do). Environment lights are both: sampled by NEE
+//! (as their `Sampler` asks) and seen by rays that escape, weighed like emission.
 //!
 //! Paths send at most `MaxRecursionDepth` rays on from their surfaces (the last surface still
 //! samples the lights, as the references show); with `RussianRoulette` there is no limit (the
@@ -166,8 +167,10 @@ struct PathState {
     /// Whether emission reached by this ray counts in full: a camera ray, a specular bounce, or
     /// a path without next-event estimation.
     full_emission: bool,
-    /// For MIS: where the ray left and the density of the direction it was drawn with.
+    /// For MIS: where the ray left, the normal lights were sampled around there, and the
+    /// density of the direction it was drawn with.
     from: Vec3,
+    normal: Vec3,
     pdf: f32,
     /// The absorption coefficient of the dielectric the ray travels in.
     medium: Option<Vec3>,
@@ -182,8 +185,16 @@ pub fn camera_ray(
     ctx: &SampleCtx,
     stats: &mut RayStats,
 ) -> Vec3 {
-    let state =
-        PathState { ray: *ray, beta: Vec3::ONE, depth: 0, full_emission: true, from: ray.o, pdf: 0.0, medium: None };
+    let state = PathState {
+        ray: *ray,
+        beta: Vec3::ONE,
+        depth: 0,
+        full_emission: true,
+        from: ray.o,
+        normal: ray.d,
+        pdf: 0.0,
+        medium: None,
+    };
     walk(scene, state, params, opts, ctx, stats)
 }
 
@@ -202,9 +213,7 @@ fn walk(
         stats.rays += 1;
         let cull = opts.cull_backfaces && st.depth == 0 && st.medium.is_none();
         let Some(hit) = scene.intersect(&st.ray, f32::INFINITY, cull) else {
-            if st.depth == 0 {
-                l += st.beta * scene.background(&st.ray);
-            }
+            l += st.beta * escaped(scene, &st, params);
             return l;
         };
         if let Some(c) = st.medium {
@@ -269,6 +278,26 @@ fn walk(
     }
 }
 
+/// What a ray that leaves the scene brings back: the background for camera rays, the
+/// environment lights (weighed as emission is) for the others.
+fn escaped(scene: &Scene, st: &PathState, params: &PathParams) -> Vec3 {
+    if st.full_emission {
+        return scene.escaped(&st.ray, st.depth);
+    }
+    if params.mis == Mis::Off || scene.environments.is_empty() {
+        return Vec3::ZERO;
+    }
+    let d = st.ray.d.normalize();
+    let mut l = Vec3::ZERO;
+    for light in &scene.lights {
+        if let Some(env) = light.environment() {
+            let light_pdf = light.pdf_li_surface(st.from, st.normal, d);
+            l += env.le(d) * params.mis_weight(st.pdf, light_pdf);
+        }
+    }
+    l
+}
+
 /// What the surface emits towards the path, weighed as the module doc says.
 #[inline]
 fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> Vec3 {
@@ -321,7 +350,7 @@ fn next_event(
     let origin = s.it.p + s.ng * eps;
     for (i, light) in scene.lights.iter().enumerate() {
         let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
-        let Some(ls) = light.sample_li_surface(s.it.p, origin, u) else { continue };
+        let Some(ls) = light.sample_li_surface(s.it.p, origin, bsdf.n, u) else { continue };
         if ls.wi.dot(s.ng) <= 0.0 {
             continue;
         }
@@ -371,7 +400,16 @@ fn scatter(
         };
         let ray = s.spawn(scene, &st.ray, lobe.wi, lobe.transmitted);
         let beta = st.beta * sample.f / (sample.pdf * p_delta);
-        return Some(PathState { ray, beta, depth: depth + 1, full_emission: true, from: s.it.p, pdf: 0.0, medium });
+        return Some(PathState {
+            ray,
+            beta,
+            depth: depth + 1,
+            full_emission: true,
+            from: s.it.p,
+            normal: bsdf.n,
+            pdf: 0.0,
+            medium,
+        });
     }
     let p_model = 1.0 - p_delta;
     let u = ctx.get_random(depth, DIRECTION);
@@ -394,6 +432,7 @@ fn scatter(
         depth: depth + 1,
         full_emission: !params.next_event,
         from: s.it.p,
+        normal: bsdf.n,
         pdf: pdf * p_model,
         medium: st.medium,
     })

@@ -10,14 +10,21 @@
 //!   (zero for lights no ray can hit: points, spots, directions), for multiple importance sampling;
 //! - [`Light::le`]: the radiance a ray sees when it reaches the light itself (zero for points and
 //!   for the course's square area lights, which are not geometry; emissive objects are seen
-//!   through their material, [`crate::material::Emitter`]);
+//!   through their material, [`crate::material::Emitter`]; for an environment, what a ray
+//!   that escapes the scene sees);
 //! - [`Light::pdf_hit`]: for emissive objects, the density of [`Light::sample_li`] drawing a
 //!   point that a ray found by hitting the object (for multiple importance sampling).
 //!
+//! Surface points ask through [`Light::sample_li_surface`] and [`Light::pdf_li_surface`], which
+//! also take the surface's normal: only an environment light reads it, when the scene asks for
+//! its directions to be drawn over the normal's hemisphere (`uniform`, `cosine`); without a
+//! normal ([`Light::sample_li`], [`Light::pdf_li`]) an environment is importance sampled.
+//!
 //! Format: `Lights.AmbientLight` "r g b" (the scene's ambient term, not a [`Light`]);
 //! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]); `Lights.DirectionalLight`
-//! ([`directional`]); `Lights.SpotLight` ([`spot`]); emissive objects, `Objects.LightMesh`
-//! ([`mesh`]) and `Objects.LightSphere` ([`sphere`]).
+//! ([`directional`]); `Lights.SpotLight` ([`spot`]); `Lights.SphericalDirectionalLight`
+//! ([`environment`]); emissive objects, `Objects.LightMesh` ([`mesh`]) and `Objects.LightSphere`
+//! ([`sphere`]).
 
 pub mod area;
 pub mod directional;
@@ -29,6 +36,7 @@ pub mod spot;
 
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
+pub use environment::{EnvMap, EnvMapping, EnvSampling, EnvironmentLight};
 pub use mesh::MeshLight;
 pub use point::PointLight;
 pub use sphere::SphereLight;
@@ -47,6 +55,8 @@ pub enum Light {
     /// An emissive mesh (its triangles, shared by the scene's copies).
     Mesh(Arc<MeshLight>),
     Sphere(SphereLight),
+    /// An environment map (its image shared, not copied, by clones).
+    Environment(EnvironmentLight),
 }
 
 /// A direction towards a light, from [`Light::sample_li`].
@@ -72,7 +82,16 @@ impl Light {
     pub fn needs_sample(&self) -> bool {
         match self {
             Light::Point(_) | Light::Directional(_) | Light::Spot(_) => false,
-            Light::Area(_) | Light::Mesh(_) | Light::Sphere(_) => true,
+            Light::Area(_) | Light::Environment(_) | Light::Mesh(_) | Light::Sphere(_) => true,
+        }
+    }
+
+    /// The environment, for a light that is one.
+    #[inline]
+    pub fn environment(&self) -> Option<&EnvironmentLight> {
+        match self {
+            Light::Environment(e) => Some(e),
+            _ => None,
         }
     }
 
@@ -87,6 +106,7 @@ impl Light {
             Light::Spot(l) => l.sample_li(from),
             Light::Mesh(l) => l.sample_li(from, u),
             Light::Sphere(l) => l.sample_li(from, u),
+            Light::Environment(l) => l.sample_importance(u),
         }
     }
 
@@ -96,11 +116,27 @@ impl Light {
     /// reference does so: on `hw5/dragon_spot_light_msaa`'s plane the falloff band evaluated at the
     /// moved origin is 5-10% too bright (1e-3 is 6% of the band's 1 degree there), at `p` it
     /// matches. (Point and area lights keep the origin, as the HW1-HW3 images always had it.)
+    /// `n` is the surface's unit normal on the side lights are seen from: an environment light
+    /// whose scene asks for hemisphere sampling draws around it.
     #[inline(always)]
-    pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, u: Vec2) -> Option<LightSample> {
+    pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, n: Vec3, u: Vec2) -> Option<LightSample> {
+        // One flat match (a nested one through sample_li costs the Whitted light loop more).
         match self {
+            Light::Point(l) => l.sample_li(origin),
+            Light::Area(l) => l.sample_li(origin, u),
+            Light::Directional(l) => l.sample_li(),
             Light::Spot(l) => l.sample_li(p),
-            _ => self.sample_li(origin, u),
+            Light::Environment(l) => l.sample_surface(n, u),
+            Light::Mesh(l) => l.sample_li(origin, u),
+            Light::Sphere(l) => l.sample_li(origin, u),
+        }
+    }
+
+    /// The density of [`Light::sample_li_surface`] from `from` with the normal `n` drawing `wi`.
+    pub fn pdf_li_surface(&self, from: Vec3, n: Vec3, wi: Vec3) -> f32 {
+        match self {
+            Light::Environment(l) => l.pdf_surface(n, wi),
+            _ => self.pdf_li(from, wi),
         }
     }
 
@@ -109,6 +145,7 @@ impl Light {
         match self {
             Light::Point(_) | Light::Directional(_) | Light::Spot(_) => 0.0,
             Light::Area(l) => l.pdf_li(from, wi),
+            Light::Environment(l) => l.pdf_importance(wi),
             // Emissive objects are found by hitting them: see `pdf_hit`.
             Light::Mesh(_) | Light::Sphere(_) => 0.0,
         }
@@ -121,12 +158,13 @@ impl Light {
         match self {
             Light::Mesh(l) => l.pdf_hit(from, p, n),
             Light::Sphere(l) => l.pdf_hit(from, p, n),
-            Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) => 0.0,
+            Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) | Light::Environment(_) => 0.0,
         }
     }
 
-    /// Radiance a ray sees when it reaches the light.
-    pub fn le(&self, _ray: &Ray) -> Vec3 {
+    /// Radiance a ray sees when it reaches the light (for an environment: when it escapes the
+    /// scene along `ray.d`, a unit direction).
+    pub fn le(&self, ray: &Ray) -> Vec3 {
         match self {
             Light::Point(_)
             | Light::Area(_)
@@ -134,6 +172,7 @@ impl Light {
             | Light::Spot(_)
             | Light::Mesh(_)
             | Light::Sphere(_) => Vec3::ZERO,
+            Light::Environment(l) => l.le(ray.d),
         }
     }
 }

@@ -366,17 +366,21 @@ fn tonemaps_are_read_per_camera() {
         "NearPlane": "-1 1 -1 1", "ImageResolution": "4 4", "ImageName": "a.exr", "Tonemap": [
         {"TMO": "Photographic", "TMOOptions": "0.5 2", "Saturation": "0.8", "Gamma": "2.0", "Extension": "_phot.png"},
         {"TMO": "Photographic", "TMOOptions": "0.18"},
-        {"TMO": "ACES", "TMOOptions": "0.18 1"}]}}}}"#;
+        {"TMO": "ACES", "TMOOptions": "0.18 1"}, {"TMO": "filmic", "Extension": "_filmic.png"},
+        {"TMO": "Drago"}]}}}}"#;
     let d = load_tree(&json::parse(text).unwrap(), Path::new("t.json")).unwrap();
     use crate::develop::{Photographic, Tonemap};
     let t = &d.cameras[0].tonemaps;
-    assert_eq!(t.len(), 2, "{t:?}");
+    assert_eq!(t.len(), 4, "{t:?}");
     let p = Photographic { key: 0.5, burn: 2.0, saturation: 0.8, gamma: 2.0 };
     assert_eq!((t[0].tonemap, t[0].extension.as_deref()), (Tonemap::Photographic(p), Some("_phot.png")));
     let p = Photographic { key: 0.18, burn: 0.0, ..Default::default() };
     assert_eq!((t[1].tonemap, t[1].extension.as_deref()), (Tonemap::Photographic(p), None));
+    let p = Photographic { key: 0.18, burn: 1.0, ..Default::default() };
+    assert_eq!((t[2].tonemap, t[2].extension.as_deref()), (Tonemap::Aces(p), None));
+    assert_eq!((t[3].tonemap, t[3].extension.as_deref()), (Tonemap::Filmic(p), Some("_filmic.png")));
     let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
-    assert!(w.contains("Cameras.Camera.Tonemap[3].TMO: the tone map \"ACES\" is not supported yet"), "{w}");
+    assert!(w.contains("Cameras.Camera.Tonemap[5].TMO: the tone map \"Drago\" is not supported; ignored"), "{w}");
     let bad = text.replace("\"0.5 2\"", "\"0.5 200\"");
     let e = load_tree(&json::parse(&bad).unwrap(), Path::new("t.json")).unwrap_err().to_string();
     assert!(e.contains("the burn percentage must be in [0, 100], found 200"), "{e}");
@@ -507,4 +511,42 @@ fn renderers_and_their_options_per_camera() {
     let mut p = PathParams::default();
     assert!(p.parse_flags(&full.flags()).is_empty());
     assert_eq!(p, PathParams { splitting: 1, min_depth: 0, ..full });
+}
+
+#[test]
+fn environment_lights_name_their_images_and_left_out_ones_are_warned() {
+    let dir = std::env::temp_dir().join(format!("glint-env-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("sky.exr"), b"decoded by build, not by load").unwrap();
+    let file = dir.join("e.json");
+    let load = |lights: &str| {
+        let text = format!(
+            r#"{{"Scene": {{ {CAMERA}, "Textures": {{"Images": {{"Image": [{{"_id": "1", "_data": "sky.exr"}},
+                {{"_id": "2", "_data": "missing.exr"}}]}}}}, "Lights": {{"SphericalDirectionalLight": {lights}}} }}}}"#
+        );
+        load_tree(&json::parse(&text).expect("test JSON"), &file)
+    };
+    use crate::light::{EnvMapping, EnvSampling};
+    let d = load(
+        r#"[{"_id": "1", "ImageId": "1"}, {"_id": "2", "_type": "probe", "ImageId": "1", "Sampler": "cosine"},
+            {"_id": "3", "_type": "cube", "ImageId": "1", "Sampler": "stratified"}, {"_id": "4", "ImageId": "2"}]"#,
+    )
+    .unwrap();
+    let e = &d.environments;
+    assert_eq!(e.len(), 3, "{e:?}");
+    assert_eq!((e[0].mapping, e[0].sampling), (EnvMapping::LatLong, EnvSampling::Importance));
+    assert_eq!((e[1].mapping, e[1].sampling), (EnvMapping::Probe, EnvSampling::Cosine));
+    assert_eq!((e[2].mapping, e[2].sampling), (EnvMapping::LatLong, EnvSampling::Importance));
+    assert_eq!(e[0].path, dir.join("sky.exr"));
+    assert_eq!(e[1].origin, "Lights.SphericalDirectionalLight[2]");
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("[3]._type: unknown environment mapping \"cube\"; latlong is used"), "{w}");
+    assert!(w.contains("[3].Sampler: unknown environment sampler \"stratified\""), "{w}");
+    assert!(w.contains("[4].ImageId: the image file of image 2 is missing; the environment light is left out"), "{w}");
+    assert!(!w.contains("not supported"), "{w}");
+    // An image id that is not defined is an error naming those that are.
+    let Err(Error::Scene(errs)) = load(r#"{"_id": "1", "ImageId": "9"}"#) else { panic!("loaded") };
+    let msg = errs.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(msg.contains("SphericalDirectionalLight.ImageId: image 9 does not exist"), "{msg}");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -77,14 +77,6 @@ impl Ctx {
         r
     }
 
-    /// Warns about a known key whose feature glint does not render yet.
-    pub(super) fn unsupported(&mut self, node: &Node, path: &str, key: &str, what: &str) {
-        if let Some(n) = node.get(key) {
-            let d = self.diag(Some(n), &format!("{path}.{key}"), format!("{what} is not supported yet; ignored"));
-            self.warn(d);
-        }
-    }
-
     pub(super) fn text<'n>(&self, node: &'n Node, path: &str) -> R<&'n str> {
         match &node.value {
             Value::Text(s) => Ok(s),
