@@ -3,6 +3,7 @@
 # ({diffuse,glass}[_next][_importance][_russian]: NextEventEstimation, ImportanceSampling,
 # RussianRoulette), at the references' 100 samples per pixel, and compares each with its
 # reference EXR: mean luminance ratio and block PSNR (8x8 and 16x16 pixels; `glint compare`).
+# The diffuse scene gets its left sphere's material back as its references show it.
 #   scripts/hw6_path_variants.sh [OUT_DIR] [SPP] [VARIANT...]     (defaults: target/hw6-path, 100, all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,8 +26,21 @@ for v in $variants; do
     dir="$out/$v"
     mkdir -p "$dir"
     start=$(date +%s.%N)
+    scene="$S/inputs/pathTracing/cornellbox_jaroslav_path_$kind.xml"
+    if [ "$kind" = diffuse ]; then
+        # The corpus's diffuse file is a student's copy whose left sphere is glass; its references
+        # show the yellow material 5 (as tests/expectation.tsv restores it).
+        python3 - "$scene" "$dir/scene.xml" <<'PY'
+import sys
+s = open(sys.argv[1]).read()
+old = "<Material>7</Material>\n            <Center>9</Center>"
+assert s.count(old) == 1
+open(sys.argv[2], "w").write(s.replace(old, "<Material>5</Material>\n            <Center>9</Center>"))
+PY
+        scene="$dir/scene.xml"
+    fi
     ./target/release/glint render --quiet --spp "$spp" --renderer path --renderer-params "$flags" \
-        --output-dir "$dir" "$S/inputs/pathTracing/cornellbox_jaroslav_path_$kind.xml" 2>/dev/null
+        --output-dir "$dir" "$scene" 2>/dev/null
     secs=$(echo "$(date +%s.%N) - $start" | bc)
     image=$(ls "$dir"/*.exr | head -1)
     line=$(./target/release/glint compare "$image" "$S/reference/pathTracing/$v.exr" | tail -1)

@@ -81,21 +81,32 @@ pub fn render_with(
     let tiles: Vec<(TileBuffer, RayStats)> = (0..tx * ty)
         .into_par_iter()
         .map(|t| {
-            let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let ((x0, y0), (x1, y1)) = tile_corners(t, (w, h));
             let out = job.render((x0, y0), (x1, y1));
             progress(((x1 - x0) * (y1 - y0)) as u64);
             out
         })
         .collect();
-    let mut sum = vec![Vec4::ZERO; (w * h) as usize];
     let mut stats = RayStats::default();
-    for (buf, s) in &tiles {
+    tiles.iter().for_each(|(_, s)| stats.merge(s));
+    (resolve(tiles.iter().map(|(buf, _)| buf), (w, h)), stats)
+}
+
+/// The corners of tile `t` of a `w` x `h` image (tiles in rows of `TILE` x `TILE` pixels).
+fn tile_corners(t: u32, (w, h): (u32, u32)) -> ((u32, u32), (u32, u32)) {
+    let tx = w.div_ceil(TILE);
+    let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
+    ((x0, y0), ((x0 + TILE).min(w), (y0 + TILE).min(h)))
+}
+
+/// The film of a `w` x `h` image from its tiles' buffers, added in tile order.
+fn resolve<'a>(buffers: impl Iterator<Item = &'a TileBuffer>, (w, h): (u32, u32)) -> Film {
+    let mut sum = vec![Vec4::ZERO; (w * h) as usize];
+    for buf in buffers {
         buf.add_into(&mut sum, w, h);
-        stats.merge(s);
     }
     let pixels = sum.iter().map(|v| if v.w > 0.0 { v.truncate() / v.w } else { Vec3::ZERO }).collect();
-    (Film { width: w, height: h, pixels }, stats)
+    Film { width: w, height: h, pixels }
 }
 
 /// When a render may stop before all its samples: at a deadline, or when [`request_stop`] is
@@ -180,10 +191,7 @@ pub fn render_budgeted(
     let sampler = Sampler::new(opts.sampler, asked, opts.seed);
     let job = TileJob::new(scene, cam, opts, &sampler);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let corners = |t: u32| {
-        let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-        ((x0, y0), ((x0 + TILE).min(w), (y0 + TILE).min(h)))
-    };
+    let corners = |t: u32| tile_corners(t, (w, h));
     let mut buffers: Vec<TileBuffer> = (0..tx * ty).map(|t| job.buffer(corners(t).0, corners(t).1)).collect();
     let mut stats = RayStats::default();
     let (mut done, mut stopped) = (0u32, None);
@@ -222,12 +230,7 @@ pub fn render_budgeted(
         done += size;
     }
     PROGRESSIVE.fetch_sub(1, Ordering::Relaxed);
-    let mut sum = vec![Vec4::ZERO; (w * h) as usize];
-    for buf in &buffers {
-        buf.add_into(&mut sum, w, h);
-    }
-    let pixels = sum.iter().map(|v| if v.w > 0.0 { v.truncate() / v.w } else { Vec3::ZERO }).collect();
-    Progressive { film: Film { width: w, height: h, pixels }, stats, samples: done, asked, stopped }
+    Progressive { film: resolve(buffers.iter(), (w, h)), stats, samples: done, asked, stopped }
 }
 
 /// What every tile of one render shares.
