@@ -44,6 +44,12 @@ pub enum Command {
     /// that the output renders as the input does.
     #[command(after_help = EXIT_HELP)]
     Convert(ConvertArgs),
+    /// Write scenes for another renderer (Mitsuba 3): for each scene DIR/<scene stem>/scene.xml
+    /// (scene_K.xml for its camera K >= 1) and its meshes as binary PLY files in world space, so
+    /// that the same scene can be rendered in a trusted renderer and the images compared. What
+    /// the other renderer cannot express is named in a warning.
+    #[command(after_help = EXIT_HELP)]
+    Export(ExportArgs),
     /// Render scenes (or take already rendered images) and write one HTML page comparing each
     /// image with the course reference: ours | reference | difference, PSNR, times, features.
     #[command(after_help = EXIT_HELP)]
@@ -166,6 +172,31 @@ pub struct ConvertArgs {
     /// The scene to write: .json or .xml.
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
+}
+
+/// Renderers `glint export` writes for.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub enum ExportTarget {
+    /// Mitsuba 3's XML scene format (render with `mitsuba -D spp=N DIR/<scene>/scene.xml`).
+    Mitsuba,
+}
+
+#[derive(Args)]
+pub struct ExportArgs {
+    /// Scene files (.json or .xml), directories of them, or quoted patterns.
+    #[arg(required = true, value_name = "SCENE")]
+    pub scenes: Vec<PathBuf>,
+    /// The renderer to write for.
+    #[arg(long, value_enum, value_name = "RENDERER")]
+    pub to: ExportTarget,
+    /// The directory to write into: one subdirectory per scene, named by its file stem
+    /// (created when missing; files already there are replaced).
+    #[arg(short, long, value_name = "DIR")]
+    pub output: PathBuf,
+    /// Treat every warning (of loading, or of what the export cannot express) as an error: that
+    /// scene is not written.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 #[derive(Args)]

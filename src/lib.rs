@@ -15,6 +15,7 @@ pub mod bench;
 pub mod camera;
 pub mod develop;
 pub mod error;
+pub mod export;
 pub mod film;
 pub mod geometry;
 pub mod image;

@@ -12,7 +12,9 @@ mod ui;
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use cli::{BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, RenderArgs, ReportArgs, TonemapArgs, VideoArgs};
+use cli::{
+    BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, ExportArgs, RenderArgs, ReportArgs, TonemapArgs, VideoArgs,
+};
 use glint::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
 use glint::error::{escape_controls, shown};
 use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Video(args) => video(&args),
         Command::Report(args) => report(&args),
         Command::Convert(args) => convert(&args),
+        Command::Export(args) => export(&args),
         Command::Tonemap(args) => tonemap(&args),
     };
     match result {
@@ -464,6 +467,49 @@ fn convert(args: &ConvertArgs) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::from(1))
         }
     }
+}
+
+/// `glint export`: each scene exported on its own (one that fails does not stop the others).
+fn export(args: &ExportArgs) -> anyhow::Result<ExitCode> {
+    let cli::ExportTarget::Mitsuba = args.to;
+    let cache = GeometryCache::new();
+    let mut failed = 0;
+    for scene in scene_files(&args.scenes)? {
+        let locator = pipeline::Locator::new(&scene);
+        let exported = match catch_unwind(AssertUnwindSafe(|| glint::export::mitsuba::export_file(&scene, &cache))) {
+            Ok(Ok(e)) => e,
+            Ok(Err(e)) => {
+                for d in locator.diagnostics(&e) {
+                    eprintln!("error: {d}");
+                }
+                failed += 1;
+                continue;
+            }
+            Err(_) => {
+                failed += 1;
+                continue;
+            }
+        };
+        let kind = if args.strict { "error" } else { "warning" };
+        for w in &exported.warnings {
+            eprintln!("{kind}: {}", locator.place(w.clone()));
+        }
+        if args.strict && !exported.warnings.is_empty() {
+            eprintln!("error: {}: --strict: the warnings above are errors; nothing written", shown(&scene));
+            failed += 1;
+            continue;
+        }
+        let dir = glint::export::mitsuba::scene_dir(&args.output, &scene);
+        if let Err(e) = exported.write(&dir) {
+            eprintln!("error: {}", error_chain(&e));
+            failed += 1;
+            continue;
+        }
+        for c in &exported.cameras {
+            println!("wrote {} ({})", shown(&dir.join(&c.xml)), escape_controls(&c.image_name));
+        }
+    }
+    Ok(ExitCode::from(u8::from(failed > 0)))
 }
 
 fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {

@@ -203,7 +203,7 @@ pub const MERGE_BUDGET: usize = 1 << 20;
 
 /// The scale `k` when `m` is a similarity (its linear part is `k` times a rotation, possibly
 /// mirrored), to a relative 1e-9.
-pub(super) fn similarity_scale(m: &DMat4) -> Option<f64> {
+pub(crate) fn similarity_scale(m: &DMat4) -> Option<f64> {
     let l = glam::DMat3::from_mat4(*m);
     let g = l.transpose() * l;
     let k2 = (g.x_axis.x + g.y_axis.y + g.z_axis.z) / 3.0;
@@ -303,7 +303,8 @@ fn texture(desc: &SceneDesc, t: &TextureDesc, cache: &GeometryCache) -> Result<T
 }
 
 /// Builds (or fetches from the cache) one geometry; the string is a warning worth showing.
-fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, Option<String>)> {
+/// (The exporters read meshes through it too.)
+pub fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, Option<String>)> {
     match &g.source {
         GeometrySource::Inline { positions, triangles } => {
             let (mesh, dropped) = Mesh::new(positions.clone(), triangles.clone(), g.shading, None);

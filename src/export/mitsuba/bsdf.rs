@@ -1,0 +1,181 @@
+//! Materials for Mitsuba 3: the course's material (a reflection model for light from the lights
+//! plus the specular part of mirrors, conductors and dielectrics) as one Mitsuba BSDF.
+//!
+//! - The diffuse part `kd`: Mitsuba's `diffuse` reflects `reflectance / pi * cos`. The course's
+//!   non-normalized models (the default OriginalBlinnPhong, OriginalPhong, ModifiedPhong and
+//!   ModifiedBlinnPhong without `normalized`) reflect `kd * cos` without the 1/pi, so their
+//!   `reflectance` is `pi * kd`; the normalized models and Torrance-Sparrow's diffuse part have
+//!   the 1/pi: `reflectance = kd`.
+//! - The specular lobe `ks`: the Phong and Blinn-Phong lobes have no Mitsuba twin: warned, and
+//!   only the diffuse part is exported. Torrance-Sparrow's (a Blinn microfacet distribution with
+//!   the conductor Fresnel) is approximated by `roughconductor` (Beckmann, `alpha` =
+//!   `sqrt(2 / (p + 2))`, the Beckmann width of the same Blinn exponent; Smith shadowing instead
+//!   of V-cavities), said in a warning; `kdfresnel`'s `(1 - F)` on the diffuse part is dropped.
+//! - Mirrors: `conductor` with `material="none"` and `specular_reflectance` = `MirrorReflectance`;
+//!   conductors: `conductor` with `eta`, `k` and that reflectance; dielectrics: `dielectric` with
+//!   `int_ior` (absorption inside needs a medium: warned). `Roughness` (glint's perturbed
+//!   directions) is warned.
+//! - The course adds the parts; Mitsuba's `blendbsdf` mixes two with weights `1 - w` and `w`, so
+//!   a sum `A + B` is `blendbsdf(0.5, 2A, 2B)` (every scale doubled). Reflectances above 1 (the
+//!   course's models may reflect more than they receive) are written as `srgb` textures with
+//!   `unbounded`, which Mitsuba accepts where a plain `rgb` reflectance must be in [0, 1].
+//! - Diffuse and conductor BSDFs are one-sided in Mitsuba: they are wrapped in `twosided`, as the
+//!   course's surfaces reflect on both sides. Dielectrics are two-sided already.
+
+use super::xml::Element;
+use crate::material::{Brdf, Fresnel, Material, MaterialKind};
+use glam::Vec3;
+use std::f32::consts::PI;
+
+/// The BSDF of `m` (an element without an id), with what does not map sent to `warn`.
+pub fn bsdf(m: &Material, ambient_light: Vec3, warn: &mut dyn FnMut(String)) -> Element {
+    let mut parts: Vec<Part> = Vec::new();
+    if m.diffuse != Vec3::ZERO {
+        let scale = if normalized_diffuse(m.brdf) { 1.0 } else { PI };
+        parts.push(Part::Diffuse(m.diffuse * scale));
+    }
+    if m.specular != Vec3::ZERO {
+        match m.brdf {
+            Brdf::TorranceSparrow { kdfresnel, fresnel } => {
+                warn(format!(
+                    "Torrance-Sparrow's specular lobe (exponent {}) is approximated by Mitsuba's roughconductor (Beckmann alpha {:.4}, Smith shadowing)",
+                    m.phong_exponent,
+                    beckmann_alpha(m.phong_exponent)
+                ));
+                if kdfresnel {
+                    warn("kdfresnel: the (1 - F) factor of the diffuse part is not exported".into());
+                }
+                parts.push(Part::Rough { ks: m.specular, alpha: beckmann_alpha(m.phong_exponent), fresnel });
+            }
+            model => warn(format!(
+                "the {} specular lobe (SpecularReflectance {}, exponent {}) has no Mitsuba twin: only the diffuse part is exported",
+                model_name(model),
+                super::xml::triple(m.specular),
+                m.phong_exponent
+            )),
+        }
+    }
+    match m.kind {
+        MaterialKind::Plain => {}
+        MaterialKind::Mirror => parts.push(Part::Conductor { km: m.mirror, eta_k: None }),
+        MaterialKind::Conductor { eta, k } => parts.push(Part::Conductor { km: m.mirror, eta_k: Some((eta, k)) }),
+        MaterialKind::Dielectric { eta, absorption } => {
+            if absorption != Vec3::ZERO {
+                warn(format!(
+                    "the dielectric's AbsorptionCoefficient {} (Beer's law inside) needs a Mitsuba medium and the volpath integrator: not exported",
+                    super::xml::triple(absorption)
+                ));
+            }
+            parts.push(Part::Dielectric { eta });
+        }
+    }
+    if m.roughness > 0.0 && m.kind != MaterialKind::Plain {
+        warn(format!(
+            "Roughness {} (glint's perturbed specular directions) is not exported: the surface is perfectly specular",
+            m.roughness
+        ));
+    }
+    if m.ambient * ambient_light != Vec3::ZERO {
+        warn("the ambient term (AmbientReflectance times AmbientLight) has no Mitsuba twin: not exported".into());
+    }
+    if m.textures.is_some() {
+        warn("texture maps are not exported: the material's constant reflectances are".into());
+    }
+    let dielectric = parts.iter().any(|p| matches!(p, Part::Dielectric { .. }));
+    let e = if parts.is_empty() { Part::Diffuse(Vec3::ZERO).element(1.0) } else { sum(&parts, 1.0) };
+    if dielectric { e } else { Element::plugin("bsdf", "twosided").child(e) }
+}
+
+/// Whether the model's diffuse part has the Lambertian 1/pi.
+pub fn normalized_diffuse(model: Brdf) -> bool {
+    match model {
+        Brdf::OriginalBlinnPhong
+        | Brdf::OriginalPhong
+        | Brdf::ModifiedBlinnPhong { normalized: false }
+        | Brdf::ModifiedPhong { normalized: false } => false,
+        Brdf::ModifiedBlinnPhong { normalized: true }
+        | Brdf::ModifiedPhong { normalized: true }
+        | Brdf::TorranceSparrow { .. } => true,
+    }
+}
+
+fn model_name(model: Brdf) -> &'static str {
+    match model {
+        Brdf::OriginalBlinnPhong => "OriginalBlinnPhong",
+        Brdf::ModifiedBlinnPhong { normalized: false } => "ModifiedBlinnPhong",
+        Brdf::ModifiedBlinnPhong { normalized: true } => "normalized ModifiedBlinnPhong",
+        Brdf::OriginalPhong => "OriginalPhong",
+        Brdf::ModifiedPhong { normalized: false } => "ModifiedPhong",
+        Brdf::ModifiedPhong { normalized: true } => "normalized ModifiedPhong",
+        Brdf::TorranceSparrow { .. } => "TorranceSparrow",
+    }
+}
+
+/// The Beckmann roughness whose distribution is closest to a Blinn lobe of exponent `p`
+/// (Walter et al. 2007: `p = 2 / alpha^2 - 2`).
+pub fn beckmann_alpha(p: f32) -> f32 {
+    (2.0 / (p.max(0.0) + 2.0)).sqrt()
+}
+
+/// `s` times the sum of `parts` (not empty): `A + rest = blend(0.5, 2A, 2 rest)`.
+fn sum(parts: &[Part], s: f32) -> Element {
+    match parts {
+        [one] => one.element(s),
+        [first, rest @ ..] => Element::plugin("bsdf", "blendbsdf")
+            .float("weight", 0.5)
+            .child(first.element(2.0 * s))
+            .child(sum(rest, 2.0 * s)),
+        [] => unreachable!("sum of no parts"),
+    }
+}
+
+/// One part of the course's sum.
+enum Part {
+    /// Mitsuba `diffuse` reflectance.
+    Diffuse(Vec3),
+    Conductor {
+        km: Vec3,
+        eta_k: Option<(f32, f32)>,
+    },
+    Dielectric {
+        eta: f32,
+    },
+    Rough {
+        ks: Vec3,
+        alpha: f32,
+        fresnel: Fresnel,
+    },
+}
+
+impl Part {
+    /// The part with every reflectance times `s`.
+    fn element(&self, s: f32) -> Element {
+        match *self {
+            Part::Diffuse(r) => Element::plugin("bsdf", "diffuse").reflectance("reflectance", r * s),
+            Part::Conductor { km, eta_k } => {
+                let e = Element::plugin("bsdf", "conductor");
+                let e = match eta_k {
+                    None => e.string("material", "none"),
+                    Some((eta, k)) => e.float("eta", eta).float("k", k),
+                };
+                e.reflectance("specular_reflectance", km * s)
+            }
+            Part::Dielectric { eta } => {
+                let e = Element::plugin("bsdf", "dielectric").float("int_ior", eta).float("ext_ior", 1.0);
+                if s == 1.0 { e } else { e.float("specular_reflectance", s).float("specular_transmittance", s) }
+            }
+            Part::Rough { ks, alpha, fresnel } => {
+                let e =
+                    Element::plugin("bsdf", "roughconductor").string("distribution", "beckmann").float("alpha", alpha);
+                let e = match fresnel {
+                    Fresnel::Conductor { n, k } => e.float("eta", n).float("k", k),
+                    // Mitsuba's conductor has no dielectric Fresnel: a conductor of no absorption
+                    // is the nearest.
+                    Fresnel::Dielectric { n } => e.float("eta", n).float("k", 0.0),
+                    Fresnel::One => e.string("material", "none"),
+                };
+                e.reflectance("specular_reflectance", ks * s)
+            }
+        }
+    }
+}

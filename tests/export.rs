@@ -1,0 +1,242 @@
+//! `glint export --to mitsuba`: the Mitsuba 3 scenes written for our own small scene
+//! (tests/scenes/export_small.json: every light kind, the material kinds, an emissive mesh and
+//! ellipsoid, a smooth transformed mesh, two cameras) and for the course's hw6 Cornell box,
+//! parsed back: cameras, integrators, emitters, BSDF values, and the PLY files read back with
+//! the triangles and bounds of glint's own built scene. The corpus test skips, saying so, when
+//! the corpus is absent.
+
+mod common;
+
+use glint::export::mitsuba::{Export, export_file};
+use glint::geometry::object::Shape;
+use glint::scene::{GeometryCache, build, load::load_file, ply::parse_ply};
+use roxmltree::{Document, Node};
+use std::f32::consts::PI;
+use std::path::Path;
+
+fn file<'a>(e: &'a Export, name: &str) -> &'a [u8] {
+    &e.files.iter().find(|(p, _)| p == Path::new(name)).unwrap_or_else(|| panic!("{name} missing")).1
+}
+
+fn xml(e: &Export, name: &str) -> String {
+    String::from_utf8(file(e, name).to_vec()).expect("utf-8")
+}
+
+/// The `value` of the child property `name` of `n` (the `color` of an unbounded `srgb` texture).
+fn prop<'a>(n: Node<'a, 'a>, name: &str) -> &'a str {
+    n.children()
+        .find(|c| c.is_element() && c.attribute("name") == Some(name))
+        .and_then(|c| match c.attribute("type") {
+            Some("srgb") => {
+                assert_eq!(prop(c, "unbounded"), "true");
+                Some(prop(c, "color"))
+            }
+            _ => c.attribute("value"),
+        })
+        .unwrap_or_else(|| panic!("no {name} in <{} type={:?}>", n.tag_name().name(), n.attribute("type")))
+}
+
+fn floats(s: &str) -> Vec<f32> {
+    s.split([',', ' ']).filter(|t| !t.is_empty()).map(|t| t.parse().expect("number")).collect()
+}
+
+fn close(a: &[f32], b: &[f32]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-4 * (1.0 + y.abs()))
+}
+
+fn elements<'a>(doc: &'a Document, tag: &str) -> Vec<Node<'a, 'a>> {
+    doc.root_element().children().filter(|c| c.has_tag_name(tag)).collect()
+}
+
+fn plugin<'a>(n: Node<'a, 'a>, tag: &str) -> Option<Node<'a, 'a>> {
+    n.children().find(|c| c.has_tag_name(tag))
+}
+
+/// The BSDF with id `id`.
+fn bsdf<'a>(doc: &'a Document, id: &str) -> Node<'a, 'a> {
+    elements(doc, "bsdf").into_iter().find(|b| b.attribute("id") == Some(id)).expect("bsdf")
+}
+
+/// Every PLY file's triangles and bounds, read back, against the built scene's meshes (the
+/// exported meshes are the scene's mesh objects; spheres the scene keeps as spheres).
+fn check_meshes_read_back(e: &Export, scene: &Path, extra_triangles: usize) {
+    let mut tris = 0;
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for (path, bytes) in &e.files {
+        if path.extension().is_some_and(|x| x == "ply") && path.to_string_lossy().contains("mesh_") {
+            let m = parse_ply(bytes).unwrap_or_else(|err| panic!("{}: {err}", path.display()));
+            assert_eq!(m.skipped_faces, 0);
+            tris += m.triangles.len();
+            for p in &m.positions {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+        }
+    }
+    let desc = load_file(scene).expect("loads");
+    let (built, _) = build(&desc, &GeometryCache::new()).expect("builds");
+    assert_eq!(tris + extra_triangles, built.triangle_count, "{}", scene.display());
+    let (mut blo, mut bhi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for o in &built.objects {
+        let Shape::Mesh(m) = &o.shape else { continue };
+        // Merged meshes hold the untransformed spheres too: bound the triangles alone.
+        for t in &m.tris {
+            for &i in t {
+                let p = m.positions[i as usize];
+                let p = o.transform.as_ref().map_or(p, |x| x.point_to_world(p));
+                for k in 0..3 {
+                    blo[k] = blo[k].min(p[k]);
+                    bhi[k] = bhi[k].max(p[k]);
+                }
+            }
+        }
+    }
+    assert!(close(&lo, &blo) && close(&hi, &bhi), "{lo:?}..{hi:?} against {blo:?}..{bhi:?}");
+}
+
+#[test]
+fn our_small_scene() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/export_small.json");
+    let e = export_file(&scene, &GeometryCache::new()).expect("exports");
+    assert_eq!(e.cameras.len(), 2);
+    assert_eq!(e.cameras[1].image_name, "path.exr");
+
+    // Camera 0: ray traced -> direct (warned); the horizontal fov of the near plane.
+    let text = xml(&e, "scene.xml");
+    let doc = Document::parse(&text).expect("well-formed XML");
+    assert_eq!(doc.root_element().attribute("version"), Some("3.0.0"));
+    let integrator = plugin(doc.root_element(), "integrator").expect("integrator");
+    assert_eq!(integrator.attribute("type"), Some("direct"));
+    let sensor = plugin(doc.root_element(), "sensor").expect("sensor");
+    assert_eq!(sensor.attribute("type"), Some("perspective"));
+    assert!(close(&floats(prop(sensor, "fov")), &[90.0]));
+    assert_eq!(prop(sensor, "fov_axis"), "x");
+    let look = sensor.descendants().find(|n| n.has_tag_name("lookat")).expect("lookat");
+    assert!(close(&floats(look.attribute("origin").unwrap()), &[0.0, 1.0, 6.0]));
+    assert!(close(&floats(look.attribute("target").unwrap()), &[0.0, 1.0, 5.0]));
+    assert!(close(&floats(look.attribute("up").unwrap()), &[0.0, 1.0, 0.0]));
+    let film = plugin(sensor, "film").expect("film");
+    assert_eq!((prop(film, "width"), prop(film, "height")), ("64", "32"));
+    assert_eq!(prop(plugin(sensor, "sampler").unwrap(), "sample_count"), "$spp");
+    let default = plugin(doc.root_element(), "default").expect("spp default");
+    assert_eq!(default.attribute("value"), Some("9"));
+    assert!(e.warnings.iter().any(|w| w.message.contains("Whitted recursion is approximated")));
+
+    // Camera 1: path tracing with Russian roulette from MinRecursionDepth.
+    let text1 = xml(&e, "scene_1.xml");
+    let doc1 = Document::parse(&text1).expect("well-formed XML");
+    let integrator = plugin(doc1.root_element(), "integrator").expect("integrator");
+    assert_eq!(integrator.attribute("type"), Some("path"));
+    assert_eq!((prop(integrator, "max_depth"), prop(integrator, "rr_depth")), ("-1", "3"));
+    assert_eq!(plugin(doc1.root_element(), "default").unwrap().attribute("value"), Some("16"));
+
+    // Lights.
+    let emitters = elements(&doc, "emitter");
+    let of =
+        |t: &str| emitters.iter().copied().find(|n| n.attribute("type") == Some(t)).unwrap_or_else(|| panic!("{t}"));
+    let point = of("point");
+    assert!(close(&floats(prop(point, "position")), &[0.0, 4.0, 0.0]));
+    assert!(close(&floats(prop(point, "intensity")), &[20.0; 3]));
+    let dir = of("directional");
+    assert!(close(&floats(prop(dir, "irradiance")), &[0.5; 3]));
+    let d = floats(prop(dir, "direction"));
+    assert!(close(&d, &[0.0, -std::f32::consts::FRAC_1_SQRT_2, -std::f32::consts::FRAC_1_SQRT_2]), "{d:?}");
+    let spot = of("spot");
+    assert!(close(&floats(prop(spot, "cutoff_angle")), &[30.0]));
+    assert!(close(&floats(prop(spot, "beam_width")), &[10.0]));
+    assert!(close(&floats(prop(of("constant"), "radiance")), &[0.1, 0.2, 0.3]));
+    // The square area light: two rectangles with its radiance; the emissive mesh and ellipsoid.
+    let shapes = elements(&doc, "shape");
+    let area: Vec<_> = shapes
+        .iter()
+        .filter_map(|s| plugin(*s, "emitter").map(|em| (s.attribute("type").unwrap(), floats(prop(em, "radiance")))))
+        .collect();
+    let rects: Vec<_> = area.iter().filter(|(t, _)| *t == "rectangle").collect();
+    assert_eq!(rects.len(), 2);
+    assert!(rects.iter().all(|(_, r)| close(r, &[7.0; 3])));
+    assert!(area.iter().any(|(t, r)| *t == "ply" && close(r, &[4.0; 3])), "the LightMesh");
+    assert!(area.iter().any(|(t, r)| *t == "ply" && close(r, &[6.0, 5.0, 4.0])), "the ellipsoid, tessellated");
+    assert!(e.warnings.iter().any(|w| w.message.contains("not a similarity")));
+    // Spheres under similarities stay spheres, placed in the world.
+    let spheres: Vec<_> = shapes.iter().filter(|s| s.attribute("type") == Some("sphere")).collect();
+    assert_eq!(spheres.len(), 4);
+    assert!(close(&floats(prop(*spheres[1], "center")), &[1.0, 2.0, -1.0]));
+    assert!(close(&floats(prop(*spheres[1], "radius")), &[0.25]));
+
+    // Materials: the default (non-normalized) model's diffuse is pi kd; the normalized one's kd.
+    let diffuse = |id: &str| {
+        let b = bsdf(&doc, id);
+        assert_eq!(b.attribute("type"), Some("twosided"));
+        floats(prop(plugin(b, "bsdf").unwrap(), "reflectance"))
+    };
+    assert!(close(&diffuse("mat0"), &[0.2 * PI, 0.1 * PI, 0.05 * PI]));
+    assert!(close(&diffuse("mat1"), &[0.5; 3]));
+    // A mirror with a diffuse part: the sum as a blend of both, each doubled.
+    let blend = plugin(bsdf(&doc, "mat2"), "bsdf").unwrap();
+    assert_eq!(blend.attribute("type"), Some("blendbsdf"));
+    assert_eq!(prop(blend, "weight"), "0.5");
+    let parts: Vec<_> = blend.children().filter(|c| c.has_tag_name("bsdf")).collect();
+    assert!(close(&floats(prop(parts[0], "reflectance")), &[0.2 * PI; 3]));
+    assert_eq!(parts[1].attribute("type"), Some("conductor"));
+    assert_eq!(prop(parts[1], "material"), "none");
+    assert!(close(&floats(prop(parts[1], "specular_reflectance")), &[1.6; 3]));
+    let conductor = plugin(bsdf(&doc, "mat3"), "bsdf").unwrap();
+    assert_eq!((prop(conductor, "eta"), prop(conductor, "k")), ("0.37", "2.82"));
+    let glass = bsdf(&doc, "mat4");
+    assert_eq!((glass.attribute("type"), prop(glass, "int_ior")), (Some("dielectric"), "1.5"));
+    // Torrance-Sparrow: its diffuse part (with the 1/pi) plus a rough conductor, warned.
+    let ts = plugin(bsdf(&doc, "mat5"), "bsdf").unwrap();
+    let parts: Vec<_> = ts.children().filter(|c| c.has_tag_name("bsdf")).collect();
+    assert!(close(&floats(prop(parts[0], "reflectance")), &[0.6; 3]));
+    assert_eq!(parts[1].attribute("type"), Some("roughconductor"));
+    assert!(close(&floats(prop(parts[1], "alpha")), &[(2.0f32 / 102.0).sqrt()]));
+    assert!(e.warnings.iter().any(|w| w.message.contains("roughconductor")));
+
+    // The smooth mesh has normals, the flat ones face normals; everything reads back.
+    let smooth = parse_ply(file(&e, "meshes/mesh_1.ply")).expect("reads");
+    assert!(smooth.normals.is_some());
+    assert!(parse_ply(file(&e, "meshes/mesh_0.ply")).unwrap().normals.is_none());
+    check_meshes_read_back(&e, &scene, 0);
+}
+
+#[test]
+fn the_course_cornell_box() {
+    let Some(root) = common::corpus_root() else {
+        eprintln!("skipped: the course corpus (../shared/scenes) is absent");
+        return;
+    };
+    let scene = root.join("hw6/inputs/pathTracing/cornellbox_jaroslav_path_diffuse.xml");
+    let e = export_file(&scene, &GeometryCache::new()).expect("exports");
+    let text = xml(&e, "scene.xml");
+    let doc = Document::parse(&text).expect("well-formed XML");
+    let integrator = plugin(doc.root_element(), "integrator").unwrap();
+    assert_eq!(integrator.attribute("type"), Some("path"));
+    // MaxRecursionDepth 3, no Russian roulette.
+    assert_eq!((prop(integrator, "max_depth"), prop(integrator, "rr_depth")), ("4", "4"));
+    let sensor = plugin(doc.root_element(), "sensor").unwrap();
+    assert!(close(&floats(prop(sensor, "fov")), &[45.0]), "FovY 45 on a square image");
+    assert_eq!(plugin(doc.root_element(), "default").unwrap().attribute("value"), Some("4"));
+    let look = sensor.descendants().find(|n| n.has_tag_name("lookat")).unwrap();
+    assert!(close(&floats(look.attribute("origin").unwrap()), &[-0.0439815, -4.12529, 0.222539]));
+    // The point light and the emissive box of radiance 31.831.
+    let point = elements(&doc, "emitter").into_iter().find(|n| n.attribute("type") == Some("point")).unwrap();
+    assert!(close(&floats(prop(point, "intensity")), &[3.9788735; 3]));
+    let lit: Vec<_> = elements(&doc, "shape").into_iter().filter_map(|s| plugin(s, "emitter")).collect();
+    assert_eq!(lit.len(), 1);
+    assert!(close(&floats(prop(lit[0], "radiance")), &[31.831; 3]));
+    // Normalized ModifiedPhong walls: reflectance = kd.
+    let walls: Vec<Vec<f32>> = elements(&doc, "bsdf")
+        .into_iter()
+        .filter_map(|b| plugin(b, "bsdf").filter(|d| d.attribute("type") == Some("diffuse")))
+        .map(|d| floats(prop(d, "reflectance")))
+        .collect();
+    assert!(walls.iter().any(|r| close(r, &[0.156863, 0.803922, 0.172549])), "{walls:?}");
+    // Two spheres, the glass one a dielectric (its absorption warned).
+    let spheres = elements(&doc, "shape").into_iter().filter(|s| s.attribute("type") == Some("sphere")).count();
+    assert_eq!(spheres, 2);
+    assert!(elements(&doc, "bsdf").iter().any(|b| b.attribute("type") == Some("dielectric")));
+    assert!(e.warnings.iter().any(|w| w.message.contains("AbsorptionCoefficient")));
+    check_meshes_read_back(&e, &scene, 0);
+}
