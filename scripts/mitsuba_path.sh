@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# glint's path tracer against Mitsuba 3 on two course scenes exported by `glint export --to
+# mitsuba`: the hw6 Cornell box (cornellbox_jaroslav_path_diffuse, glint with NextEventEstimation
+# ImportanceSampling) and veach-ajar's path-traced camera (its own RendererParams, which are
+# those two as well).
+#
+# 1. Equal samples: whole-process wall time of each, RUNS runs alternating, best of each.
+# 2. Equal time: glint at the sample count that fits Mitsuba's best time (from the rates of 1),
+#    then each image's error (relative RMSE, mean luminance ratio, block PSNR: `glint compare`)
+#    against its own renderer's converged render (REF_X times the samples), and the two
+#    converged renders against each other (how far the export is from glint's scene: see the
+#    export's warnings).
+# Every image is kept (EXR) under OUT (default target/mitsuba_path).
+#   scripts/mitsuba_path.sh [RUNS] [CORNELL_SPP] [VEACH_SPP]      (defaults: 3, 64, 16)
+# Env: VARIANT (default: llvm_ad_rgb when it renders here, else scalar_rgb), REF_X (default 16),
+#      WORKDIR (the venv's parent, default target/raybench), SCENES (default ../shared/scenes).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+runs=${1:-3}
+spp_cb=${2:-64}
+spp_va=${3:-16}
+ref_x=${REF_X:-16}
+W=${WORKDIR:-target/raybench}
+S=${SCENES:-../shared/scenes}
+OUT=${OUT:-target/mitsuba_path}
+PY=$W/venv/bin/python
+[ -x "$PY" ] || python3 -m venv "$W/venv"
+"$PY" -c "import mitsuba" 2>/dev/null || "$W/venv/bin/pip" install -q mitsuba numpy
+MI=$W/venv/bin/mitsuba
+# llvm_ad_rgb needs an LLVM newer than Debian 12's default 15 (../shared/bench/README.md).
+if [ -z "${DRJIT_LIBLLVM_PATH:-}" ]; then
+    for v in 20 19 18 17 16; do
+        f=/usr/lib/x86_64-linux-gnu/libLLVM-$v.so
+        if [ -e "$f" ]; then export DRJIT_LIBLLVM_PATH=$f; break; fi
+    done
+fi
+cargo build -q --release
+G=./target/release/glint
+mkdir -p "$OUT"
+rm -rf "$OUT/export" "$OUT/veach"
+# veach-ajar without its first (ray-traced) camera, so that glint renders only the path-traced
+# one; its meshes and textures are found through links.
+mkdir -p "$OUT/veach"
+for d in models textures; do ln -s "$(realpath "$S/hw6/inputs/veach-ajar/$d")" "$OUT/veach/$d"; done
+"$PY" - "$S/hw6/inputs/veach-ajar/scene.xml" "$OUT/veach/veach_ajar_path.xml" <<'PYEOF'
+import re, sys
+text = open(sys.argv[1]).read()
+text, n = re.subn(r'<Camera id="1".*?</Camera>\s*', '', text, count=1, flags=re.S)
+assert n == 1, "veach-ajar's first camera not found"
+open(sys.argv[2], 'w').write(text)
+PYEOF
+cb=$S/hw6/inputs/pathTracing/cornellbox_jaroslav_path_diffuse.xml
+va=$OUT/veach/veach_ajar_path.xml
+$G export --to mitsuba "$cb" "$va" -o "$OUT/export" 2>"$OUT/export_warnings.txt" >/dev/null
+echo "export warnings: $(wc -l <"$OUT/export_warnings.txt") (in $OUT/export_warnings.txt)" >&2
+variant=${VARIANT:-}
+if [ -z "$variant" ]; then
+    if "$MI" -m llvm_ad_rgb -D spp=1 -o "$OUT/probe.exr" "$OUT/export/cornellbox_jaroslav_path_diffuse/scene.xml" >/dev/null 2>&1; then
+        variant=llvm_ad_rgb
+    else
+        variant=scalar_rgb
+    fi
+fi
+echo "mitsuba variant: $variant; DRJIT_LIBLLVM_PATH=${DRJIT_LIBLLVM_PATH:-}; uptime: $(uptime)" >&2
+
+# name glint-scene glint-image mitsuba-xml spp
+scenes=("cornell $cb diffuse.exr $OUT/export/cornellbox_jaroslav_path_diffuse/scene.xml $spp_cb"
+        "veach $va VeachAjar_path.exr $OUT/export/veach_ajar_path/scene.xml $spp_va")
+glint_render() { # scene image spp out.exr
+    local d; d=$(mktemp -d)
+    /usr/bin/time -f "%e" -o "$d/t" $G render --quiet --renderer-params "NextEventEstimation ImportanceSampling" \
+        --spp "$3" -o "$d" "$1" 2>/dev/null
+    mv "$d/$2" "$4"; cat "$d/t"; rm -rf "$d"
+}
+mitsuba_render() { # xml spp out.exr
+    local d; d=$(mktemp -d)
+    /usr/bin/time -f "%e" -o "$d/t" "$MI" -m "$variant" -D spp="$2" -o "$3" "$1" >/dev/null 2>&1
+    cat "$d/t"; rm -rf "$d"
+}
+all=$OUT/times.txt
+: >"$all"
+for _ in $(seq "$runs"); do
+    for s in "${scenes[@]}"; do
+        read -r name gscene gimage mxml spp <<<"$s"
+        echo "$name glint $spp $(glint_render "$gscene" "$gimage" "$spp" "$OUT/${name}_glint_${spp}spp.exr")" >>"$all"
+        echo "$name mitsuba-$variant $spp $(mitsuba_render "$mxml" "$spp" "$OUT/${name}_mitsuba_${spp}spp.exr")" >>"$all"
+    done
+done
+best() { awk -v n="$1" -v r="$2" '$1 == n && $2 == r {print $4}' "$all" | sort -n | head -1; }
+echo "## equal samples (whole-process wall s, best of $runs; uptime: $(uptime | sed 's/.*load/load/'))"
+echo "| scene | spp | glint s | mitsuba $variant s | glint / mitsuba |"
+echo "|---|---|---|---|---|"
+declare -A tg tm
+for s in "${scenes[@]}"; do
+    read -r name _ _ _ spp <<<"$s"
+    tg[$name]=$(best "$name" glint); tm[$name]=$(best "$name" "mitsuba-$variant")
+    echo "| $name | $spp | ${tg[$name]} | ${tm[$name]} | $(awk -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{printf "%.2f", a/b}') |"
+done
+echo
+echo "## equal time (glint's spp scaled to Mitsuba's best time); error against each renderer's own converged render ($ref_x x spp)"
+echo "| scene | renderer | spp | wall s | rel. RMSE | mean lum. ratio | 16x16 block PSNR dB |"
+echo "|---|---|---|---|---|---|---|"
+for s in "${scenes[@]}"; do
+    read -r name gscene gimage mxml spp <<<"$s"
+    ref=$((spp * ref_x))
+    [ -e "$OUT/${name}_glint_ref_${ref}spp.exr" ] || glint_render "$gscene" "$gimage" "$ref" "$OUT/${name}_glint_ref_${ref}spp.exr" >/dev/null
+    [ -e "$OUT/${name}_mitsuba_ref_${ref}spp.exr" ] || mitsuba_render "$mxml" "$ref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >/dev/null
+    gspp=$(awk -v n="$spp" -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{v = int(n * b / a + 0.5); print (v < 1 ? 1 : v)}')
+    t=$(glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr")
+    for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $OUT/${name}_glint_ref_${ref}spp.exr" \
+             "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $OUT/${name}_mitsuba_ref_${ref}spp.exr"; do
+        read -r who n wall img refimg <<<"$r"
+        c=$($G compare "$img" "$refimg" 2>&1 || true)
+        rmse=$(grep -oiE 'relative RMSE[^0-9]*[0-9.e+-]+' <<<"$c" | grep -oE '[0-9.e+-]+$' || echo "?")
+        lum=$(grep -oiE 'luminance ratio[^0-9]*[0-9.e+-]+' <<<"$c" | grep -oE '[0-9.e+-]+$' || echo "?")
+        psnr=$(grep -oE '[0-9.]+ dB \(16x16\)' <<<"$c" | grep -oE '^[0-9.]+' || echo "?")
+        echo "| $name | $who | $n | $wall | $rmse | $lum | $psnr |"
+        echo "$c" >"$img.compare.txt"
+    done
+    $G compare "$OUT/${name}_glint_ref_${ref}spp.exr" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
+done
+echo
+echo "converged glint against converged Mitsuba (the export's fidelity): $OUT/*_refs.compare.txt; all times: $all"
