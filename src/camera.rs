@@ -65,10 +65,12 @@ impl Camera {
     ) -> Option<Camera> {
         let w = (-gaze).try_normalize()?;
         let mut u = up.cross(w).try_normalize()?;
+        // Up stays up: v from the right-handed u, then u mirrored (FORMAT-HW4-6 2.7: S25a
+        // negates the right vector only; flipping u before v turned the image upside down too).
+        let v = w.cross(u);
         if left_handed {
             u = -u;
         }
-        let v = w.cross(u);
         Some(Camera {
             image_name,
             width,
@@ -203,6 +205,10 @@ mod tests {
     fn left_handed_flips_u_and_up_is_reorthogonalised() {
         let c = cam(true);
         assert!(c.ray(0.0, 25.0).d.x > 0.0);
+        // A mirror image, not a rotation: the top row still looks up.
+        let (right, top) = (cam(false), c.ray(50.0, 0.0).d);
+        assert!(top.y > 0.0 && (top - right.ray(50.0, 0.0).d).length() < 1e-6, "{top}");
+        assert_eq!(c.v, right.v);
         let tilted = Camera::new(
             "a".into(),
             (10, 10),

@@ -73,6 +73,13 @@ pub fn light(l: &Light, warn: &mut dyn FnMut(String)) -> Vec<Element> {
         }
         // Emissive objects are exported with their shapes.
         Light::Mesh(_) | Light::Sphere(_) => Vec::new(),
+        Light::Environment(_) => {
+            warn(
+                "the environment light is not exported (Mitsuba's envmap would need the image file and its mapping)"
+                    .into(),
+            );
+            Vec::new()
+        }
     }
 }
 

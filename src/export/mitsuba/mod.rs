@@ -238,6 +238,7 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
             Light::Directional(_) => "DirectionalLight",
             Light::Spot(_) => "SpotLight",
             Light::Mesh(_) | Light::Sphere(_) => "Objects",
+            Light::Environment(_) => "SphericalDirectionalLight",
         };
         kinds.non_geometric |= !matches!(l, Light::Mesh(_) | Light::Sphere(_));
         let path = format!("Lights.{kind} (light {k})");
@@ -245,6 +246,9 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
     }
     if let Some(bg) = lights::background(desc.settings.background) {
         emitters.push(bg);
+    }
+    if !desc.environments.is_empty() {
+        warn_at("Lights.SphericalDirectionalLight", "environment lights are not exported".into());
     }
     if desc.background_texture.is_some() {
         warn_at("Textures", "the background texture is not exported".into());
