@@ -77,3 +77,36 @@ fn debug_integrators_show_normals_albedo_and_occlusion() {
     assert!(top > 190, "top of the sphere: {top}");
     assert!(bottom < 110 && ground < 170, "bottom {bottom}, ground {ground}");
 }
+
+/// Pixels that differ from the median of their 3x3 neighbourhood by more than 30 levels in some
+/// channel: the isolated dark or bright dots of shadow acne (edges and smooth gradients have
+/// their own side's value as median).
+fn isolated_outliers(img: &RgbImage) -> usize {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let mut n = 0;
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let odd = (0..3).any(|c| {
+                let mut v: Vec<i32> =
+                    (0..9).map(|k| img.get((x + k % 3 - 1) as u32, (y + k / 3 - 1) as u32)[c] as i32).collect();
+                v.sort_unstable();
+                (img.get(x as u32, y as u32)[c] as i32 - v[4]).abs() > 30
+            });
+            n += odd as usize;
+        }
+    }
+    n
+}
+
+/// Issue 22: a room of mirror planes placed by rotations, translations and a `1 -1 1` scaling,
+/// spheres inside (one an ellipsoid under a mirroring transform) and three point lights, with
+/// the course's ShadowRayEpsilon 1e-3, far from the origin (50 000 units, where an ulp of a
+/// coordinate is 4e-3). Secondary rays left 1e-3 off the surface started inside it: 1,115
+/// isolated dark or bright pixels of 40,000. The same room at the origin has 8 (reflections of
+/// sphere rims one pixel wide), and so must this one.
+#[test]
+fn no_shadow_acne_far_from_the_origin() {
+    let img = render_scene("tests/scenes/mirror_room_far.json");
+    let n = isolated_outliers(&img);
+    assert!(n <= 30, "{n} isolated outlier pixels");
+}

@@ -48,7 +48,7 @@ pub fn ao_packet(scene: &Scene, p: &RayPacket, opts: &Options, ctx: &LaneCtx, st
         let u = ctx.lane(i).get_random(0, 0);
         let wi = Frame::new(s.ns).to_world(cosine_hemisphere(u));
         stats.shadow_rays += 1;
-        let ray = s.spawn(scene, &p.rays[i], wi, false);
+        let ray = s.spawn(&p.rays[i], wi, false);
         if scene.occluded(&ray, reach) { Vec3::ZERO } else { Vec3::splat(255.0) }
     })
 }

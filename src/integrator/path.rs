@@ -264,14 +264,14 @@ fn walk(
             for j in 0..splits {
                 let branch = SampleCtx { index: ctx.index * splits + j, ..*ctx };
                 let u = branch.get_random(0, CHOICE);
-                if let Some(next) = scatter(scene, &s, &bsdf, &st, params, p_delta, u.x, &branch) {
+                if let Some(next) = scatter(&s, &bsdf, &st, params, p_delta, u.x, &branch) {
                     let next = PathState { beta: next.beta / splits as f32, ..next };
                     l += walk(scene, next, params, opts, &branch, stats);
                 }
             }
             return l;
         }
-        match scatter(scene, &s, &bsdf, &st, params, p_delta, u.x, ctx) {
+        match scatter(&s, &bsdf, &st, params, p_delta, u.x, ctx) {
             Some(next) => st = next,
             None => return l,
         }
@@ -346,8 +346,8 @@ fn next_event(
     stats: &mut RayStats,
 ) -> Vec3 {
     let mut l = Vec3::ZERO;
-    let eps = scene.settings.shadow_epsilon;
-    let origin = s.it.p + s.ng * eps;
+    // Off the surface on the viewer's side, as far as its rounding needs (see Surface::offset).
+    let origin = s.it.p + s.ng * s.offset;
     for (i, light) in scene.lights.iter().enumerate() {
         let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
         let Some(ls) = light.sample_li_surface(s.it.p, origin, bsdf.n, u) else { continue };
@@ -376,7 +376,6 @@ fn next_event(
 /// else by the reflection model. `None` when the path ends here.
 #[allow(clippy::too_many_arguments)]
 fn scatter(
-    scene: &Scene,
     s: &Surface,
     bsdf: &Bsdf,
     st: &PathState,
@@ -398,7 +397,7 @@ fn scatter(
         } else {
             None
         };
-        let ray = s.spawn(scene, &st.ray, lobe.wi, lobe.transmitted);
+        let ray = s.spawn(&st.ray, lobe.wi, lobe.transmitted);
         let beta = st.beta * sample.f / (sample.pdf * p_delta);
         return Some(PathState {
             ray,
@@ -424,7 +423,7 @@ fn scatter(
     if wi.dot(s.ng) <= 0.0 || pdf <= 0.0 || f == Vec3::ZERO {
         return None;
     }
-    let ray = s.spawn(scene, &st.ray, wi, false);
+    let ray = s.spawn(&st.ray, wi, false);
     let beta = st.beta * f / (pdf * p_model);
     Some(PathState {
         ray,

@@ -25,6 +25,38 @@ pub struct Surface<'a> {
     pub bsdf: Bsdf,
     /// The ambient term outside dielectrics (`ka * Ia`; what a `replace_all` texture paints).
     ambient: Vec3,
+    /// How far off the surface rays leave: `ShadowRayEpsilon`, or more where the hit point's
+    /// own rounding is larger (see [`origin_error`]).
+    pub offset: f32,
+}
+
+/// A bound on how far the f32 hit point `o + t*d` of a ray from `o` may lie off the true
+/// surface, relative to its coordinates: the rounding of the product and the sum (about an ulp
+/// of `|o|` and of `|p|`), of `t` itself (a few ulps of `t*|d| <= |o| + |p|`; spheres solve for
+/// `t` in f64, and planes whose f32 test would lose more go to f64, see
+/// [`crate::geometry::plane::Plane::intersect`]), and of the offset point (an ulp of `|p|`
+/// more), with a margin.
+const ORIGIN_ERROR: f32 = 4.0 * f32::EPSILON;
+
+/// How far off the surface a secondary ray must start so that it cannot meet the surface it
+/// leaves: the rounding of the hit point `p` of a ray from `o` (see [`ORIGIN_ERROR`]), from the
+/// largest coordinates (no square root). Below `ShadowRayEpsilon` 1e-3 wherever `|o| + |p|`
+/// stays under about 2000 (the course's scenes but for far hits on their infinite planes; their
+/// images are unchanged); far from the origin, where an ulp of a coordinate outgrows the epsilon
+/// (4e-3 at 50 000), it keeps rays from starting inside the surface they leave (shadow acne:
+/// isolated dark pixels on lit surfaces, bright ones in mirrors), for every shape.
+#[inline(always)]
+pub fn origin_error(o: Vec3, p: Vec3) -> f32 {
+    (max_abs(o) + max_abs(p)) * ORIGIN_ERROR
+}
+
+/// The largest coordinate in size, by plain comparisons (`f32::max` pays for NaN rules that a
+/// bound does not need).
+#[inline(always)]
+fn max_abs(v: Vec3) -> f32 {
+    let a = v.abs();
+    let m = if a.x > a.y { a.x } else { a.y };
+    if m > a.z { m } else { a.z }
 }
 
 impl<'a> Surface<'a> {
@@ -44,7 +76,9 @@ impl<'a> Surface<'a> {
         let light_normal = if dielectric { ns } else { it.ns };
         let bsdf = m.bsdf(light_normal);
         let ambient = m.ambient * scene.ambient;
-        let mut s = Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient };
+        let (eps, err) = (scene.settings.shadow_epsilon, origin_error(ray.o, it.p));
+        let offset = if err > eps { err } else { eps };
+        let mut s = Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient, offset };
         if let Some(set) = m.textures {
             s.textured(scene, ray, hit, set);
         }
@@ -130,10 +164,11 @@ impl<'a> Surface<'a> {
         self.bsdf.n
     }
 
-    /// Where shadow rays leave: `ShadowRayEpsilon` off the surface along the light normal.
+    /// Where shadow rays leave: [`Surface::offset`] (`ShadowRayEpsilon`) off the surface along
+    /// the light normal.
     #[inline]
-    pub fn light_origin(&self, scene: &Scene) -> Vec3 {
-        self.it.p + self.light_normal() * scene.settings.shadow_epsilon
+    pub fn light_origin(&self) -> Vec3 {
+        self.it.p + self.light_normal() * self.offset
     }
 
     /// Whether direct light can reach the viewer from here at all: mirrors and glass usually
@@ -144,11 +179,11 @@ impl<'a> Surface<'a> {
         !self.bsdf.is_black()
     }
 
-    /// A ray leaving the surface along `wi`, `ShadowRayEpsilon` off it on the side `wi` goes to
-    /// (the viewer's side unless `transmitted`).
+    /// A ray leaving the surface along `wi`, [`Surface::offset`] (`ShadowRayEpsilon`) off it on
+    /// the side `wi` goes to (the viewer's side unless `transmitted`).
     #[inline]
-    pub fn spawn(&self, scene: &Scene, ray: &Ray, wi: Vec3, transmitted: bool) -> Ray {
-        let eps = scene.settings.shadow_epsilon;
+    pub fn spawn(&self, ray: &Ray, wi: Vec3, transmitted: bool) -> Ray {
+        let eps = self.offset;
         let o = if transmitted { self.it.p - self.ng * eps } else { self.it.p + self.ng * eps };
         ray.spawn(o, wi)
     }

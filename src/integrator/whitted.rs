@@ -92,7 +92,7 @@ fn bounces(
         } else {
             None
         };
-        let ray = s.spawn(scene, ray, lobe.wi, lobe.transmitted);
+        let ray = s.spawn(ray, lobe.wi, lobe.transmitted);
         *l += lobe.weight * trace(scene, &ray, depth + 1, next, opts, ctx, stats);
     }
 }
@@ -155,7 +155,7 @@ pub fn camera_packet(
         let mut mask = 0u32;
         for i in lanes(lit) {
             let Some(s) = &surfaces[i] else { continue };
-            origin[i] = s.light_origin(scene);
+            origin[i] = s.light_origin();
             let Some(ls) = light_sample(light, s.it.p, origin[i], s.light_normal(), || points[i]) else { continue };
             (wi[i], dist[i], weight[i], time[i]) = (ls.wi, ls.dist, ls.weight, p.rays[i].time);
             mask |= 1 << i;
@@ -188,7 +188,7 @@ fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, st
     if !s.lit() {
         return l;
     }
-    let origin = s.light_origin(scene);
+    let origin = s.light_origin();
     for (i, light) in scene.lights.iter().enumerate() {
         let u = || ctx.get_or_random(depth, FIRST_LIGHT + i as u32, random_sample(light));
         let Some(ls) = light_sample(light, s.it.p, origin, s.light_normal(), u) else { continue };

@@ -702,7 +702,7 @@ mod tests {
             if round % 2 == 0 && !moving {
                 // Without ellipsoids the scene merges into one mesh, a lone object: no top level.
                 desc.spheres.retain(|s| s.material % 2 == 0);
-                desc.planes.push(Plane { point: Vec3::new(0.0, -3.0, 0.0), normal: Vec3::Y, material: 7 });
+                desc.planes.push(Plane::new(Vec3::new(0.0, -3.0, 0.0), Vec3::Y, 7));
             }
             let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
             assert_eq!(scene.objects.len() == 1, round % 2 == 0 && !moving);

@@ -232,7 +232,7 @@ impl Ctx {
                         "the plane (placed by its transformations) is out of 32-bit float range",
                     ));
                 }
-                Ok(Plane { point, normal, material })
+                Ok(Plane::new(point, normal, material))
             })();
             let Some(mut p) = self.keep(p) else { continue };
             match self.object_material(node, &path, p.material) {
