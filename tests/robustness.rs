@@ -426,6 +426,74 @@ fn ply_faces_index_past_the_vertices() {
     );
 }
 
+/// Renders `s.json` in `dir` with the process's address space capped at 1 GiB (`ulimit -v`), so
+/// that reading a file of gigabytes whole fails instead of merely taking seconds.
+fn render_capped(dir: &Path) -> Run {
+    let out = Command::new("sh")
+        .current_dir(dir)
+        .args(["-c", "ulimit -v 1048576 && exec \"$0\" render -q s.json -o out", env!("CARGO_BIN_EXE_glint")])
+        .output()
+        .unwrap();
+    Run {
+        code: out.status.code(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+    }
+}
+
+/// Issue 22: a PLY file is judged by its first line before the rest is read: 2 GiB of zeros is
+/// "not a PLY file" at once (it was read whole first: 8.5 s and 2 GB, here more than the
+/// process may have), and a file over the 4 GiB cap is refused by its size (sparse files: no
+/// disk is spent).
+#[test]
+fn ply_files_are_judged_before_they_are_read() {
+    for (name, size, needle) in [
+        ("ply-zeros", 2u64 << 30, "mesh.ply: not a PLY file: the first line must be `ply`"),
+        ("ply-huge", 5u64 << 30, "mesh.ply: the PLY file is 5.0 GiB; glint reads PLY files up to 4.0 GiB"),
+    ] {
+        let dir = temp_dir(name);
+        let f = std::fs::File::create(dir.join("mesh.ply")).unwrap();
+        if name == "ply-huge" {
+            use std::io::Write;
+            (&f).write_all(PLY_HEAD.as_bytes()).unwrap();
+        }
+        f.set_len(size).unwrap();
+        std::fs::write(dir.join("s.json"), ply_scene()).unwrap();
+        let r = render_capped(&dir);
+        fails(&r, &dir, &[needle]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// The header is read (and checked) before the body: a `ply` line followed by megabytes without
+/// `end_header` stops after the first MiB.
+#[test]
+fn ply_header_without_an_end_stops_at_one_mib() {
+    let ply = format!("ply\nformat ascii 1.0\n{}", "comment nothing ends this header\n".repeat(70_000));
+    ply_case("ply-endless", Some(ply.as_bytes()), &["PLY header has no `end_header` line in its first 1.0 MiB"]);
+}
+
+/// Data after the body the header declares is ignored with a warning that says how much, for
+/// ascii and binary files; under --strict it fails the render.
+#[test]
+fn ply_data_after_the_declared_body_is_warned_about() {
+    let ascii = format!("{PLY_HEAD}-1 -1 -3\n1 -1 -3\n0 1 -3\n3 0 1 2\n3 0 2 1\n\n");
+    let mut bin = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n".to_vec();
+    for v in [-1.0f32, -1.0, -3.0, 1.0, -1.0, -3.0, 0.0, 1.0, -3.0] {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    bin.extend_from_slice(&[0; 12]);
+    for (name, ply, bytes) in [("ply-tail-ascii", ascii.into_bytes(), 9), ("ply-tail-bin", bin, 12)] {
+        let dir = temp_dir(name);
+        std::fs::write(dir.join("mesh.ply"), &ply).unwrap();
+        let r = render(&dir, "s.json", ply_scene().as_bytes(), &[]);
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let warning = format!("mesh.ply: {bytes} byte(s) after the body its header declares, ignored");
+        assert!(r.stderr.contains(&warning), "{name}: no {warning:?} in\n{}", r.stderr);
+        assert_eq!(images(&dir), ["out.png"]);
+    }
+}
+
 #[test]
 fn suspicious_input_warns_renders_and_fails_under_strict() {
     let dir = temp_dir("warn");

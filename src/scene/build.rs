@@ -356,6 +356,9 @@ pub fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, O
             if ply.skipped_faces > 0 {
                 notes.push(format!("{} degenerate face(s) skipped", ply.skipped_faces));
             }
+            if ply.trailing_bytes > 0 {
+                notes.push(format!("{} byte(s) after the body its header declares, ignored", ply.trailing_bytes));
+            }
             if dropped > 0 {
                 notes.push(format!("{dropped} zero-area triangle(s) skipped"));
             }

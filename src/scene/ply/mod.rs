@@ -32,6 +32,12 @@
 //! what the remaining bytes could hold, so a lying header fails fast with
 //! [`PlyError::Truncated`]. Element and face numbers in errors are 0-based.
 //!
+//! [`read_ply`] reads a file in the order its problems show: the first line (a file that is not
+//! PLY costs a few bytes, however large), then the header (at most [`MAX_HEADER_BYTES`], parsed
+//! before any of the body is read), then the body. Files over [`MAX_PLY_BYTES`] are refused
+//! before anything is read. Bytes after the body the header declares are counted
+//! ([`PlyMesh::trailing_bytes`]) for the caller to warn about.
+//!
 //! The reader's parts: `header` (the header and the meaning of its properties), `ascii` and
 //! `binary` (the two kinds of body; the binary one reads big elements in parallel pieces),
 //! and `out` (the mesh being built, which checks values and indices and triangulates faces).
@@ -65,6 +71,9 @@ pub struct PlyMesh {
     /// Faces with fewer than 3 indices, plus every fan triangle dropped because
     /// it repeats a vertex index.
     pub skipped_faces: usize,
+    /// Bytes after the body the header declares (for ascii files, from the first one that is
+    /// not white space): data the header does not describe, ignored.
+    pub trailing_bytes: u64,
 }
 
 /// Where in the body of a file an error was found.
@@ -97,6 +106,10 @@ pub enum PlyError {
     NotPly,
     #[error("PLY header has no `end_header` line")]
     MissingEndHeader,
+    #[error("PLY header has no `end_header` line in its first {} (no header is that long)", crate::scene::load::format_bytes(MAX_HEADER_BYTES as u64))]
+    HeaderTooLong,
+    #[error("the PLY file is {}; glint reads PLY files up to {}", crate::scene::load::format_bytes(*.0), crate::scene::load::format_bytes(MAX_PLY_BYTES))]
+    TooLarge(u64),
     #[error("PLY header has no `format` line (e.g. `format binary_little_endian 1.0`)")]
     MissingFormat,
     #[error(
@@ -141,13 +154,66 @@ pub enum PlyError {
 /// Largest size of a vertex value accepted.
 pub const MAX_VALUE: f64 = 1e18;
 
-/// Reads and parses the PLY file at `path` (a regular file: not a directory or a device).
+/// Largest PLY file read (the course's biggest is a few MB; 1.6 million triangles in binary take
+/// about 50 MB).
+pub const MAX_PLY_BYTES: u64 = 4 << 30;
+
+/// Longest header read looking for `end_header`.
+pub const MAX_HEADER_BYTES: usize = 1 << 20;
+
+/// Reads and parses the PLY file at `path` (a regular file: not a directory or a device, up to
+/// [`MAX_PLY_BYTES`]): the first line, then the header, then the body (see the module docs).
 pub fn read_ply(path: &Path) -> Result<PlyMesh, PlyError> {
-    if !std::fs::metadata(path)?.is_file() {
+    use std::io::Read;
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
         return Err(PlyError::Io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file")));
     }
-    let bytes = std::fs::read(path)?;
-    parse_ply(&bytes)
+    if meta.len() > MAX_PLY_BYTES {
+        return Err(PlyError::TooLarge(meta.len()));
+    }
+    let mut file = std::fs::File::open(path)?;
+    let mut data = Vec::new();
+    // The first line: `ply`, perhaps with white space around it.
+    let mut chunk = 64;
+    loop {
+        let start = data.len();
+        (&mut file).take(chunk as u64).read_to_end(&mut data)?;
+        let eof = data.len() - start < chunk;
+        let line_end = data.iter().position(|&b| b == b'\n');
+        let line = &data[..line_end.unwrap_or(data.len())];
+        if !line.starts_with(b"ply") || !line[3..].iter().all(u8::is_ascii_whitespace) {
+            return Err(PlyError::NotPly);
+        }
+        // The header, up to `end_header`: parsed (and so checked) before the body is read.
+        if let Some(end) = header_end(&data) {
+            parse_header(&data[..end])?;
+            break;
+        }
+        if eof {
+            return Err(PlyError::MissingEndHeader);
+        }
+        if data.len() >= MAX_HEADER_BYTES {
+            return Err(PlyError::HeaderTooLong);
+        }
+        chunk = (2 * chunk).min(MAX_HEADER_BYTES - data.len());
+    }
+    data.reserve_exact((meta.len() as usize).saturating_sub(data.len()));
+    file.read_to_end(&mut data)?;
+    parse_ply(&data)
+}
+
+/// Where the header's `end_header` line ends, once `data` holds it.
+fn header_end(data: &[u8]) -> Option<usize> {
+    let mut pos = 0;
+    while let Some(i) = data[pos..].iter().position(|&b| b == b'\n') {
+        let end = pos + i;
+        if data[pos..end].trim_ascii() == b"end_header" {
+            return Some(end + 1);
+        }
+        pos = end + 1;
+    }
+    None
 }
 
 /// Parses a whole PLY file held in memory.
@@ -181,5 +247,13 @@ fn parse_with(data: &[u8], chunks: Chunks) -> Result<PlyMesh, PlyError> {
             Format::Binary { big } => binary_element(data, &mut pos, big, el, &mut out, chunks)?,
         }
     }
+    let rest = match header.format {
+        Format::Ascii => {
+            let rest = data.get(tokens.pos..).unwrap_or_default();
+            rest.iter().position(|b| !b.is_ascii_whitespace()).map_or(0, |i| rest.len() - i)
+        }
+        Format::Binary { .. } => data.len().saturating_sub(pos),
+    };
+    out.mesh.trailing_bytes = rest as u64;
     Ok(out.mesh)
 }
