@@ -224,7 +224,7 @@ fn walk(
         // MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last
         // vertex still samples the lights, as Whitted shading does at its recursion limit. The
         // course's NEE references measurably include it (diffuse_next_importance: mean luminance
-        // 0.953 of the reference without it, 0.993 with it, at the file's depth 3; the variants
+        // 0.953 of the reference without it, 0.995 with it, at the file's depth 3; the variants
         // without NEE match at depth 3, 0.999).
         let at_end = st.depth >= max_depth;
         if at_end && !params.next_event {
