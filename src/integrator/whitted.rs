@@ -6,7 +6,7 @@
 //! gives (`I/d^2` for point lights, `L_e * A * |n_l . l| / d^2` for one sampled point of each
 //! area light, the radiance of a directional light, `s * I/d^2` inside a spot light's cone,
 //! evaluated at the hit point itself: see [`crate::light::Light::sample_li_surface`]), plus, below `MaxRecursionDepth` bounces, the radiance along every specular
-//! direction of the material times its weight ([`crate::material::Material::delta_lobes`]:
+//! direction of the material times its weight ([`crate::material::Material::for_each_delta_lobe`]:
 //! mirrors, conductors, dielectrics, glossy with `Roughness`). Light travelling a distance `x`
 //! inside a dielectric is attenuated by `exp(-c*x)` (Beer's law). Emissive objects add their
 //! radiance where a ray meets their front, and light the scene as lights (one sample each).
@@ -26,8 +26,8 @@
 use super::surface::Surface;
 use super::{LaneCtx, Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
-use crate::geometry::packet::{LANES, RayPacket, V8, lanes};
-use crate::light::{Light, LightSample};
+use crate::geometry::packet::{LANES, RayPacket, lanes};
+use crate::light::{LanePoint, Light, LightSample};
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 
@@ -83,23 +83,29 @@ fn bounces(
     if depth >= scene.settings.max_recursion_depth || !s.m.has_delta() {
         return;
     }
-    for lobe in s.m.delta_lobes(s.wo, s.ns, s.front, |event| ctx.get(depth, event)).into_iter().flatten() {
-        // Entering a dielectric puts the ray in its medium; leaving puts it in air.
-        let next = if !lobe.transmitted {
-            medium
-        } else if s.front {
-            s.m.medium()
-        } else {
-            None
-        };
-        let ray = s.spawn(ray, lobe.wi, lobe.transmitted);
-        *l += lobe.weight * trace(scene, &ray, depth + 1, next, opts, ctx, stats);
-    }
+    s.m.for_each_delta_lobe(
+        s.wo,
+        s.ns,
+        s.front,
+        |event| ctx.get(depth, event),
+        |lobe| {
+            // Entering a dielectric puts the ray in its medium; leaving puts it in air.
+            let next = if !lobe.transmitted {
+                medium
+            } else if s.front {
+                s.m.medium()
+            } else {
+                None
+            };
+            let ray = s.spawn(ray, lobe.wi, lobe.transmitted);
+            *l += lobe.weight * trace(scene, &ray, depth + 1, next, opts, ctx, stats);
+        },
+    );
 }
 
-/// The sample of light number `index` for the surface point `p` whose shadow rays leave from
-/// `origin` and whose light normal is `n`, drawn with `u` (read only by lights with extent);
-/// `None` when the light is behind the surface.
+/// The sample of `light` for the surface point `p` whose shadow rays leave from `origin` and
+/// whose light normal is `n`, drawn with `u` (called only by lights with extent); `None` when the
+/// light is behind the surface.
 #[inline(always)]
 fn light_sample(light: &Light, p: Vec3, origin: Vec3, n: Vec3, u: impl FnOnce() -> Vec2) -> Option<LightSample> {
     let u = if light.needs_sample() { u() } else { Vec2::ZERO };
@@ -134,41 +140,41 @@ pub fn camera_packet(
         match &hits[i] {
             None => out[i] = scene.escaped(&p.rays[i], 0),
             Some(h) => {
-                let s = Surface::new(scene, &p.rays[i], h);
+                let s = surfaces[i].insert(Surface::new(scene, &p.rays[i], h));
                 out[i] = s.ambient(None) + s.emitted();
                 lit |= (s.lit() as u32) << i;
-                surfaces[i] = Some(s);
             }
         }
     }
-    // Direct light, a light at a time for every lane, the shadow rays traced as one packet.
+    // Direct light, a light at a time for every lane, the shadow rays traced as one packet
+    // (what `direct` does for each lane alone: the same light samples, bit for bit, and the
+    // same test of the light normal).
     let mut direct = [Vec3::ZERO; LANES];
+    let time = std::array::from_fn(|i| p.rays[i].time);
+    let at = |i: usize| match &surfaces[i] {
+        Some(s) => LanePoint { p: s.it.p, origin: s.light_origin(), n: s.light_normal() },
+        None => LanePoint { p: Vec3::ZERO, origin: Vec3::ZERO, n: Vec3::ZERO },
+    };
     for (li, light) in scene.lights.iter().enumerate() {
+        if lit == 0 {
+            break;
+        }
         let points = if light.needs_sample() {
             ctx.get_or_random(0, FIRST_LIGHT + li as u32, random_sample(light))
         } else {
             [Vec2::ZERO; LANES]
         };
-        let (mut origin, mut wi, mut dist) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [0.0; LANES]);
-        let mut weight = [Vec3::ZERO; LANES];
-        let mut time = [0.0; LANES];
-        let mut mask = 0u32;
-        for i in lanes(lit) {
-            let Some(s) = &surfaces[i] else { continue };
-            origin[i] = s.light_origin();
-            let Some(ls) = light_sample(light, s.it.p, origin[i], s.light_normal(), || points[i]) else { continue };
-            (wi[i], dist[i], weight[i], time[i]) = (ls.wi, ls.dist, ls.weight, p.rays[i].time);
-            mask |= 1 << i;
-        }
+        let ls = light.sample_li_lanes(lit, at, &points);
+        let mask = ls.mask;
         if mask == 0 {
             continue;
         }
         stats.shadow_rays += mask.count_ones() as u64;
-        let shadow = RayPacket::from_soa(V8::from_lanes(&origin), V8::from_lanes(&wi), &time, mask);
-        let blocked = scene.occluded_packet(&shadow, &dist);
+        let shadow = RayPacket::from_soa(ls.origin, ls.wi, &time, mask);
+        let blocked = scene.occluded_packet(&shadow, &ls.dist);
         for i in lanes(mask & !blocked) {
             if let Some(s) = &surfaces[i] {
-                direct[i] += s.bsdf.eval(s.wo, wi[i]) * weight[i];
+                direct[i] += s.bsdf.eval(s.wo, shadow.rays[i].d) * ls.weight[i];
             }
         }
     }

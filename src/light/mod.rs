@@ -29,6 +29,7 @@
 pub mod area;
 pub mod directional;
 pub mod environment;
+pub mod lanes;
 pub mod mesh;
 pub mod point;
 pub mod sphere;
@@ -37,6 +38,7 @@ pub mod spot;
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
 pub use environment::{EnvMap, EnvMapping, EnvSampling, EnvironmentLight};
+pub use lanes::{LanePoint, LaneSamples};
 pub use mesh::MeshLight;
 pub use point::PointLight;
 pub use sphere::SphereLight;

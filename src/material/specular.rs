@@ -64,20 +64,42 @@ impl Material {
     /// The specular directions light reaches the viewer along `wo` from: `ns` is the shading
     /// normal on the viewer's side, `front` whether that is the surface's front (outside).
     /// `sample(event)` gives the 2D sample of a glossy event ([`GLOSSY_REFLECTION`],
-    /// [`GLOSSY_REFRACTION`]); it is called only for the events that happen.
+    /// [`GLOSSY_REFRACTION`]); it is called only for the events that happen. The reflected
+    /// lobe comes first.
     #[inline(always)]
     pub fn delta_lobes(&self, wo: Vec3, ns: Vec3, front: bool, sample: impl Fn(u32) -> Vec2) -> [Option<DeltaLobe>; 2] {
+        let mut lobes = [None, None];
+        let mut n = 0;
+        self.for_each_delta_lobe(wo, ns, front, sample, |lobe| {
+            lobes[n] = Some(lobe);
+            n += 1;
+        });
+        lobes
+    }
+
+    /// Calls `f` with each of [`Material::delta_lobes`], in order: for an integrator that
+    /// follows every lobe, without the array and its iteration (the lobe's kind is known at
+    /// each call, so `f` folds what depends on it).
+    #[inline(always)]
+    pub fn for_each_delta_lobe(
+        &self,
+        wo: Vec3,
+        ns: Vec3,
+        front: bool,
+        sample: impl Fn(u32) -> Vec2,
+        mut f: impl FnMut(DeltaLobe),
+    ) {
         let d = -wo;
         let reflected = |weight: Vec3| {
             let wi = perturb(reflect(d, ns).normalize(), self.roughness, sample(GLOSSY_REFLECTION));
-            Some(DeltaLobe { wi, weight, transmitted: false })
+            DeltaLobe { wi, weight, transmitted: false }
         };
         match self.kind {
-            MaterialKind::Plain => [None, None],
-            MaterialKind::Mirror => [reflected(self.mirror), None],
+            MaterialKind::Plain => {}
+            MaterialKind::Mirror => f(reflected(self.mirror)),
             MaterialKind::Conductor { eta, k } => {
                 let fr = fresnel::conductor(ns.dot(wo), eta, k);
-                [reflected(self.mirror * fr), None]
+                f(reflected(self.mirror * fr));
             }
             MaterialKind::Dielectric { eta, .. } => {
                 let (n1, n2) = if front { (1.0, eta) } else { (eta, 1.0) };
@@ -88,9 +110,10 @@ impl Material {
                         let t_dir = (d * ratio + ns * (ratio * cos_i - cos_t)).normalize();
                         let wi = perturb(t_dir, self.roughness, sample(GLOSSY_REFRACTION));
                         let refracted = DeltaLobe { wi, weight: Vec3::splat(1.0 - fr), transmitted: true };
-                        [reflected(Vec3::splat(fr)), Some(refracted)]
+                        f(reflected(Vec3::splat(fr)));
+                        f(refracted);
                     }
-                    None => [reflected(Vec3::ONE), None],
+                    None => f(reflected(Vec3::ONE)),
                 }
             }
         }
