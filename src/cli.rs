@@ -4,6 +4,7 @@
 use clap::{Args, Parser, Subcommand};
 use glint::camera::Aperture;
 use glint::develop::{DevelopOptions, Photographic, Tonemap};
+use glint::integrator::path::MAX_SPLITTING;
 use glint::integrator::{Integrator, Options, PathParams};
 use glint::pipeline;
 use glint::render::{Quantize, RenderOptions};
@@ -403,8 +404,8 @@ fn path_params(s: &str) -> Result<PathParams, String> {
         let (key, value) = word.split_once('=').ok_or_else(|| unknown_word(&word))?;
         let n: u32 = value.parse().map_err(|_| format!("{key}={value}: expected a whole number"))?;
         match key.to_ascii_lowercase().as_str() {
-            "splittingfactor" if (1..=4096).contains(&n) => p.splitting = n,
-            "splittingfactor" => return Err(format!("SplittingFactor must be 1 to 4096, found {n}")),
+            "splittingfactor" if (1..=MAX_SPLITTING).contains(&n) => p.splitting = n,
+            "splittingfactor" => return Err(format!("SplittingFactor must be 1 to {MAX_SPLITTING}, found {n}")),
             "minrecursiondepth" => p.min_depth = n,
             _ => return Err(unknown_word(&word)),
         }

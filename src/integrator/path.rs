@@ -84,6 +84,10 @@ impl Default for PathParams {
     }
 }
 
+/// The largest `SplittingFactor` accepted (each is a path per first hit), in files and on the
+/// command line.
+pub const MAX_SPLITTING: u32 = 4096;
+
 /// The `RendererParams` words glint knows.
 pub const PARAM_WORDS: [&str; 5] =
     ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS"];

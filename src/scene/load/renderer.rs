@@ -15,12 +15,9 @@
 
 use super::values::abbreviate;
 use super::{Ctx, R};
-use crate::integrator::path::PARAM_WORDS;
+use crate::integrator::path::{MAX_SPLITTING, PARAM_WORDS};
 use crate::integrator::{Integrator, PathParams};
 use crate::scene::tree::Node;
-
-/// The largest `SplittingFactor` accepted (each is a path per first hit).
-pub const MAX_SPLITTING: i64 = 4096;
 
 impl Ctx {
     /// The integrator of the camera `node`; `scene` gives the scene-level `MinRecursionDepth`.
@@ -65,7 +62,7 @@ impl Ctx {
                 self.warn(d);
             }
         }
-        if let Some(k) = self.opt_int(node, path, "SplittingFactor", 1, MAX_SPLITTING)? {
+        if let Some(k) = self.opt_int(node, path, "SplittingFactor", 1, i64::from(MAX_SPLITTING))? {
             params.splitting = k as u32;
         }
         let scene_min = self.opt_int(scene, "Scene", "MinRecursionDepth", 0, i64::from(u32::MAX))?;
