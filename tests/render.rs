@@ -110,3 +110,39 @@ fn no_shadow_acne_far_from_the_origin() {
     let n = isolated_outliers(&img);
     assert!(n <= 30, "{n} isolated outlier pixels");
 }
+
+/// A `replace_background` image the size of the film shows each texel in its pixel, at any
+/// number of samples: the background is looked up once per pixel, not per sample (the course's
+/// galactica_dynamic reference, at 100 samples, has the 1-sample background texel for texel).
+#[test]
+fn a_background_image_is_looked_up_once_per_pixel() {
+    use glint::image::png::write_png;
+    let dir = std::env::temp_dir().join(format!("glint-background-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (w, h) = (6u32, 4u32);
+    let mut texture = RgbImage::new(w, h);
+    for (i, v) in texture.data.iter_mut().enumerate() {
+        *v = (i * 37 % 251) as u8;
+    }
+    write_png(&dir.join("sky.png"), &texture).unwrap();
+    let scene = format!(
+        r#"{{"Scene": {{
+        "Cameras": {{"Camera": {{"_id": "1", "Position": "0 0 0", "Gaze": "0 0 -1", "Up": "0 1 0",
+            "NearPlane": "-1.5 1.5 -1 1", "NearDistance": "1", "ImageResolution": "{w} {h}",
+            "NumSamples": "16", "ImageName": "sky_out.png"}}}},
+        "Textures": {{"Images": {{"Image": {{"_id": "1", "_data": "sky.png"}}}},
+            "TextureMap": {{"_id": "1", "_type": "image", "ImageId": "1", "DecalMode": "replace_background",
+                "Interpolation": "bilinear"}}}},
+        "Materials": {{"Material": {{"_id": "1", "DiffuseReflectance": "1 1 1"}}}},
+        "VertexData": {{"_data": "0 0 100"}},
+        "Objects": {{"Sphere": {{"_id": "1", "Material": "1", "Center": "1", "Radius": "1"}}}}
+    }}}}"#
+    );
+    let file = dir.join("sky.json");
+    std::fs::write(&file, scene).unwrap();
+    let desc = load::load_file(&file).unwrap();
+    let (scene, _) = build(&desc, &GeometryCache::new()).unwrap();
+    let img = render(&scene, 0, &Default::default(), &|_| {}).0.to_rgb8(Quantize::Truncate);
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(img, texture);
+}

@@ -458,7 +458,7 @@ impl Scene {
 
     /// What a camera ray that hits nothing sees: the background colour, or the `replace_background`
     /// texture as the near plane's (u, v from the near plane's left and top edges, pixel (i, j) of a
-    /// W x H image at u = i / W, v = j / H: galactica's bilinear 1280 x 720 galaxy on its
+    /// W x H image at u = i / W, v = j / H for every sample of the pixel: galactica's bilinear 1280 x 720 galaxy on its
     /// 1280 x 720 film shows each texel 1:1 in the reference), its raw texels as
     /// radiance, like BackgroundColor (galactica's has no Normalizer, which would make it
     /// black: its reference shows the image as it is). The camera is the
@@ -483,9 +483,13 @@ impl Scene {
         let s = ray.d * (cam.near_distance / along);
         let [l, r, b, top] = cam.near_plane;
         let uv = Vec2::new((s.dot(cam.u) - l) / (r - l), (top - s.dot(cam.v)) / (top - b));
-        // From the pixel's corner, not its centre: pixel (i, j) reads the texture at (i / W, j / H),
-        // so that an image the size of the film shows texel (i, j) whatever the interpolation.
-        let uv = uv - Vec2::new(0.5 / cam.width as f32, 0.5 / cam.height as f32);
+        // One lookup per pixel, whichever sample of the pixel the ray is, and from the pixel's
+        // corner, not its centre: pixel (i, j) reads the texture at (i / W, j / H), so that an
+        // image the size of the film shows texel (i, j) whatever the interpolation. Measured:
+        // galactica_dynamic's reference (100 samples) has exactly the background of
+        // galactica_static's (1 sample), texel for texel; a lookup per sample blurs it.
+        let size = Vec2::new(cam.width as f32, cam.height as f32);
+        let uv = (uv * size).floor().clamp(Vec2::ZERO, size - 1.0) / size;
         self.textures[t as usize].background(crate::texture::Lookup { uv, p: ray.o + ray.d })
     }
 

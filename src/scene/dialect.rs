@@ -7,9 +7,13 @@
 //! mirror. So, in an XML scene:
 //! * a material without a type that has a non-zero `Transparency` and a `RefractionIndex` is a
 //!   dielectric (in any file);
-//! * a material without a type that has a non-zero `MirrorReflectance` is a mirror, when no
-//!   material of the file has a type (the files of the typed years, 2020 on, mean "plain" by
-//!   no type, as the JSON format does; there such a material is plain, with a warning).
+//! * a material without a type that has a non-zero `MirrorReflectance` is a mirror, in files
+//!   of the untyped years only: files where no material has a type and that do not use the
+//!   texture syntax of the typed years (`Textures` with `Images` or `TextureMap`, 2020 on). The
+//!   files of the typed years mean "plain" by no type, as the JSON format does; there such a
+//!   material is plain, with a warning. The texture syntax is the mark because it is measured:
+//!   hw4 galactica (2022) has one untyped material with `MirrorReflectance 1 1 1` and no types,
+//!   and its references show that ship plain (47.5 dB as plain, 24.7 dB as a mirror).
 //!
 //! * Mesh and MeshInstance ids were numbered apart (hw4 veach_ajar has Mesh 1 and MeshInstance 1,
 //!   whose `baseMeshId` names meshes); JSON gives them one id space. A MeshInstance whose id is
@@ -63,9 +67,12 @@ fn materials_mut(root: &mut Node) -> Vec<(&mut Node, String)> {
         .collect()
 }
 
-/// Whether some material of the tree has a `_type`.
+/// Whether the tree is in the spelling of the typed years: some material has a `_type`, or the
+/// file uses their texture syntax (`Textures.Images`, `Textures.TextureMap`).
 fn file_has_types(root: &mut Node) -> bool {
-    materials_mut(root).iter().any(|(m, _)| m.get("_type").is_some())
+    let textures = root.get("Scene").and_then(|s| s.get("Textures"));
+    let typed_textures = textures.is_some_and(|t| t.get("Images").is_some() || t.get("TextureMap").is_some());
+    typed_textures || materials_mut(root).iter().any(|(m, _)| m.get("_type").is_some())
 }
 
 /// Gives a material the key `_type` (after its `_id`), at the material's place in the file.
@@ -88,7 +95,7 @@ pub fn normalize_xml(root: &mut Node, file: &Path) -> Vec<Diagnostic> {
                 let why = if ty == "dielectric" {
                     "it has a Transparency and a RefractionIndex"
                 } else {
-                    "it has a MirrorReflectance and no material of this file has a type"
+                    "it has a MirrorReflectance and nothing in this file is in the typed years' spelling"
                 };
                 let d = Diagnostic::new(
                     file,
@@ -105,8 +112,9 @@ pub fn normalize_xml(root: &mut Node, file: &Path) -> Vec<Diagnostic> {
                     file,
                     m.get("MirrorReflectance").map(|n| n.loc),
                     &format!("{path}.MirrorReflectance"),
-                    "a material without a type is plain, so its MirrorReflectance is not used (other \
-                     materials of this file have types)",
+                    "a material without a type is plain, so its MirrorReflectance is not used (this \
+                     file is in the typed years' spelling: material types or Textures with Images or \
+                     TextureMap)",
                 )
                 .with_help("write type=\"mirror\" to make it a mirror");
                 notes.push(d);
@@ -221,6 +229,18 @@ mod tests {
                 .to_string()
                 .contains("Materials.Material[1].MirrorReflectance: a material without a type is plain")
         );
+    }
+
+    #[test]
+    fn the_typed_years_texture_syntax_keeps_untyped_materials_plain() {
+        // As hw4 galactica (2022): no material types, but Textures.Images and TextureMap.
+        for textures in ["<Images><Image id=\"1\">a.jpg</Image></Images>", "<TextureMap id=\"1\"/>"] {
+            let doc = UNTYPED.replace("<Materials>", &format!("<Textures>{textures}</Textures><Materials>"));
+            let mut root = xml::parse(&doc).unwrap();
+            let notes = normalize_xml(&mut root, Path::new("s.xml"));
+            assert_eq!(types(&root), [None, None, Some("dielectric".into()), None]);
+            assert!(notes[0].to_string().contains("a material without a type is plain"), "{}", notes[0]);
+        }
     }
 
     #[test]
