@@ -10,6 +10,7 @@ use glint::pipeline;
 use glint::render::{Quantize, RenderOptions};
 use glint::sampling::SamplerKind;
 use glint::sampling::filter::Filter;
+use glint::texture::Interpolation;
 use std::path::PathBuf;
 
 pub const EXIT_HELP: &str = "Exit status: 0 success, 1 a scene could not be rendered (or compare found the images too different), 2 bad command line.";
@@ -347,6 +348,31 @@ pub struct RenderFlags {
     /// course describes) or disk (diameter ApertureSize).
     #[arg(long, value_enum, default_value_t = ApertureArg::Square)]
     pub aperture: ApertureArg,
+    /// Firefly clamp: a camera sample brighter than MAX in some channel (the scene's radiance
+    /// units: 0-255 for the course's LDR scenes) is scaled down to MAX, keeping its hue. Biased
+    /// (darker where light is concentrated) but far less speckled; off by default. The course's
+    /// `_clamping` path-tracing scenes ask for one; their file syntax was not seen.
+    #[arg(long, value_name = "MAX", value_parser = positive_f32)]
+    pub clamp: Option<f32>,
+    /// The interpolation of every image texture instead of each texture map's own: nearest or
+    /// bilinear (for seeing what a map's filter does; some course references were made with
+    /// another filter than their file names).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub texture_filter: Option<TextureFilterArg>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum TextureFilterArg {
+    Nearest,
+    Bilinear,
+}
+
+/// A finite number above zero.
+fn positive_f32(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("expected a positive number, found \"{s}\"")),
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -440,6 +466,10 @@ impl RenderFlags {
         pipeline::Options {
             render: self.render_options(),
             aperture,
+            texture_filter: self.texture_filter.map(|f| match f {
+                TextureFilterArg::Nearest => Interpolation::Nearest,
+                TextureFilterArg::Bilinear => Interpolation::Bilinear,
+            }),
             develop,
             strict: self.strict,
             budget: Default::default(),
@@ -462,7 +492,7 @@ impl RenderFlags {
             FilterArg::Mitchell => "mitchell",
         };
         RenderOptions {
-            trace: Options { cull_backfaces: self.cull_backfaces },
+            trace: Options { cull_backfaces: self.cull_backfaces, clamp: self.clamp },
             integrator: match self.renderer {
                 Some(RendererArg::Whitted) => Some(Integrator::Whitted),
                 Some(RendererArg::Path) => Some(Integrator::Path(PathParams::RECOMMENDED)),

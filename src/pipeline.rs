@@ -16,10 +16,11 @@ use crate::error::{Diagnostic, Error};
 use crate::image::RgbImage;
 use crate::integrator::RayStats;
 use crate::render::{Budget, Film, Progressive, RenderOptions, Stopped, render_budgeted};
-use crate::scene::desc::SceneDesc;
+use crate::scene::desc::{SceneDesc, TextureSource};
 use crate::scene::load::{self, film_bytes, format_bytes};
 use crate::scene::tree::{Node, SourceLoc};
 use crate::scene::{GeometryCache, Scene, build};
+use crate::texture::Interpolation;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -31,6 +32,8 @@ pub struct Options {
     pub render: RenderOptions,
     /// The lens shape of every thin-lens camera instead of the course's square.
     pub aperture: Option<Aperture>,
+    /// The interpolation of every image texture instead of each texture map's own.
+    pub texture_filter: Option<Interpolation>,
     /// How films become 8-bit images (tone map, quantization).
     pub develop: DevelopOptions,
     /// Warnings are errors: the stage that finds one fails and no image is made.
@@ -192,7 +195,14 @@ pub fn load(file: &Path, opts: &Options) -> Result<Loaded, Failure> {
 
 /// Builds a loaded scene (reading its PLY files through `cache`).
 pub fn build_scene(loaded: Loaded, cache: &GeometryCache, opts: &Options) -> Result<Prepared, Failure> {
-    let Loaded { desc, mut warnings, locator, parse_s } = loaded;
+    let Loaded { mut desc, mut warnings, locator, parse_s } = loaded;
+    if let Some(filter) = opts.texture_filter {
+        for t in &mut desc.textures {
+            if let TextureSource::Image { interpolation, .. } = &mut t.source {
+                *interpolation = filter;
+            }
+        }
+    }
     let file = desc.file.clone();
     let t = Instant::now();
     let mut scene = match catch_unwind(AssertUnwindSafe(|| build(&desc, cache))) {

@@ -539,8 +539,12 @@ mod tests {
         scene.lights.push(Light::Area(light));
         for (spp, filter, cull) in [(1, "box", false), (5, "box", true), (9, "gaussian", false)] {
             let filter = Filter::by_name(filter).unwrap();
-            let opts =
-                RenderOptions { trace: Options { cull_backfaces: cull }, spp: Some(spp), filter, ..Default::default() };
+            let opts = RenderOptions {
+                trace: Options { cull_backfaces: cull, ..Default::default() },
+                spp: Some(spp),
+                filter,
+                ..Default::default()
+            };
             let sampler = Sampler::new(opts.sampler, spp, opts.seed);
             let job = TileJob::new(&scene, &scene.cameras[0], &opts, &sampler);
             assert!(job.thin_lens);

@@ -14,6 +14,7 @@ use glint::integrator::Options;
 use glint::pipeline;
 use glint::render::RenderOptions;
 use glint::scene::GeometryCache;
+use glint::texture::Interpolation;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -24,6 +25,9 @@ struct Row {
     min_psnr: f64,
     max_share_percent: f64,
     cull: bool,
+    /// `bilinear`: every image texture read bilinearly (`--texture-filter bilinear`), for a
+    /// reference measurably made with that filter where its file names another.
+    bilinear: bool,
     /// Samples per pixel instead of the file's (`spp=N`), to keep the sampled scenes quick.
     spp: Option<u32>,
     /// `region=X0:Y0:X1:Y1`: compare only the pixels with X0 <= x < X1 and Y0 <= y < Y1 (for a
@@ -62,7 +66,7 @@ fn table() -> Vec<Row> {
             let spp = flags.iter().find_map(|f| f.strip_prefix("spp=")).map(|n| n.parse().expect("spp=N"));
             for flag in &flags {
                 assert!(
-                    *flag == "cull" || flag.starts_with("region=") || flag.starts_with("spp="),
+                    *flag == "cull" || *flag == "bilinear" || flag.starts_with("region=") || flag.starts_with("spp="),
                     "corpus.tsv: unknown flag {flag:?}"
                 );
             }
@@ -73,6 +77,7 @@ fn table() -> Vec<Row> {
                 min_psnr: f[3].parse().expect("min PSNR"),
                 max_share_percent: f[4].parse().expect("max share"),
                 cull: flags.contains(&"cull"),
+                bilinear: flags.contains(&"bilinear"),
                 spp,
                 region: flags.iter().find_map(|f| f.strip_prefix("region=")).map(|r| {
                     let n: Vec<u32> = r.split(':').map(|n| n.parse().expect("region=X0:Y0:X1:Y1")).collect();
@@ -100,9 +105,13 @@ fn course_scenes_match_their_references() {
     for row in &rows {
         if !images.contains_key(&row.scene) {
             // The same pipeline as `glint render` (with the row's flags).
-            let render =
-                RenderOptions { trace: Options { cull_backfaces: row.cull }, spp: row.spp, ..Default::default() };
-            let opts = pipeline::Options { render, ..Default::default() };
+            let render = RenderOptions {
+                trace: Options { cull_backfaces: row.cull, ..Default::default() },
+                spp: row.spp,
+                ..Default::default()
+            };
+            let texture_filter = row.bilinear.then_some(Interpolation::Bilinear);
+            let opts = pipeline::Options { render, texture_filter, ..Default::default() };
             let p = pipeline::prepare(&root.join(&row.scene), &cache, &opts)
                 .unwrap_or_else(|f| panic!("{}: {}", row.scene, f.summary()));
             let mut by_name = HashMap::new();

@@ -120,3 +120,28 @@ fn a_wrong_estimator_would_fail() {
     let wrong: f64 = (0..=4).map(|k| 0.52f64.powi(k)).sum();
     assert!((mean - wrong).abs() > 3.0 * se, "{mean} +- {se} cannot tell albedo 0.5 from 0.52");
 }
+
+/// The firefly clamp (`--clamp`): no camera sample brighter than the bound, so no pixel is; a
+/// bound above every sample changes nothing.
+#[test]
+fn the_firefly_clamp_bounds_every_sample_and_only_when_reached() {
+    use glint::integrator::Options;
+    let desc = load::load_bytes(furnace(0.5, 3).as_bytes(), Path::new("furnace.json")).expect("loads");
+    let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
+    let film = |clamp| {
+        let opts = RenderOptions {
+            integrator: Some(Integrator::Path(PathParams { russian_roulette: true, ..PathParams::default() })),
+            spp: Some(16),
+            trace: Options { clamp, ..Default::default() },
+            ..Default::default()
+        };
+        render_with(&scene, 0, &opts, &|_| {}).0
+    };
+    let free = film(None);
+    assert_eq!(film(Some(1e30)).pixels, free.pixels);
+    let clamped = film(Some(1.5));
+    assert!(clamped.pixels.iter().all(|p| p.max_element() <= 1.5 + 1e-5));
+    let mean = |f: &glint::render::Film| f.pixels.iter().map(|p| p.x).sum::<f32>() / f.pixels.len() as f32;
+    // Unclamped, the furnace's 2 (Le / (1 - a)); clamped at 1.5, less.
+    assert!(mean(&free) > 1.8 && mean(&clamped) < 1.5, "{} {}", mean(&free), mean(&clamped));
+}

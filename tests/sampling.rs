@@ -106,7 +106,7 @@ fn packets_of_camera_samples_bring_back_what_single_rays_do() {
     let mut stats = RayStats::default();
     let (mut camera_rays, mut lit) = (0u64, 0);
     for cull_backfaces in [false, true] {
-        let opts = Options { cull_backfaces };
+        let opts = Options { cull_backfaces, ..Default::default() };
         for pixel in (0..64 * 48).step_by(7) {
             // Two packets of one pixel's samples, and one whose lanes alternate between two pixels.
             let next = (pixel + 1) % (64 * 48);

@@ -25,10 +25,25 @@ use crate::scene::Scene;
 use glam::Vec3;
 
 /// Options of every integrator.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Options {
     /// Ignore back faces for camera rays (never for shadow rays or rays inside dielectrics).
     pub cull_backfaces: bool,
+    /// The firefly clamp (`--clamp`): a camera sample whose radiance exceeds this in some channel
+    /// is scaled down until its largest channel is this (its hue kept). Biased: it trades the
+    /// rare very bright samples of a path tracer for a darker, less noisy image. `None`: off.
+    pub clamp: Option<f32>,
+}
+
+impl Options {
+    /// `l` under the firefly clamp.
+    #[inline]
+    pub fn clamped(&self, l: Vec3) -> Vec3 {
+        match self.clamp {
+            Some(max) if l.max_element() > max => l * (max / l.max_element()),
+            _ => l,
+        }
+    }
 }
 
 /// The integrators glint has.
@@ -84,7 +99,7 @@ impl Integrator {
         ctx: &LaneCtx,
         stats: &mut RayStats,
     ) -> [Vec3; LANES] {
-        match self {
+        let mut out = match self {
             Integrator::Whitted => whitted::camera_packet(scene, p, opts, ctx, stats),
             Integrator::Normal => debug::normal_packet(scene, p, opts, stats),
             Integrator::Albedo => debug::albedo_packet(scene, p, opts, stats),
@@ -96,7 +111,13 @@ impl Integrator {
                 }
                 out
             }
+        };
+        if opts.clamp.is_some() {
+            for l in &mut out {
+                *l = opts.clamped(*l);
+            }
         }
+        out
     }
 }
 
