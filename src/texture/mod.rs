@@ -130,15 +130,10 @@ impl TextureMap {
                 bump(n, dpdu, dpdv, du, dv)
             }
             (Texture::Perlin(noise), Decal::BumpNormal) => {
-                // The gradient of the height by central differences in 3D; the normal leans
-                // against its part along the surface (Mikkelsen 2010, as the course's slides).
-                const E: f32 = 1e-3;
-                let h = |d: Vec3| noise.at(at.p + d);
-                let g = Vec3::new(
-                    h(Vec3::X * E) - h(-Vec3::X * E),
-                    h(Vec3::Y * E) - h(-Vec3::Y * E),
-                    h(Vec3::Z * E) - h(-Vec3::Z * E),
-                ) / (2.0 * E);
+                // The gradient of the height in 3D (analytic, one pass over the lattice); the
+                // normal leans against its part along the surface (Mikkelsen 2010, as the
+                // course's slides).
+                let g = noise.at_with_gradient(at.p).1;
                 let g_surface = g - g.dot(n) * n;
                 (n - self.bump_factor * g_surface).normalize_or_zero()
             }
