@@ -14,6 +14,7 @@
 pub mod compare;
 pub mod diff;
 pub mod exr;
+pub mod flip;
 pub mod hdr;
 pub mod output;
 pub mod pfm;
