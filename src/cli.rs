@@ -27,8 +27,9 @@ pub enum Command {
     /// linear, unclamped film as OpenEXR, Radiance HDR or PFM when the name ends in .exr, .hdr, .pfm.
     #[command(after_help = EXIT_HELP)]
     Render(RenderArgs),
-    /// Compare two images (PNG, EXR, HDR, PFM): PSNR over 8-bit RGB and the share of pixels that differ
-    /// by more than 8 levels, a float image developed as render develops a PNG; for two float
+    /// Compare two images (PNG, EXR, HDR, PFM): PSNR over 8-bit RGB, the share of pixels that differ
+    /// by more than 8 levels and the mean FLIP error (NVIDIA's perceptual difference, 0 for
+    /// identical images), a float image developed as render develops a PNG; for two float
     /// images also the relative RMSE in linear space, the ratio of mean luminances and the PSNR of
     /// 8x8- and 16x16-pixel block averages (for sampled renders: agreement in expectation).
     #[command(after_help = EXIT_HELP)]
@@ -59,6 +60,32 @@ pub enum Command {
     /// camera's Tonemap entry: by default the photographic operator with the course's settings.
     #[command(after_help = EXIT_HELP)]
     Tonemap(TonemapArgs),
+    /// Check a student's images against the course reference and glint's render: for each
+    /// camera, their image of the same name in --theirs DIR, PSNR and FLIP, and what explains the
+    /// difference: the objects, materials, lit or shadowed parts, mirror or glass views and the
+    /// background that hold most of the error, and patterns (speckles / shadow acne, a global
+    /// tone curve or gamma, rounding, a sub-pixel shift, a flipped image, a missing object).
+    #[command(after_help = EXIT_HELP)]
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// Scene files (.json or .xml), directories of them, or quoted patterns.
+    #[arg(required = true, value_name = "SCENE")]
+    pub scenes: Vec<PathBuf>,
+    /// The folder of the student's images, named as the cameras' ImageNames.
+    #[arg(long, value_name = "DIR")]
+    pub theirs: PathBuf,
+    /// Also write the results as JSON (version 1, one record per image; see the README).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// The course corpus (with hwN/reference folders) to find references in; default: inferred
+    /// from the scene paths (.../hwN/inputs/...).
+    #[arg(long, value_name = "DIR")]
+    pub scenes_root: Option<PathBuf>,
+    #[command(flatten)]
+    pub flags: RenderFlags,
 }
 
 /// Tone-map operators `glint tonemap` offers.
@@ -284,6 +311,40 @@ pub struct RenderArgs {
     /// is done as NAME.interrupted-Nspp.EXT.
     #[arg(long, value_name = "SECONDS", value_parser = seconds)]
     pub time_limit: Option<f64>,
+    /// Also write auxiliary outputs of every camera, comma-separated: normal, depth, albedo, uv,
+    /// object, material, path, visibility (one per light), or all. One OpenEXR file per AOV
+    /// (NAME.normal.exr: the values as they are; ids as numbers, -1 for none) and a PNG view
+    /// beside it (NAME.normal.png), from one ray through each pixel's centre.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = aov_name)]
+    pub aov: Vec<AovArg>,
+}
+
+/// One `--aov` word: an AOV, or `all`.
+#[derive(Clone, Copy, Debug)]
+pub enum AovArg {
+    One(glint::aov::Aov),
+    All,
+}
+
+fn aov_name(s: &str) -> Result<AovArg, String> {
+    if s == "all" {
+        return Ok(AovArg::All);
+    }
+    glint::aov::Aov::by_name(s).map(AovArg::One).ok_or_else(|| {
+        let names: Vec<&str> = glint::aov::Aov::ALL.iter().map(|a| a.name()).collect();
+        format!("unknown AOV \"{s}\"; accepted: {}, all", names.join(", "))
+    })
+}
+
+impl RenderArgs {
+    /// The AOVs asked for, each once, in the order of [`glint::aov::Aov::ALL`].
+    pub fn aovs(&self) -> Vec<glint::aov::Aov> {
+        let all = self.aov.iter().any(|a| matches!(a, AovArg::All));
+        glint::aov::Aov::ALL
+            .into_iter()
+            .filter(|a| all || self.aov.iter().any(|b| matches!(b, AovArg::One(x) if x == a)))
+            .collect()
+    }
 }
 
 /// A positive, finite number of seconds.
@@ -329,7 +390,9 @@ pub struct RenderFlags {
     /// What each pixel shows, for every camera instead of each camera's own renderer: whitted
     /// (the course's recursive ray tracing; the default), path (the path tracer of HW6), or a
     /// debug view of the first surface each camera ray meets: normal (shading normal as RGB),
-    /// albedo (diffuse reflectance) or ao (ambient occlusion within a tenth of the scene's size).
+    /// albedo (diffuse reflectance), ao (ambient occlusion within a tenth of the scene's size),
+    /// depth (white near to black a scene diagonal away), uv (texture coordinates as red and
+    /// green) or objects (a colour per object of the scene file).
     #[arg(long, value_enum, value_name = "NAME")]
     pub integrator: Option<IntegratorArg>,
     /// The renderer of every camera, as the course's Renderer names it: whitted or path (the
@@ -376,6 +439,9 @@ pub enum IntegratorArg {
     Normal,
     Albedo,
     Ao,
+    Depth,
+    Uv,
+    Objects,
 }
 
 impl IntegratorArg {
@@ -386,6 +452,9 @@ impl IntegratorArg {
             IntegratorArg::Normal => Integrator::Normal,
             IntegratorArg::Albedo => Integrator::Albedo,
             IntegratorArg::Ao => Integrator::AmbientOcclusion,
+            IntegratorArg::Depth => Integrator::Depth,
+            IntegratorArg::Uv => Integrator::Uv,
+            IntegratorArg::Objects => Integrator::Objects,
         }
     }
 }
@@ -443,6 +512,7 @@ impl RenderFlags {
             develop,
             strict: self.strict,
             budget: Default::default(),
+            object_ids: false,
         }
     }
 
@@ -494,6 +564,10 @@ pub struct CompareArgs {
     /// 16; yellow: 32; red: 64 or more). It may not be one of the inputs.
     #[arg(long, value_name = "OUT.png")]
     pub diff: Option<PathBuf>,
+    /// Write the FLIP error map here (a PNG in the magma colour map: black where no difference is
+    /// visible, yellow where it is most). It may not be one of the inputs.
+    #[arg(long, value_name = "OUT.png")]
+    pub flip_map: Option<PathBuf>,
     /// Exit with status 1 when the PSNR is below this many dB (a finite number).
     #[arg(long, value_name = "DB", value_parser = finite_db)]
     pub min_psnr: Option<f64>,

@@ -11,8 +11,10 @@
 //! returned as values, and progress is reported through a callback.
 
 pub mod accel;
+pub mod aov;
 pub mod bench;
 pub mod camera;
+pub mod check;
 pub mod develop;
 pub mod error;
 pub mod export;

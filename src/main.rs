@@ -13,7 +13,8 @@ mod ui;
 use anyhow::{Context, bail};
 use clap::Parser;
 use cli::{
-    BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, ExportArgs, RenderArgs, ReportArgs, TonemapArgs, VideoArgs,
+    BenchRaysArgs, CheckArgs, Cli, Command, CompareArgs, ConvertArgs, ExportArgs, RenderArgs, ReportArgs, TonemapArgs,
+    VideoArgs,
 };
 use glint::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
 use glint::error::{escape_controls, shown};
@@ -50,6 +51,7 @@ fn main() -> ExitCode {
         Command::Convert(args) => convert(&args),
         Command::Export(args) => export(&args),
         Command::Tonemap(args) => tonemap(&args),
+        Command::Check(args) => check(&args),
     };
     match result {
         Ok(code) => code,
@@ -118,6 +120,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
     let cache = GeometryCache::new();
     let mut popts = args.flags.pipeline_options();
     popts.budget = glint::render::Budget { seconds: args.time_limit, interruptible: true };
+    let aovs = args.aovs();
+    popts.object_ids = aovs.iter().any(|a| matches!(a, glint::aov::Aov::Object | glint::aov::Aov::Material));
     // Ctrl-C: renders going in passes stop after the current one and their images are written
     // as NAME.interrupted-Nspp.EXT; otherwise, or at a second Ctrl-C, the process ends at once.
     let _ = ctrlc::set_handler(|| {
@@ -155,7 +159,11 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
                     let written = write_film(&f.path, &f.film, &f.develop).and_then(|_| {
                         f.tonemapped
                             .iter()
-                            .try_for_each(|(path, develop)| write_film(path, &f.film, develop).map(|_| ()))
+                            .try_for_each(|(path, develop)| write_film(path, &f.film, develop).map(|_| ()))?;
+                        match &f.aovs {
+                            Some((frame, which)) => glint::aov::write::write_aovs(&f.path, frame, which).map(|_| ()),
+                            None => Ok(()),
+                        }
                     });
                     let record = match written {
                         Ok(_) => {
@@ -242,6 +250,8 @@ struct Finished {
     develop: DevelopOptions,
     /// The PNGs of the camera's `Tonemap` entries, written after `path`.
     tonemapped: Vec<(PathBuf, DevelopOptions)>,
+    /// The camera's AOVs and which of them to write beside the image (`--aov`).
+    aovs: Option<(glint::aov::AovFrame, Vec<glint::aov::Aov>)>,
     summary: String,
     record: ImageRecord,
 }
@@ -363,7 +373,13 @@ fn render_scene(
             .into_iter()
             .map(|(name, tonemap)| (out.with_file_name(name), DevelopOptions { tonemap, ..popts.develop }))
             .collect();
-        images.push(Finished { path: out, film: r.film, develop, tonemapped, summary, record });
+        let aovs = args.aovs();
+        let aovs = if aovs.is_empty() {
+            None
+        } else {
+            Some((pipeline::render_aovs(&p, ci, popts).map_err(|f| failure_lines(ui, f))?, aovs))
+        };
+        images.push(Finished { path: out, film: r.film, develop, tonemapped, aovs, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", shown(file))])
 }
@@ -385,11 +401,12 @@ fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    if let Some(out) = &args.diff {
+    for (out, flag) in [(&args.diff, "--diff"), (&args.flip_map, "--flip-map")] {
+        let Some(out) = out else { continue };
         for (input, which) in [(&args.a, "the image under test"), (&args.b, "the reference")] {
             if same_file(out, input) {
                 eprintln!(
-                    "error: --diff {} is {which}; writing the heat map there would replace it: give --diff another file",
+                    "error: {flag} {} is {which}; writing the heat map there would replace it: give {flag} another file",
                     out.display()
                 );
                 return Ok(ExitCode::from(2));
@@ -411,6 +428,12 @@ fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
     if let Some(linear) = linear {
         let _ = writeln!(std::io::stdout(), "{}", linear.summary());
         let _ = writeln!(std::io::stdout(), "{}", linear.agreement());
+    }
+    // FLIP last: the lines before it are what compare printed before it had FLIP.
+    let flip = image::flip::flip(&a, &b)?;
+    let _ = writeln!(std::io::stdout(), "FLIP {:.4} (mean; 0 for identical images)", flip.mean);
+    if let Some(out) = &args.flip_map {
+        write_png(out, &flip.heat_map())?;
     }
     if let Some(out) = &args.diff {
         write_png(out, &image::diff_image(&a, &b)?)?;
@@ -572,4 +595,35 @@ fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     println!("{}", summary.table);
     println!("report: {}", args.output.display());
     Ok(ExitCode::from(u8::from(summary.failed > 0)))
+}
+
+/// `glint check`: every image of every scene, a text block each on stdout; exit status 1 when an
+/// image could not be checked.
+fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
+    if !args.theirs.is_dir() {
+        eprintln!("error: --theirs {}: not a directory (the folder of the student's images)", shown(&args.theirs));
+        return Ok(ExitCode::from(2));
+    }
+    let opts = glint::check::CheckOptions {
+        theirs: args.theirs.clone(),
+        scenes_root: args.scenes_root.clone(),
+        pipeline: args.flags.pipeline_options(),
+    };
+    let cache = GeometryCache::new();
+    let mut all = Vec::new();
+    for file in scene_files(&args.scenes)? {
+        eprintln!("checking {}", shown(&file));
+        for c in glint::check::check_scene(&file, &opts, &cache) {
+            for line in glint::check::output::to_text(&c).lines() {
+                println!("{}", escape_controls(line));
+            }
+            all.push(c);
+        }
+    }
+    if let Some(json) = &args.json {
+        std::fs::write(json, glint::check::output::to_json(&all))
+            .with_context(|| format!("{}: cannot write the JSON records", json.display()))?;
+        eprintln!("check: {} record(s) written to {}", all.len(), json.display());
+    }
+    Ok(ExitCode::from(u8::from(all.iter().any(|c| c.error.is_some()))))
 }

@@ -10,6 +10,7 @@
 //! errors and the stage that found them fails. Panics inside a stage (bugs) are caught and
 //! reported as a failure of that scene, so that a batch goes on.
 
+use crate::aov::{AovFrame, ObjectTable, tag_objects};
 use crate::camera::Aperture;
 use crate::develop::{DevelopOptions, develop};
 use crate::error::{Diagnostic, Error};
@@ -37,6 +38,17 @@ pub struct Options {
     pub strict: bool,
     /// When each image may stop before all its samples (`--time-limit`, Ctrl-C).
     pub budget: Budget,
+    /// Give every object of the file a material of its own before building, so that hits name
+    /// their object ([`crate::aov::tag_objects`]; the images are unchanged): for the object-id
+    /// AOVs and `glint check`. The `objects` integrator implies it.
+    pub object_ids: bool,
+}
+
+impl Options {
+    /// Whether scenes are built with object ids.
+    pub fn wants_object_ids(&self) -> bool {
+        self.object_ids || self.render.integrator == Some(crate::integrator::Integrator::Objects)
+    }
 }
 
 /// Why a scene (or one of its images) could not be made: the errors, and the warnings found
@@ -125,6 +137,8 @@ pub fn error_chain(e: &dyn std::error::Error) -> String {
 #[derive(Debug)]
 pub struct Loaded {
     pub desc: SceneDesc,
+    /// The objects by id, when [`Options::object_ids`] tagged them.
+    pub objects: Option<ObjectTable>,
     pub warnings: Vec<Diagnostic>,
     pub locator: Locator,
     pub parse_s: f64,
@@ -134,6 +148,8 @@ pub struct Loaded {
 pub struct Prepared {
     pub file: PathBuf,
     pub scene: Scene,
+    /// The objects by id, when [`Options::object_ids`] tagged them.
+    pub objects: Option<ObjectTable>,
     /// Every warning of loading and building, located.
     pub warnings: Vec<Diagnostic>,
     pub locator: Locator,
@@ -187,12 +203,13 @@ pub fn load(file: &Path, opts: &Options) -> Result<Loaded, Failure> {
     if let Err(e) = check_memory(&desc, &locator, memory_limit()) {
         return Err(Failure::new(file, vec![e], warnings));
     }
-    Ok(Loaded { desc, warnings, locator, parse_s: t.elapsed().as_secs_f64() })
+    let objects = opts.wants_object_ids().then(|| tag_objects(&mut desc));
+    Ok(Loaded { desc, objects, warnings, locator, parse_s: t.elapsed().as_secs_f64() })
 }
 
 /// Builds a loaded scene (reading its PLY files through `cache`).
 pub fn build_scene(loaded: Loaded, cache: &GeometryCache, opts: &Options) -> Result<Prepared, Failure> {
-    let Loaded { desc, mut warnings, locator, parse_s } = loaded;
+    let Loaded { desc, objects, mut warnings, locator, parse_s } = loaded;
     let file = desc.file.clone();
     let t = Instant::now();
     let mut scene = match catch_unwind(AssertUnwindSafe(|| build(&desc, cache))) {
@@ -211,7 +228,7 @@ pub fn build_scene(loaded: Loaded, cache: &GeometryCache, opts: &Options) -> Res
             cam.aperture = aperture;
         }
     }
-    Ok(Prepared { file, scene, warnings, locator, parse_s, build_s: t.elapsed().as_secs_f64() })
+    Ok(Prepared { file, scene, objects, warnings, locator, parse_s, build_s: t.elapsed().as_secs_f64() })
 }
 
 /// Loads and builds a scene file.
@@ -245,6 +262,14 @@ pub fn render_camera(
         return Err(strict_failure(&p.file, warnings));
     }
     Ok(Rendered { camera, film, stats, render_s, warnings, samples, asked, stopped })
+}
+
+/// The auxiliary outputs of camera `camera` ([`crate::aov`]): object ids where the scene was
+/// prepared with [`Options::object_ids`].
+pub fn render_aovs(p: &Prepared, camera: usize, opts: &Options) -> Result<AovFrame, Failure> {
+    let cull = opts.render.trace.cull_backfaces;
+    catch_unwind(AssertUnwindSafe(|| crate::aov::render_aovs(&p.scene, camera, p.objects.as_ref(), cull)))
+        .map_err(|_| Failure::new(&p.file, vec![internal(&p.file, "rendering the AOVs")], Vec::new()))
 }
 
 /// A rendered film as an 8-bit image (what a PNG holds).

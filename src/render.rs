@@ -13,7 +13,7 @@
 //! reach the other one first (one pixel of cornellbox_boxes_dynamic at 4 spp).
 
 use crate::camera::Camera;
-use crate::geometry::packet::{F8, LANES, V8};
+use crate::geometry::packet::{F8, LANES, RayPacket, V8};
 use crate::integrator::{Integrator, LaneCtx, Options, PathParams, RayStats};
 use crate::sampling::filter::Filter;
 use crate::sampling::{Dim, Sampler, SamplerKind};
@@ -90,6 +90,33 @@ pub fn render_with(
     let mut stats = RayStats::default();
     tiles.iter().for_each(|(_, s)| stats.merge(s));
     (resolve(tiles.iter().map(|(buf, _)| buf), (w, h)), stats)
+}
+
+/// Traces the camera rays through the pixel centres of camera `camera` (the rays a one-sample
+/// render traces), eight neighbours of a row at a time, rows in parallel, and gives each packet
+/// to `f`: the per-pixel values it returns, in row-major order. For outputs other than the
+/// image (the auxiliary outputs of [`crate::aov`]), which need one first hit per pixel.
+pub fn centre_rays<T: Send + Copy + Default>(
+    scene: &Scene,
+    camera: usize,
+    f: &(dyn Fn(&RayPacket) -> [T; LANES] + Sync),
+) -> Vec<T> {
+    let cam = &scene.cameras[camera];
+    let (w, h) = (cam.width, cam.height);
+    let rows: Vec<Vec<T>> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            let mut row = Vec::with_capacity(w as usize);
+            for x0 in (0..w).step_by(LANES) {
+                let n = (w - x0).min(LANES as u32) as usize;
+                let film = std::array::from_fn(|i| Vec2::new((x0 + i as u32) as f32 + 0.5, y as f32 + 0.5));
+                let packet = cam.ray_packet(&film, &[Vec2::splat(0.5); LANES], &[0.0; LANES], (1 << n) - 1);
+                row.extend_from_slice(&f(&packet)[..n]);
+            }
+            row
+        })
+        .collect();
+    rows.concat()
 }
 
 /// The corners of tile `t` of a `w` x `h` image (tiles in rows of `TILE` x `TILE` pixels).

@@ -165,24 +165,40 @@ fn an_exr_image_name_writes_the_linear_film_and_compare_reads_it() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(
         String::from_utf8_lossy(&r.stdout).lines().collect::<Vec<_>>(),
-        ["PSNR inf dB, 0.00% of pixels differ by more than 8 levels (max 0 at 0,0)"]
+        [
+            "PSNR inf dB, 0.00% of pixels differ by more than 8 levels (max 0 at 0,0)",
+            "FLIP 0.0000 (mean; 0 for identical images)"
+        ]
     );
 
     // Two EXRs: the 8-bit line, then the linear one; 10% brighter is a relative RMSE of 0.1.
     let brighter = out.join("brighter.exr");
     let scaled = glint::render::Film { pixels: film.pixels.iter().map(|p| *p * 1.1).collect(), ..film.clone() };
     glint::image::write_exr(&brighter, &scaled).unwrap();
-    let diff = out.join("diff.png");
-    let r = glint().arg("compare").arg(&brighter).arg(&exr).arg("--diff").arg(&diff).output().unwrap();
+    let (diff, flip_map) = (out.join("diff.png"), out.join("flip.png"));
+    let r = glint()
+        .arg("compare")
+        .arg(&brighter)
+        .arg(&exr)
+        .arg("--diff")
+        .arg(&diff)
+        .arg("--flip-map")
+        .arg(&flip_map)
+        .output()
+        .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let stdout = String::from_utf8_lossy(&r.stdout);
     let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 3, "{stdout}");
+    assert_eq!(lines.len(), 4, "{stdout}");
     assert!(lines[0].starts_with("PSNR ") && !lines[0].starts_with("PSNR inf"), "{stdout}");
     assert!(lines[1].starts_with("relative RMSE 0.100000 in linear space (RMSE "), "{stdout}");
     // 10% brighter everywhere: the mean luminance ratio says so.
     assert!(lines[2].starts_with("mean luminance ratio 1.1000, block PSNR "), "{stdout}");
+    // The perceptual difference of a 10% brighter image: small, not zero.
+    let flip: f64 = lines[3].strip_prefix("FLIP ").and_then(|l| l.split(' ').next()).unwrap().parse().unwrap();
+    assert!(flip > 0.0 && flip < 0.2, "{stdout}");
     assert_eq!(glint::image::read_png(&diff).unwrap().width, 64);
+    assert_eq!(glint::image::read_png(&flip_map).unwrap().width, 64);
     let r = glint().arg("compare").arg(&exr).arg(&exr).output().unwrap();
     assert!(String::from_utf8_lossy(&r.stdout).contains("\nrelative RMSE 0.000000 in linear space (RMSE 0.000000)\n"));
 }

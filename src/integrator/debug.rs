@@ -39,6 +39,40 @@ pub fn albedo_packet(scene: &Scene, p: &RayPacket, opts: &Options, stats: &mut R
     first_hits(scene, p, opts, stats, |_, s, _| s.bsdf.kd * 255.0)
 }
 
+/// The distance to the hit as `255 * (1 - 0.9 t / D)`, `D` the diagonal of the scene's finite
+/// objects (at least 1e-3).
+pub fn depth_packet(scene: &Scene, p: &RayPacket, opts: &Options, stats: &mut RayStats) -> [Vec3; LANES] {
+    let far = scene_size(scene);
+    let hits = scene.intersect_packet(p, opts.cull_backfaces);
+    stats.rays += p.active.count_ones() as u64;
+    std::array::from_fn(|i| match &hits[i] {
+        Some(h) if p.active & (1 << i) != 0 => Vec3::splat(255.0 * (1.0 - 0.9 * h.t / far).max(0.0)),
+        _ => Vec3::ZERO,
+    })
+}
+
+/// The texture coordinates as `255 * (fract(u), fract(v), 0)`.
+pub fn uv_packet(scene: &Scene, p: &RayPacket, opts: &Options, stats: &mut RayStats) -> [Vec3; LANES] {
+    let hits = scene.intersect_packet(p, opts.cull_backfaces);
+    stats.rays += p.active.count_ones() as u64;
+    std::array::from_fn(|i| match &hits[i] {
+        Some(h) if p.active & (1 << i) != 0 => scene.uv_geometry(&p.rays[i], h).uv.fract().extend(0.0) * 255.0,
+        _ => Vec3::ZERO,
+    })
+}
+
+/// A colour per material of the built scene ([`crate::aov::palette`]): per object of the file
+/// in a scene built with object ids ([`crate::aov::tag_objects`]).
+pub fn objects_packet(scene: &Scene, p: &RayPacket, opts: &Options, stats: &mut RayStats) -> [Vec3; LANES] {
+    first_hits(scene, p, opts, stats, |_, s, _| Vec3::from_array(crate::aov::palette(s.it.material).map(f32::from)))
+}
+
+/// The diagonal of the scene's finite objects (at least 1e-3; 1 for a scene of planes only).
+fn scene_size(scene: &Scene) -> f32 {
+    let bounds = scene.tlas.bounds();
+    if bounds.is_empty() { 1.0 } else { (bounds.max - bounds.min).length().max(1e-3) }
+}
+
 /// 255 where a cosine-weighted direction above the hit is open for a tenth of the scene's
 /// diagonal, 0 where it is blocked: averaged over a pixel's samples, the open share.
 pub fn ao_packet(scene: &Scene, p: &RayPacket, opts: &Options, ctx: &LaneCtx, stats: &mut RayStats) -> [Vec3; LANES] {

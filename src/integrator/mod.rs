@@ -5,8 +5,8 @@
 //!
 //! - [`whitted`]: the course's recursive model of HW1-HW3 (the default);
 //! - [`path`]: the path tracer of HW6 (`Renderer` `PathTracing`);
-//! - [`debug`]: views for finding what is wrong with a scene: shading normals, albedo, ambient
-//!   occlusion.
+//! - [`debug`]: views for finding what is wrong with a scene: shading normals, depth, albedo,
+//!   uv, object ids, ambient occlusion (the views of the auxiliary outputs, [`crate::aov`]).
 //!
 //! Every integrator traces camera rays in packets of eight ([`Integrator::camera_packet`]);
 //! packets are how rays are traced, not a second copy of the shading.
@@ -41,6 +41,13 @@ pub enum Integrator {
     Normal,
     /// The material's diffuse reflectance where a camera ray first lands.
     Albedo,
+    /// The distance to the first hit, from white (near) to black (a scene diagonal away).
+    Depth,
+    /// The first hit's texture coordinates, `(u, v, 0)` of their fractional parts as RGB.
+    Uv,
+    /// A colour per object of the scene file (per material where the scene was built without
+    /// object ids: the pipeline gives them to scenes rendered with this view).
+    Objects,
     /// The share of a cosine-weighted hemisphere above each first hit that is open within a
     /// tenth of the scene's size (one direction per camera sample).
     AmbientOcclusion,
@@ -50,10 +57,13 @@ pub enum Integrator {
 
 impl Integrator {
     /// Every integrator, the path tracer with glint's recommended options.
-    pub const ALL: [Integrator; 5] = [
+    pub const ALL: [Integrator; 8] = [
         Integrator::Whitted,
         Integrator::Normal,
         Integrator::Albedo,
+        Integrator::Depth,
+        Integrator::Uv,
+        Integrator::Objects,
         Integrator::AmbientOcclusion,
         Integrator::Path(PathParams::RECOMMENDED),
     ];
@@ -64,6 +74,9 @@ impl Integrator {
             Integrator::Whitted => "whitted",
             Integrator::Normal => "normal",
             Integrator::Albedo => "albedo",
+            Integrator::Depth => "depth",
+            Integrator::Uv => "uv",
+            Integrator::Objects => "objects",
             Integrator::AmbientOcclusion => "ao",
             Integrator::Path(_) => "path",
         }
@@ -88,6 +101,9 @@ impl Integrator {
             Integrator::Whitted => whitted::camera_packet(scene, p, opts, ctx, stats),
             Integrator::Normal => debug::normal_packet(scene, p, opts, stats),
             Integrator::Albedo => debug::albedo_packet(scene, p, opts, stats),
+            Integrator::Depth => debug::depth_packet(scene, p, opts, stats),
+            Integrator::Uv => debug::uv_packet(scene, p, opts, stats),
+            Integrator::Objects => debug::objects_packet(scene, p, opts, stats),
             Integrator::AmbientOcclusion => debug::ao_packet(scene, p, opts, ctx, stats),
             Integrator::Path(params) => {
                 let mut out = [Vec3::ZERO; LANES];

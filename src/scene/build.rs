@@ -558,6 +558,7 @@ mod tests {
             meshes: Vec::new(),
             spheres: Vec::new(),
             planes: Vec::new(),
+            plane_origins: Vec::new(),
             emitters: Vec::new(),
             textures: Vec::new(),
             texture_sets: Vec::new(),
@@ -595,6 +596,7 @@ mod tests {
                 material: i as u32,
                 world_from_object,
                 motion: Vec3::ZERO,
+                origin: Default::default(),
             });
         }
         for i in 0..10 {
@@ -615,6 +617,7 @@ mod tests {
                 material: 100 + i,
                 world_from_object,
                 motion: Vec3::ZERO,
+                origin: Default::default(),
             });
         }
         desc
@@ -797,7 +800,13 @@ mod tests {
         desc.geometries.push(GeometryDesc { source, shading: Shading::Flat, origin: "Objects.Mesh".into(), uvs: None });
         let mirror = xf::translation([-5.0, 0.0, 0.0]) * xf::scaling([-1.0, 1.0, 1.0]);
         for m in [DMat4::IDENTITY, mirror] {
-            desc.meshes.push(MeshObjectDesc { geometry: 0, material: 0, world_from_object: m, motion: Vec3::ZERO });
+            desc.meshes.push(MeshObjectDesc {
+                geometry: 0,
+                material: 0,
+                world_from_object: m,
+                motion: Vec3::ZERO,
+                origin: Default::default(),
+            });
         }
         for budget in [0, MERGE_BUDGET] {
             let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: budget }).unwrap();

@@ -78,6 +78,25 @@ pub struct EnvironmentDesc {
     pub origin: String,
 }
 
+/// Where an object was written in the scene file, to name it in messages and in the object-id
+/// outputs ([`crate::aov`]): its element (`Objects.Mesh[2]`), its `_id` and the `Material` it
+/// names, as written.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Origin {
+    pub path: String,
+    pub id: String,
+    pub material: String,
+}
+
+impl Origin {
+    /// The element kind: `Mesh`, `MeshInstance`, `Triangle`, `Sphere`, `Plane`, `LightMesh`,
+    /// `LightSphere` (the last part of the path, without its index).
+    pub fn kind(&self) -> &str {
+        let last = self.path.rsplit('.').next().unwrap_or("");
+        last.split('[').next().unwrap_or(last)
+    }
+}
+
 /// A Mesh or MeshInstance placed in the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshObjectDesc {
@@ -86,6 +105,7 @@ pub struct MeshObjectDesc {
     pub world_from_object: DMat4,
     /// Translation over the shutter interval (`MotionBlur`).
     pub motion: Vec3,
+    pub origin: Origin,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -95,6 +115,7 @@ pub struct SphereDesc {
     pub material: u32,
     pub world_from_object: DMat4,
     pub motion: Vec3,
+    pub origin: Origin,
 }
 
 /// Which object an emitter is.
@@ -128,6 +149,8 @@ pub struct SceneDesc {
     pub meshes: Vec<MeshObjectDesc>,
     pub spheres: Vec<SphereDesc>,
     pub planes: Vec<Plane>,
+    /// Where each of `planes` was written.
+    pub plane_origins: Vec<Origin>,
     pub emitters: Vec<EmitterDesc>,
     /// Texture maps (`Textures.TextureMap`), and the lists of them that textured materials
     /// ([`Material::textures`]) name; the map that replaces the background, if any.

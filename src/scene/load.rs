@@ -243,6 +243,7 @@ pub fn load_tree(root: &Node, file: &Path) -> Result<SceneDesc> {
         meshes: objects.meshes,
         spheres: objects.spheres,
         planes: objects.planes,
+        plane_origins: objects.plane_origins,
         emitters: objects.emitters,
         textures: tex.list,
         texture_sets,
@@ -284,6 +285,7 @@ struct Objects {
     meshes: Vec<MeshObjectDesc>,
     spheres: Vec<SphereDesc>,
     planes: Vec<Plane>,
+    plane_origins: Vec<crate::scene::desc::Origin>,
     emitters: Vec<EmitterDesc>,
 }
 

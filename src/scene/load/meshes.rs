@@ -15,7 +15,7 @@
 //! exist and cycles of instances are errors.
 
 use super::objects::zero_area;
-use super::values::{abbreviate, elements, id_list};
+use super::values::{abbreviate, elements, id_list, origin_of};
 use super::{Ctx, Materials, Objects, R, Transforms};
 use crate::geometry::mesh::Shading;
 use crate::scene::desc::{EmitterDesc, EmitterShape, GeometryDesc, GeometrySource, MeshObjectDesc};
@@ -308,7 +308,8 @@ impl Ctx {
         for (e, r) in entries.iter().zip(&resolved) {
             let Some((geometry, material, world_from_object)) = *r else { continue };
             let Some(motion) = self.keep(self.opt_vec3(e.node, &e.path, "MotionBlur", Vec3::ZERO)) else { continue };
-            out.meshes.push(MeshObjectDesc { geometry, material, world_from_object, motion });
+            let origin = origin_of(e.node, &e.path);
+            out.meshes.push(MeshObjectDesc { geometry, material, world_from_object, motion, origin });
         }
     }
 
@@ -387,7 +388,8 @@ impl Ctx {
             let r = self.radiance(node, &path).and_then(|radiance| {
                 let (geometry, material, world_from_object) =
                     self.mesh(node, &path, transforms, vertices, materials, out)?;
-                Ok((radiance, MeshObjectDesc { geometry, material, world_from_object, motion: Vec3::ZERO }))
+                let origin = origin_of(node, &path);
+                Ok((radiance, MeshObjectDesc { geometry, material, world_from_object, motion: Vec3::ZERO, origin }))
             });
             let Some((radiance, mesh)) = self.keep(r) else { continue };
             out.meshes.push(mesh);

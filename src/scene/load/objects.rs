@@ -11,11 +11,11 @@
 //! `"ZeroBasedIndexing": "true"` at scene level). A zero radius or plane normal is
 //! an error; a negative radius is warned about and its absolute value used.
 
-use super::values::{NUMBER_LIMIT, abbreviate, elements};
+use super::values::{NUMBER_LIMIT, abbreviate, elements, origin_of};
 use super::{Ctx, Materials, Objects, R, Transforms};
 use crate::geometry::mesh::Shading;
 use crate::geometry::plane::Plane;
-use crate::scene::desc::{EmitterDesc, EmitterShape, GeometryDesc, GeometrySource, MeshObjectDesc, SphereDesc};
+use crate::scene::desc::{EmitterDesc, EmitterShape, GeometryDesc, GeometrySource, MeshObjectDesc, Origin, SphereDesc};
 use crate::scene::tree::{Node, Value};
 use glam::{DMat4, DVec3, Vec2, Vec3};
 
@@ -166,7 +166,9 @@ impl Ctx {
                     ));
                 }
                 let motion = if emitting { Vec3::ZERO } else { self.opt_vec3(node, &path, "MotionBlur", Vec3::ZERO)? };
-                Ok((SphereDesc { center, radius: radius.abs(), material, world_from_object, motion }, radius < 0.0))
+                let origin = origin_of(node, &path);
+                let s = SphereDesc { center, radius: radius.abs(), material, world_from_object, motion, origin };
+                Ok((s, radius < 0.0))
             })();
             let Some((mut s, negative)) = self.keep(s) else { continue };
             match self.object_material(node, &path, s.material) {
@@ -243,6 +245,7 @@ impl Ctx {
                 }
             }
             out.planes.push(p);
+            out.plane_origins.push(origin_of(node, &path));
         }
     }
 
@@ -301,16 +304,16 @@ impl Ctx {
                     g.2.extend(corners);
                     g.3.extend(uvs);
                 }
-                None => groups.push((material, m, corners.to_vec(), uvs.to_vec(), path.clone())),
+                None => groups.push((material, m, corners.to_vec(), uvs.to_vec(), origin_of(node, &path))),
             }
         }
         let with_uvs = !self.tex_coords.is_empty();
-        for (material, world_from_object, positions, uvs, origin) in groups {
+        for (material, world_from_object, positions, uvs, first) in groups {
             let triangles = (0..positions.len() as u32 / 3).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
             out.geometries.push(GeometryDesc {
                 source: GeometrySource::Inline { positions, triangles },
                 shading: Shading::Flat,
-                origin,
+                origin: first.path.clone(),
                 uvs: with_uvs.then_some(uvs),
             });
             out.meshes.push(MeshObjectDesc {
@@ -318,13 +321,14 @@ impl Ctx {
                 material,
                 world_from_object,
                 motion: Vec3::ZERO,
+                origin: first,
             });
         }
     }
 }
 
 /// Loose triangles of one material and transformation: corners, their uvs, and where the first is.
-type TriangleGroup = (u32, DMat4, Vec<Vec3>, Vec<Vec2>, String);
+type TriangleGroup = (u32, DMat4, Vec<Vec3>, Vec<Vec2>, Origin);
 
 /// Whether a triangle has no area (or one that overflows), as the mesh builder judges it.
 pub(super) fn zero_area(a: Vec3, b: Vec3, c: Vec3) -> bool {

@@ -221,6 +221,12 @@ pub(super) fn elements<'n>(parent: &'n Node, path: &str, key: &str) -> Vec<(&'n 
     }
 }
 
+/// Where the object element `node` at `path` was written: its path, `_id` and `Material`.
+pub(super) fn origin_of(node: &Node, path: &str) -> crate::scene::desc::Origin {
+    let text = |key: &str| node.get(key).and_then(Node::text).unwrap_or("").trim().to_string();
+    crate::scene::desc::Origin { path: path.to_string(), id: text("_id"), material: text("Material") }
+}
+
 /// At most 60 characters of `s`, for messages.
 pub(super) fn abbreviate(s: &str) -> String {
     if s.chars().count() <= 60 { s.to_string() } else { format!("{}...", s.chars().take(57).collect::<String>()) }
