@@ -128,9 +128,19 @@ impl Image {
     /// image.
     #[inline(always)]
     pub fn texel(&self, x: i64, y: i64) -> Vec3 {
+        self.texel_at(self.index(x, y))
+    }
+
+    /// The index of texel (x, y), edges repeated.
+    #[inline(always)]
+    fn index(&self, x: i64, y: i64) -> usize {
         let x = x.clamp(0, self.width as i64 - 1) as usize;
         let y = y.clamp(0, self.height as i64 - 1) as usize;
-        let i = y * self.width as usize + x;
+        y * self.width as usize + x
+    }
+
+    #[inline(always)]
+    fn texel_at(&self, i: usize) -> Vec3 {
         match &self.texels {
             Texels::Ldr(t) => {
                 let [r, g, b] = t[i];
@@ -151,20 +161,39 @@ impl Image {
     #[inline]
     pub fn bilinear(&self, uv: Vec2) -> Vec3 {
         let (x, y) = (uv.x * self.width as f32, uv.y * self.height as f32);
-        let (p, q) = (x.floor(), y.floor());
-        let (dx, dy) = (x - p, y - q);
-        let (p, q) = (to_index(p), to_index(q));
-        self.texel(p, q) * ((1.0 - dx) * (1.0 - dy))
-            + self.texel(p + 1, q) * (dx * (1.0 - dy))
-            + self.texel(p, q + 1) * ((1.0 - dx) * dy)
-            + self.texel(p + 1, q + 1) * (dx * dy)
+        let (p, q) = (to_index(x), to_index(y));
+        let (dx, dy) = (fraction(x, p), fraction(y, q));
+        let [a, b, c, d] = [self.index(p, q), self.index(p + 1, q), self.index(p, q + 1), self.index(p + 1, q + 1)];
+        let corners = match &self.texels {
+            Texels::Ldr(t) => [a, b, c, d].map(|i| {
+                let [r, g, b] = t[i];
+                Vec3::new(r as f32, g as f32, b as f32)
+            }),
+            Texels::Hdr(t) => [t[a], t[b], t[c], t[d]],
+        };
+        corners[0] * ((1.0 - dx) * (1.0 - dy))
+            + corners[1] * (dx * (1.0 - dy))
+            + corners[2] * ((1.0 - dx) * dy)
+            + corners[3] * (dx * dy)
     }
 }
 
-/// A texel coordinate's integer part (NaN reads texel 0).
+/// A texel coordinate's integer part (NaN reads texel 0). Without `f32::floor`, which compiles
+/// to a call into libm where the CPU's rounding instruction is not assumed (SSE4.1).
 #[inline(always)]
 fn to_index(x: f32) -> i64 {
-    if x.is_nan() { 0 } else { x.floor().clamp(-1e9, 1e9) as i64 }
+    if x.is_nan() {
+        return 0;
+    }
+    let c = x.clamp(-1e9, 1e9);
+    let i = c as i64;
+    i - i64::from((i as f32) > c)
+}
+
+/// `x` less its integer part `i` (from [`to_index`]), in [0, 1); 0 for NaN.
+#[inline(always)]
+fn fraction(x: f32, i: i64) -> f32 {
+    if x.is_nan() { 0.0 } else { (x - i as f32).clamp(0.0, 1.0) }
 }
 
 #[cfg(test)]
@@ -222,5 +251,13 @@ mod tests {
         assert!((c - Vec3::new(191.25, 63.75, 0.0)).length() < 1e-3, "{c}");
         // The last column blends with itself.
         assert_eq!(g.bilinear(Vec2::new(0.75, 0.0)), Vec3::new(0.0, 255.0, 0.0));
+    }
+
+    #[test]
+    fn integer_parts_are_floors() {
+        for x in [-2.5f32, -2.0, -0.25, 0.0, 0.75, 1.0, 3.999, 1e12, -1e12] {
+            assert_eq!(to_index(x), x.floor().clamp(-1e9, 1e9) as i64, "{x}");
+        }
+        assert_eq!(to_index(f32::NAN), 0);
     }
 }
