@@ -23,6 +23,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod pipeline;
+pub mod region;
 pub mod render;
 pub mod report;
 pub mod sampling;

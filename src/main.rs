@@ -15,10 +15,10 @@ use clap::Parser;
 use cli::{
     BenchRaysArgs, Cli, Command, CompareArgs, ConvertArgs, ExportArgs, RenderArgs, ReportArgs, TonemapArgs, VideoArgs,
 };
-use glint::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
+use glint::develop::DevelopOptions;
 use glint::error::{escape_controls, shown};
-use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
-use glint::pipeline::{self, Failure, Prepared, error_chain};
+use glint::image::{self, AnyImage, write_film, write_png};
+use glint::pipeline::{self, Failure, Outputs, Prepared, error_chain, output_path};
 use glint::render::Stopped;
 use glint::report::records::{ImageRecord, Measured, Timings};
 use glint::scene::GeometryCache;
@@ -152,11 +152,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             for scene in wrx {
                 let mut ok = true;
                 for f in scene {
-                    let written = write_film(&f.path, &f.film, &f.develop).and_then(|_| {
-                        f.tonemapped
-                            .iter()
-                            .try_for_each(|(path, develop)| write_film(path, &f.film, develop).map(|_| ()))
-                    });
+                    let written = f.outputs.write(&f.film);
                     let record = match written {
                         Ok(_) => {
                             ui.result(&f.summary);
@@ -235,13 +231,10 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// A rendered image on its way to the disk, and the line to print once it is there. The writer
-/// develops the film for a PNG and writes it as it is for a float format (by `path`'s extension).
+/// develops the film for a PNG and writes it as it is for a float format (by the extension).
 struct Finished {
-    path: PathBuf,
+    outputs: Outputs,
     film: glint::render::Film,
-    develop: DevelopOptions,
-    /// The PNGs of the camera's `Tonemap` entries, written after `path`.
-    tonemapped: Vec<(PathBuf, DevelopOptions)>,
     summary: String,
     record: ImageRecord,
 }
@@ -314,7 +307,7 @@ fn render_scene(
     let outputs = (scene.cameras.iter())
         .map(|cam| {
             output_path(&args.output_dir, &cam.image_name)
-                .map_err(|e| vec![format!("{}: {}", shown(file), escape_controls(&e.to_string()))])
+                .map_err(|e| vec![format!("{}: {}", shown(file), escape_controls(&e))])
         })
         .collect::<Result<Vec<_>, _>>()?;
     let clashes = claim_outputs(claims, file, &outputs, popts.strict)?;
@@ -357,13 +350,8 @@ fn render_scene(
             rays: stats.total(),
         };
         let record = ImageRecord::rendered(file, &cam.image_name, &out, measured);
-        let file_name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let develop = DevelopOptions { tonemap: main_tonemap(&file_name, &cam.tonemaps), ..popts.develop };
-        let tonemapped = tonemapped_outputs(&file_name, &cam.tonemaps)
-            .into_iter()
-            .map(|(name, tonemap)| (out.with_file_name(name), DevelopOptions { tonemap, ..popts.develop }))
-            .collect();
-        images.push(Finished { path: out, film: r.film, develop, tonemapped, summary, record });
+        let outputs = Outputs::new(out, cam, &popts.develop);
+        images.push(Finished { outputs, film: r.film, summary, record });
     }
     writer.send(images).map_err(|_| vec![format!("{}: the image writer stopped", shown(file))])
 }
@@ -374,14 +362,6 @@ fn interrupted_path(out: &Path, samples: u32) -> PathBuf {
     let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let ext = out.extension().map(|e| format!(".{}", e.to_string_lossy())).unwrap_or_default();
     out.with_file_name(format!("{stem}.interrupted-{samples}spp{ext}"))
-}
-
-/// Where an image goes: only the file name of `ImageName` inside the output directory, so no scene
-/// can write outside it; its extension picks the format (.png, .exr, .hdr, .pfm; anything else
-/// becomes .png). (The loader has already warned about dropped parts and changed extensions.)
-fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
-    let name = output_file_name(image_name).map_err(|why| anyhow::anyhow!("ImageName \"{image_name}\" {why}"))?;
-    Ok(dir.join(name.file_name))
 }
 
 fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {

@@ -10,12 +10,17 @@
 //! errors and the stage that found them fails. Panics inside a stage (bugs) are caught and
 //! reported as a failure of that scene, so that a batch goes on.
 
+mod outputs;
+
+pub use outputs::{Outputs, output_path};
+
 use crate::camera::Aperture;
 use crate::develop::{DevelopOptions, develop};
 use crate::error::{Diagnostic, Error};
 use crate::image::RgbImage;
 use crate::integrator::RayStats;
-use crate::render::{Budget, Film, Progressive, RenderOptions, Stopped, render_budgeted};
+use crate::region::Region;
+use crate::render::{Budget, Film, Progressive, RenderOptions, Stopped, render_budgeted, render_region};
 use crate::scene::desc::SceneDesc;
 use crate::scene::load::{self, film_bytes, format_bytes};
 use crate::scene::tree::{Node, SourceLoc};
@@ -229,9 +234,44 @@ pub fn render_camera(
     let t = Instant::now();
     let rendered =
         catch_unwind(AssertUnwindSafe(|| render_budgeted(&p.scene, camera, &opts.render, &opts.budget, progress)));
-    let Ok(Progressive { film, stats, samples, asked, stopped }) = rendered else {
+    let Ok(progressive) = rendered else {
         return Err(Failure::new(&p.file, vec![internal(&p.file, "rendering")], Vec::new()));
     };
+    finish(p, camera, opts, progressive, t)
+}
+
+/// Renders the pixels of `region` of camera `camera` (see [`render_region`]): a film of the
+/// region's size, those pixels of [`render_camera`]'s film bit for bit. All samples are rendered
+/// ([`Options::budget`] does not apply). A region outside the camera's image is an error that
+/// points at the camera's `ImageResolution`.
+pub fn render_camera_region(
+    p: &Prepared,
+    camera: usize,
+    region: Region,
+    opts: &Options,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Rendered, Failure> {
+    let cam = &p.scene.cameras[camera];
+    if !region.is_within(cam.width, cam.height) {
+        let path = format!("Cameras.Camera[{}].ImageResolution", camera + 1);
+        let message = format!(
+            "the region x {}..{}, y {}..{} is not a non-empty part of the {} x {} image",
+            region.x0, region.x1, region.y0, region.y1, cam.width, cam.height
+        );
+        return Err(Failure::new(&p.file, vec![p.locator.diagnostic(&path, message)], Vec::new()));
+    }
+    let t = Instant::now();
+    let rendered = catch_unwind(AssertUnwindSafe(|| render_region(&p.scene, camera, &opts.render, region, progress)));
+    let Ok((film, stats)) = rendered else {
+        return Err(Failure::new(&p.file, vec![internal(&p.file, "rendering")], Vec::new()));
+    };
+    let asked = opts.render.spp.unwrap_or(cam.samples).max(1);
+    finish(p, camera, opts, Progressive { film, stats, samples: asked, asked, stopped: None }, t)
+}
+
+/// A camera's render with its warnings (samples that came out NaN), which `--strict` makes errors.
+fn finish(p: &Prepared, camera: usize, opts: &Options, r: Progressive, t: Instant) -> Result<Rendered, Failure> {
+    let Progressive { film, stats, samples, asked, stopped } = r;
     let render_s = t.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
     if stats.bad_samples > 0 {
@@ -364,6 +404,24 @@ mod tests {
             // The triangle covers the centre, lit by the ambient light only.
             assert_eq!(r.film.pixels[4 * 8 + 4], glam::Vec3::splat(25.0));
         }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_region_is_its_part_of_the_film_and_one_outside_is_located() {
+        let dir = std::env::temp_dir().join(format!("glint-pipeline-region-{}", std::process::id()));
+        let file = scene_file(&dir, "region.json", SCENE);
+        let opts = Options::default();
+        let p = prepare(&file, &GeometryCache::new(), &opts).unwrap();
+        let full = render_camera(&p, 1, &opts, &|_| {}).unwrap();
+        let region = Region { x0: 2, y0: 3, x1: 7, y1: 8 };
+        let part = render_camera_region(&p, 1, region, &opts, &|_| {}).unwrap();
+        assert_eq!((part.film.width, part.film.height, part.camera), (5, 5, 1));
+        assert_eq!(part.film.get(2, 1), full.film.get(4, 4));
+        let outside = Region { x0: 0, y0: 0, x1: 9, y1: 8 };
+        let e = render_camera_region(&p, 1, outside, &opts, &|_| {}).err().expect("the region is too wide");
+        assert_eq!(e.errors[0].path, "Cameras.Camera[2].ImageResolution");
+        assert!(e.errors[0].loc.is_some(), "{}", e.errors[0]);
         std::fs::remove_dir_all(&dir).ok();
     }
 

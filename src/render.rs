@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 pub use crate::film::{Film, Quantize};
+pub use crate::region::Region;
 
 /// Edge of a square tile in pixels.
 pub const TILE: u32 = 32;
@@ -73,23 +74,46 @@ pub fn render_with(
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Film, RayStats) {
     let cam = &scene.cameras[camera];
+    render_region(scene, camera, opts, Region::full(cam.width, cam.height), progress)
+}
+
+/// Renders the pixels of `region` of camera `camera`: a film of the region's size whose pixels
+/// are those of [`render_with`]'s film there, bit for bit. Only the tiles whose samples reach the
+/// region (the filter radius beyond it) are rendered, and their buffers are added in the same
+/// tile order, so every pixel's sums are made of the same terms in the same order. This is how a
+/// frame is split among machines: render its parts anywhere and put them together.
+///
+/// # Panics
+/// If `region` is empty or not inside the camera's image.
+pub fn render_region(
+    scene: &Scene,
+    camera: usize,
+    opts: &RenderOptions,
+    region: Region,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Film, RayStats) {
+    let cam = &scene.cameras[camera];
     let (w, h) = (cam.width, cam.height);
+    assert!(region.is_within(w, h), "{region:?} is not inside the {w}x{h} image");
     let spp = opts.spp.unwrap_or(cam.samples).max(1);
     let sampler = Sampler::new(opts.sampler, spp, opts.seed);
-    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     let job = TileJob::new(scene, cam, opts, &sampler);
-    let tiles: Vec<(TileBuffer, RayStats)> = (0..tx * ty)
+    let reach = |(from, to): ((u32, u32), (u32, u32))| Region::reaching(from, to, job.margin, (w, h));
+    let tiles: Vec<u32> = (0..w.div_ceil(TILE) * h.div_ceil(TILE))
+        .filter(|&t| reach(tile_corners(t, (w, h))).overlaps(&region))
+        .collect();
+    let tiles: Vec<(TileBuffer, RayStats)> = tiles
         .into_par_iter()
         .map(|t| {
-            let ((x0, y0), (x1, y1)) = tile_corners(t, (w, h));
-            let out = job.render((x0, y0), (x1, y1));
-            progress(((x1 - x0) * (y1 - y0)) as u64);
+            let (from, to) = tile_corners(t, (w, h));
+            let out = job.render(from, to);
+            progress(Region { x0: from.0, y0: from.1, x1: to.0, y1: to.1 }.intersection(&region).pixels());
             out
         })
         .collect();
     let mut stats = RayStats::default();
     tiles.iter().for_each(|(_, s)| stats.merge(s));
-    (resolve(tiles.iter().map(|(buf, _)| buf), (w, h)), stats)
+    (resolve(tiles.iter().map(|(buf, _)| buf), region), stats)
 }
 
 /// The corners of tile `t` of a `w` x `h` image (tiles in rows of `TILE` x `TILE` pixels).
@@ -99,11 +123,12 @@ fn tile_corners(t: u32, (w, h): (u32, u32)) -> ((u32, u32), (u32, u32)) {
     ((x0, y0), ((x0 + TILE).min(w), (y0 + TILE).min(h)))
 }
 
-/// The film of a `w` x `h` image from its tiles' buffers, added in tile order.
-fn resolve<'a>(buffers: impl Iterator<Item = &'a TileBuffer>, (w, h): (u32, u32)) -> Film {
+/// The film of `region` from the buffers of the tiles that reach it, added in tile order.
+fn resolve<'a>(buffers: impl Iterator<Item = &'a TileBuffer>, region: Region) -> Film {
+    let (w, h) = (region.width(), region.height());
     let mut sum = vec![Vec4::ZERO; (w * h) as usize];
     for buf in buffers {
-        buf.add_into(&mut sum, w, h);
+        buf.add_into(&mut sum, region);
     }
     let pixels = sum.iter().map(|v| if v.w > 0.0 { v.truncate() / v.w } else { Vec3::ZERO }).collect();
     Film { width: w, height: h, pixels }
@@ -230,7 +255,7 @@ pub fn render_budgeted(
         done += size;
     }
     PROGRESSIVE.fetch_sub(1, Ordering::Relaxed);
-    Progressive { film: resolve(buffers.iter(), (w, h)), stats, samples: done, asked, stopped }
+    Progressive { film: resolve(buffers.iter(), Region::full(w, h)), stats, samples: done, asked, stopped }
 }
 
 /// What every tile of one render shares.
@@ -498,19 +523,22 @@ impl TileBuffer {
         }
     }
 
-    /// Adds this window into the film's sums (parts outside the image are dropped).
-    fn add_into(&self, sums: &mut [Vec4], w: u32, h: u32) {
+    /// Adds the part of this window inside `region` into the region's sums (`region.width()`
+    /// per row).
+    fn add_into(&self, sums: &mut [Vec4], region: Region) {
+        let (rx0, ry0, rx1, ry1) = (region.x0 as i64, region.y0 as i64, region.x1 as i64, region.y1 as i64);
+        let rw = region.width() as i64;
         for by in 0..self.height {
             let y = self.y0 + by as i64;
-            if y < 0 || y >= h as i64 {
+            if y < ry0 || y >= ry1 {
                 continue;
             }
             for bx in 0..self.width {
                 let x = self.x0 + bx as i64;
-                if x < 0 || x >= w as i64 {
+                if x < rx0 || x >= rx1 {
                     continue;
                 }
-                sums[(y as u32 * w + x as u32) as usize] += self.sums[(by * self.width + bx) as usize];
+                sums[((y - ry0) * rw + (x - rx0)) as usize] += self.sums[(by * self.width + bx) as usize];
             }
         }
     }
@@ -551,6 +579,37 @@ mod tests {
             assert!(base.sums.iter().any(|v| v.w > 0.0 && v.x > 0.0), "the tile is not black");
             assert_eq!(base.sums, avx2.sums, "spp {spp}, {filter:?}, culling {cull}");
             assert_eq!(base_stats, avx2_stats);
+        }
+    }
+
+    /// A region's film is the full render's pixels there, bit for bit, with a filter that
+    /// reaches beyond each pixel (samples of neighbouring tiles add into border pixels), for the
+    /// parts of a split and for a region that cuts through tiles.
+    #[test]
+    fn regions_are_the_full_render_bit_for_bit() {
+        use crate::scene::{GeometryCache, build, load};
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/showcase.json");
+        let (mut scene, _) = build(&load::load_file(&file).unwrap(), &GeometryCache::new()).unwrap();
+        (scene.cameras[0].width, scene.cameras[0].height) = (70, 45);
+        for filter in ["box", "gaussian"] {
+            let opts = RenderOptions { spp: Some(4), filter: Filter::by_name(filter).unwrap(), ..Default::default() };
+            let (full, _) = render_with(&scene, 0, &opts, &|_| {});
+            let mut regions = Region::split(70, 45, 6);
+            regions.push(Region { x0: 5, y0: 3, x1: 41, y1: 37 });
+            for r in regions {
+                let (part, _) = render_region(&scene, 0, &opts, r, &|_| {});
+                assert_eq!((part.width, part.height), (r.width(), r.height()));
+                for y in r.y0..r.y1 {
+                    for x in r.x0..r.x1 {
+                        let (a, b) = (part.get(x - r.x0, y - r.y0), full.get(x, y));
+                        assert_eq!(
+                            a.to_array().map(f32::to_bits),
+                            b.to_array().map(f32::to_bits),
+                            "{filter} {r:?} ({x}, {y})"
+                        );
+                    }
+                }
+            }
         }
     }
 
