@@ -1,0 +1,75 @@
+"""What runs on the Ray workers of ``glint.ray``: one task renders a frame (every camera of one
+scene file, written into the output directory atomically by the library), or one tile (a region
+of one camera, returned to the driver as a float32 array).
+
+A worker reads each scene file once: the scene it last loaded is kept (so the tiles of one frame
+build it once per worker), and meshes and textures stay in the library's per-process cache.
+Every attempt of a task first says so to the ledger (``glint._ledger``), so that the driver can
+tell which tasks Ray retried after a worker died.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+from collections import OrderedDict
+
+import ray
+
+import glint
+
+# The scenes this worker loaded last, by path and modification time.
+_SCENES: "OrderedDict[tuple[str, int], glint.Scene]" = OrderedDict()
+_KEEP = 2
+
+
+def scene(path: str) -> glint.Scene:
+    """The scene file at ``path``, loaded once per worker (until two others were loaded since)."""
+    key = (path, os.stat(path).st_mtime_ns)
+    s = _SCENES.get(key)
+    if s is None:
+        s = glint.load(path)
+        _SCENES[key] = s
+        while len(_SCENES) > _KEEP:
+            _SCENES.popitem(last=False)
+    _SCENES.move_to_end(key)
+    return s
+
+
+def error_record(e: glint.SceneError) -> dict:
+    """A scene error as the report writes it."""
+    return {"file": e.file, "line": e.line, "column": e.column, "path": e.path, "message": e.message, "text": str(e)}
+
+
+def _started(ledger, key: str) -> dict:
+    """Tells the ledger that an attempt of ``key`` starts here; what the result says of where it ran."""
+    where = {"pid": os.getpid(), "host": socket.gethostname()}
+    ray.get(ledger.started.remote(key, where["pid"], where["host"], time.time()))
+    return where
+
+
+def render_frame(ledger, key: str, path: str, output_dir: str, threads: int) -> dict:
+    """Renders every camera of the scene file ``path`` and writes its images into ``output_dir``."""
+    where = _started(ledger, key)
+    t = time.perf_counter()
+    try:
+        s = scene(path)
+        written = []
+        for cam in s.cameras:
+            film = glint.render(s, cam.index, threads=threads)
+            written += glint.write_images(s, cam.index, film, output_dir)
+    except glint.SceneError as e:
+        return {"key": key, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t, **where}
+    return {"key": key, "ok": True, "outputs": written, "seconds": time.perf_counter() - t, **where}
+
+
+def render_tile(ledger, key: str, path: str, camera: int, region: tuple, threads: int) -> dict:
+    """Renders ``region`` (x0, y0, x1, y1) of camera ``camera`` of the scene file ``path``."""
+    where = _started(ledger, key)
+    t = time.perf_counter()
+    try:
+        film = glint.render(scene(path), camera, threads=threads, region=tuple(region))
+    except glint.SceneError as e:
+        return {"key": key, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t, **where}
+    return {"key": key, "ok": True, "film": film, "seconds": time.perf_counter() - t, **where}

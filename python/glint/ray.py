@@ -1,0 +1,306 @@
+"""Distributed rendering on Ray: ``python -m glint.ray render SCENES... --output-dir DIR``.
+
+Every frame (scene file) is one Ray task, which renders all its cameras with ``--threads``
+threads (its Ray CPU request) and writes their images into the output directory atomically
+(temporary file, then rename); with ``--tiles N`` a frame's cameras are split into N regions on
+tile boundaries, one task each, and the driver puts the regions together and writes the images.
+Either way the images are those of ``glint render``, byte for byte: every pixel's samples
+depend only on the scene, the pixel and the seed.
+
+Faults: Ray retries the tasks of a worker that died (``--max-retries``); the ledger
+(``glint._ledger``) tells which were retried. A scene that fails to load or render is reported
+with its error and the others go on. At the end every expected image is checked to exist;
+``--resume`` skips frames whose images all exist already.
+
+Without ``--address`` a local Ray instance is started, bound to 127.0.0.1, and stopped at the
+end; ``--address auto`` or ``HOST:PORT`` joins a running cluster, whose workers must see the
+scene files and the output directory at the same paths (a shared file system).
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import os
+import sys
+import time
+from typing import Optional, Sequence
+
+import numpy as np
+
+import glint
+
+from . import _glint, _tasks
+from ._progress import Progress
+
+SCENE_EXTENSIONS = (".json", ".xml")
+
+
+def scene_files(inputs: Sequence[str]) -> list[str]:
+    """Scene files, directories of them (in name order) and quoted patterns, as ``glint render``
+    takes them."""
+    out: list[str] = []
+    for p in inputs:
+        if os.path.isdir(p):
+            names = sorted(f for f in os.listdir(p) if f.lower().endswith(SCENE_EXTENSIONS))
+            files = [os.path.join(p, f) for f in names if os.path.isfile(os.path.join(p, f))]
+            if not files:
+                raise SystemExit(f"error: {p}: the directory holds no .json or .xml scene files")
+            out += files
+        elif not os.path.exists(p) and any(c in p for c in "*?["):
+            files = sorted(f for f in glob.glob(p) if os.path.isfile(f))
+            if not files:
+                raise SystemExit(f"error: {p}: no file matches")
+            out += files
+        else:
+            out.append(p)
+    return out
+
+
+def _start_ray(address: Optional[str], num_cpus: Optional[int], quiet: bool) -> bool:
+    """Connects to the cluster at ``address``, or starts a local one on 127.0.0.1; whether it
+    started one (which the caller then stops)."""
+    import ray
+
+    common = {"log_to_driver": not quiet, "configure_logging": True, "logging_level": "warning"}
+    if address:
+        ray.init(address=address, **common)
+        return False
+    ray.init(num_cpus=num_cpus, include_dashboard=False, _node_ip_address="127.0.0.1", **common)
+    return True
+
+
+class _Frame:
+    """One scene file of the run: its tasks, what they wrote, and how it ended."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.status = "pending"  # ok, failed, skipped, missing
+        self.error: Optional[dict] = None
+        self.outputs: list[str] = []
+        self.tasks: list[str] = []
+        self.left = 0
+        self.scene: Optional[glint.Scene] = None
+        self.films: dict[int, np.ndarray] = {}
+        self.tiles_left: dict[int, int] = {}
+
+    def fail(self, error: dict) -> None:
+        if self.status != "failed":
+            self.status, self.error = "failed", error
+
+
+def _load(frame: _Frame) -> Optional[glint.Scene]:
+    """The frame's scene, loaded on the driver (for ``--resume`` and ``--tiles``)."""
+    if frame.scene is None:
+        try:
+            frame.scene = glint.load(frame.path)
+        except glint.SceneError as e:
+            frame.fail(_tasks.error_record(e))
+    return frame.scene
+
+
+def run(
+    scenes: Sequence[str],
+    output_dir: str,
+    *,
+    address: Optional[str] = None,
+    tiles: int = 1,
+    report: Optional[str] = None,
+    resume: bool = False,
+    threads: int = 1,
+    num_cpus: Optional[int] = None,
+    max_retries: int = 3,
+    quiet: bool = False,
+) -> dict:
+    """Renders every frame of ``scenes`` on Ray into ``output_dir``; returns the report (also
+    written to ``report`` as JSON when given)."""
+    started = time.time()
+    frames = [_Frame(p) for p in scene_files(scenes)]
+    os.makedirs(output_dir, exist_ok=True)
+    if resume:
+        for f in frames:
+            s = _load(f)
+            if s is not None and all(os.path.exists(p) for p in s.expected_outputs(output_dir)):
+                f.status, f.outputs = "skipped", s.expected_outputs(output_dir)
+    todo = [f for f in frames if f.status == "pending"]
+    progress = Progress(len(frames), quiet)
+    for f in frames:
+        if f.status != "pending":
+            progress.frame_done(f.status != "failed")
+    attempts, render_s, local = {}, 0.0, False
+    if todo:
+        attempts, render_s, local = _render_on_ray(
+            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress
+        )
+    progress.draw(final=True)
+    # What killed workers left before their rename (hidden .NAME.tmp-PID-N files).
+    stale = _glint.remove_stale_temp_files(output_dir)
+    for f in frames:
+        if f.status == "ok" and not all(os.path.exists(p) for p in f.outputs):
+            f.status = "missing"
+            f.error = {"message": "missing after the run: " + ", ".join(p for p in f.outputs if not os.path.exists(p))}
+    result = _report(frames, attempts, started, render_s, stale, local, address, tiles, threads)
+    if report:
+        _write_json(report, result)
+    return result
+
+
+def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress):
+    """Renders the frames ``todo`` on Ray; returns every task's attempts (from the ledger), the
+    seconds from the first task's submission to the last result, and whether a local cluster was
+    started (and stopped again)."""
+    import ray
+
+    local = _start_ray(address, num_cpus, quiet)
+    try:
+        from ._ledger import Ledger
+
+        ledger = Ledger.remote()
+        frame_task = ray.remote(_tasks.render_frame).options(num_cpus=threads, max_retries=max_retries)
+        tile_task = ray.remote(_tasks.render_tile).options(num_cpus=threads, max_retries=max_retries)
+        render_start = time.time()
+        pending: dict = {}
+        for f in todo:
+            if tiles <= 1:
+                ref = frame_task.remote(ledger, f.path, f.path, output_dir, threads)
+                pending[ref], f.left = (f, None), 1
+                f.tasks.append(f.path)
+                continue
+            s = _load(f)
+            if s is None:
+                progress.frame_done(False)
+                continue
+            for cam in s.cameras:
+                regions = glint.split(cam.width, cam.height, tiles)
+                f.films[cam.index] = np.zeros((cam.height, cam.width, 3), dtype=np.float32)
+                f.tiles_left[cam.index] = len(regions)
+                for r in regions:
+                    key = f"{f.path}#camera{cam.index}#{r[0]},{r[1]},{r[2]},{r[3]}"
+                    ref = tile_task.remote(ledger, key, f.path, cam.index, r, threads)
+                    pending[ref] = (f, (cam.index, r))
+                    f.tasks.append(key)
+                    f.left += 1
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                f, tile = pending.pop(ref)
+                _collect(f, tile, ref, output_dir)
+                f.left -= 1
+                if f.left == 0:
+                    if f.status == "pending":
+                        f.status = "ok"
+                    f.films.clear()
+                    progress.frame_done(f.status == "ok")
+        render_s = time.time() - render_start
+        attempts = ray.get(ledger.attempts.remote())
+    finally:
+        if local:
+            ray.shutdown()
+    return attempts, render_s, local
+
+
+def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
+    """Takes one finished task's result into its frame (and writes a frame's tiled camera once
+    all its regions are in)."""
+    import ray
+
+    try:
+        r = ray.get(ref)
+    except Exception as e:  # the task raised, or its worker died more often than retried
+        f.fail({"message": f"{type(e).__name__}: {e}"})
+        return
+    if not r["ok"]:
+        f.fail(r["error"])
+        return
+    if tile is None:
+        f.outputs += r["outputs"]
+        return
+    ci, (x0, y0, x1, y1) = tile
+    if ci not in f.films:
+        return
+    f.films[ci][y0:y1, x0:x1, :] = r["film"]
+    f.tiles_left[ci] -= 1
+    if f.tiles_left[ci] == 0 and f.status == "pending":
+        try:
+            f.outputs += glint.write_images(f.scene, ci, f.films.pop(ci), output_dir)
+        except glint.SceneError as e:
+            f.fail(_tasks.error_record(e))
+
+
+def _report(frames, attempts, started, render_s, stale, local, address, tiles, threads) -> dict:
+    tasks = []
+    for f in frames:
+        for key in f.tasks:
+            tries = attempts.get(key, [])
+            tasks.append({"task": key, "scene": f.path, "attempts": len(tries), "processes": tries})
+    count = lambda status: sum(1 for f in frames if f.status == status)  # noqa: E731
+    return {
+        "cluster": "local (127.0.0.1)" if local else address,
+        "tiles": tiles,
+        "threads_per_task": threads,
+        "frames": len(frames),
+        "rendered": count("ok"),
+        "skipped": count("skipped"),
+        "failed": count("failed") + count("missing"),
+        "retried": [t["task"] for t in tasks if t["attempts"] > 1],
+        "wall_s": time.time() - started,
+        "render_s": render_s,
+        "stale_temp_files_removed": stale,
+        "scenes": [{"scene": f.path, "status": f.status, "outputs": f.outputs, "error": f.error} for f in frames],
+        "tasks": tasks,
+    }
+
+
+def _write_json(path: str, data: dict) -> None:
+    """Writes ``data`` to ``path`` atomically (temporary file, then rename)."""
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "w") as out:
+        json.dump(data, out, indent=2)
+        out.write("\n")
+    os.replace(tmp, path)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m glint.ray", description="Render scene files on a Ray cluster.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("render", help="render every frame (scene file) as a Ray task")
+    r.add_argument("scenes", nargs="+", metavar="SCENE", help="scene files, directories of them, or quoted patterns")
+    r.add_argument("--output-dir", "-o", required=True, metavar="DIR", help="where the images go (seen by every node)")
+    r.add_argument("--address", metavar="auto|ADDR", help="a running cluster (default: start a local one on 127.0.0.1)")
+    r.add_argument("--tiles", type=int, default=1, metavar="N", help="split each camera's image into N tasks")
+    r.add_argument("--report", metavar="FILE.json", help="write what ran where, retries and times as JSON")
+    r.add_argument("--resume", action="store_true", help="skip frames whose images all exist already")
+    r.add_argument("--threads", type=int, default=1, metavar="N", help="render threads (and Ray CPUs) per task")
+    r.add_argument("--num-cpus", type=int, metavar="N", help="CPUs of the local cluster (default: all)")
+    r.add_argument("--max-retries", type=int, default=3, metavar="N", help="retries of a task whose worker died")
+    r.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    if args.tiles < 1 or args.threads < 1:
+        parser.error("--tiles and --threads must be at least 1")
+    result = run(
+        args.scenes,
+        args.output_dir,
+        address=args.address,
+        tiles=args.tiles,
+        report=args.report,
+        resume=args.resume,
+        threads=args.threads,
+        num_cpus=args.num_cpus,
+        max_retries=args.max_retries,
+        quiet=args.quiet,
+    )
+    for s in result["scenes"]:
+        if s["status"] in ("failed", "missing"):
+            error = s["error"] or {}
+            print(f"error: {s['scene']}: {error.get('text') or error.get('message')}", file=sys.stderr)
+    print(
+        f"{result['rendered']} rendered, {result['skipped']} skipped, {result['failed']} failed of {result['frames']} "
+        f"frame(s) in {result['wall_s']:.1f} s; retried: {', '.join(result['retried']) or 'none'}",
+        file=sys.stderr,
+    )
+    return 1 if result["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""glint.ray on a local cluster: a worker killed in the middle of a run loses no frame, the
+retried tasks are named in the report, a broken scene is reported without sinking the batch,
+and --resume skips what is done."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import REPO, cli_render, have_ray, make_frames, same_files
+
+pytestmark = pytest.mark.skipif(bool(have_ray()), reason=have_ray() or "ray is available")
+
+
+def descendants(pid: int) -> list[int]:
+    """The processes below `pid` (Linux /proc)."""
+    children: dict[int, list[int]] = {}
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            stat = pathlib.Path(f"/proc/{d}/stat").read_text()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        children.setdefault(ppid, []).append(int(d))
+    out, todo = [], [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def cmdline(pid: int) -> str:
+    try:
+        return pathlib.Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def glint_ray(*args: str) -> list[str]:
+    return [sys.executable, "-m", "glint.ray", "render", *args]
+
+
+def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
+    frames = make_frames(tmp_path / "scenes", 40, size="160 100", spp=8)
+    broken = tmp_path / "scenes" / "frame_broken.json"
+    broken.write_text('{"Scene": {"Cameras": ')
+    cli_render(glint_bin, frames, tmp_path / "cli")
+    out, report = tmp_path / "ray", tmp_path / "report.json"
+    scenes = str(tmp_path / "scenes")
+    cmd = glint_ray(scenes, "--output-dir", str(out), "--num-cpus", "2", "--report", str(report), "-q")
+    run = subprocess.Popen(cmd, cwd=REPO)
+    try:
+        # Wait until some frames are written and a worker is rendering one, then kill that worker.
+        killed = None
+        while killed is None and run.poll() is None:
+            done = len(list(out.glob("frame_*.png"))) if out.exists() else 0
+            busy = [p for p in descendants(run.pid) if cmdline(p).startswith("ray::render_frame")]
+            if done >= 4 and busy:
+                os.kill(busy[0], signal.SIGKILL)
+                killed = busy[0]
+            time.sleep(0.05)
+        assert killed is not None, "the run ended before a worker could be killed: make the frames slower"
+        assert run.wait(timeout=300) == 1  # the broken scene fails the run, and only it
+    finally:
+        if run.poll() is None:
+            run.kill()
+    r = json.loads(report.read_text())
+    assert r["frames"] == 41 and r["rendered"] == 40 and r["failed"] == 1
+    failed = [s for s in r["scenes"] if s["status"] == "failed"]
+    assert failed[0]["scene"] == str(broken) and failed[0]["error"]["line"] == 1
+    assert r["retried"], "the killed worker's task is not named as retried"
+    retried = [t for t in r["tasks"] if t["task"] in r["retried"]]
+    assert any(p["pid"] == killed for t in retried for p in t["processes"])
+    assert same_files(out, tmp_path / "cli") == []
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")], "a temporary file was left"
+
+    # A rerun with --resume renders nothing again.
+    again = subprocess.run(glint_ray(*map(str, frames), "--output-dir", str(out), "--num-cpus", "2", "--resume",
+                                     "--report", str(report), "-q"), cwd=REPO, timeout=300)
+    assert again.returncode == 0
+    r = json.loads(report.read_text())
+    assert (r["skipped"], r["rendered"], r["tasks"]) == (40, 0, [])
