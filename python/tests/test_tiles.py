@@ -9,20 +9,20 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import REPO, SHOWCASE, cli_render, have_ray, make_frames, same_files
+from conftest import REPO, cli_render, have_ray, make_frames, same_files
 
 import glint
 
 
 @pytest.mark.parametrize("filter", ["box", "gaussian"])
 @pytest.mark.parametrize("sampler", ["jittered", "sobol", "random"])
-def test_regions_put_together_are_the_whole_render(sampler, filter):
-    s = glint.load(SHOWCASE)
+def test_regions_put_together_are_the_whole_render(tmp_path, sampler, filter):
+    s = glint.load(make_frames(tmp_path, 1, size="200 120")[0])
     opts = dict(spp=4, sampler=sampler, filter=filter, seed=7)
     whole = glint.render(s, **opts)
     h, w, _ = whole.shape
     # The library's split on tile boundaries, and cuts through tiles at odd places.
-    cuts = glint.split(w, h, 16) + [(0, 0, 333, 17), (333, 0, 640, 17), (0, 17, 640, 400)]
+    cuts = glint.split(w, h, 16) + [(0, 0, 111, 17), (111, 0, 200, 17), (0, 17, 200, 120)]
     for regions in (cuts[:16], cuts[16:]):
         joined = np.full_like(whole, np.nan)
         for x0, y0, x1, y1 in regions:

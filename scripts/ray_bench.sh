@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# glint.ray against glint render on this machine (BENCH.md, "Frames on a Ray cluster"):
+#   1. the windmill's frames through glint.ray on a local cluster of two one-CPU workers (each task
+#      one render thread) against one such worker, and byte-identical to glint render;
+#   2. the cost of the distribution: the same frames at a small size through glint.ray (two
+#      one-CPU workers) against `glint render --threads 2` on the same two cores.
+# Each configuration runs RUNS times, alternating; every line gives the load average.
+# Usage: scripts/ray_bench.sh [FRAMES (default 360)] [RUNS (default 3)]
+# Needs: target/release/glint and a Python with the package built in release (PY, default
+# target/bench-venv/bin/python: maturin develop --release).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+frames=${1:-360}
+runs=${2:-3}
+py=${PY:-target/bench-venv/bin/python}
+glint=target/release/glint
+src=../shared/scenes/hw2/inputs/akif_uslu/windmill/input
+work=${WORK:-/tmp/glint-ray-bench}
+# Frame copies beside a link to the meshes (the frames name ../windmill_smooth_ply_ply/*.ply).
+rm -rf "$work"
+for size in big small; do
+    mkdir -p "$work/$size/input"
+    ln -s "$(realpath "$src/../windmill_smooth_ply_ply")" "$work/$size/windmill_smooth_ply_ply"
+done
+for f in $(ls "$src"/windmill_*.json | head -n "$frames"); do
+    cp "$f" "$work/big/input/"
+    sed 's/"ImageResolution": "800 800"/"ImageResolution": "200 200"/' "$f" > "$work/small/input/$(basename "$f")"
+done
+load() { cut -d' ' -f1-3 /proc/loadavg; }
+t() { local s=$(date +%s.%N); "$@" >/dev/null 2>"$work/last.err" || { echo "FAILED: $* ($(tail -3 "$work/last.err"))" >&2; exit 1; }; echo "$(date +%s.%N) - $s" | bc; }
+viaray() { "$py" -m glint.ray render "$1" --output-dir "$2" --num-cpus "$3" --threads 1 -q --report "$2.json"; }
+report_s() { "$py" -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{r['render_s']:.2f}\", r['rendered'], r['failed'], len(r['retried']))" "$1"; }
+
+echo "== $frames windmill frames, 800x800: glint.ray, 2 one-CPU workers vs 1 (wall s incl. Ray start; render s from first task; rendered failed retried)"
+$glint render "$work/big/input" --output-dir "$work/cli-big" -q --threads 1
+for i in $(seq "$runs"); do
+    rm -rf "$work"/ray2 "$work"/ray1
+    echo "two workers  run $i: wall $(t viaray "$work/big/input" "$work/ray2" 2) s, render $(report_s "$work/ray2.json"), load $(load)"
+    echo "one worker   run $i: wall $(t viaray "$work/big/input" "$work/ray1" 1) s, render $(report_s "$work/ray1.json"), load $(load)"
+    echo "glint render --threads 1 run $i: $(t $glint render "$work/big/input" --output-dir "$work/cli1" -q --threads 1) s, load $(load)"
+done
+echo "byte-identical to glint render: two workers $(diff -rq "$work/ray2" "$work/cli-big" >/dev/null && echo yes || echo NO), one worker $(diff -rq "$work/ray1" "$work/cli-big" >/dev/null && echo yes || echo NO)"
+
+echo "== $frames windmill frames, 200x200: glint.ray (2 one-CPU workers) vs glint render --threads 2"
+$glint render "$work/small/input" --output-dir "$work/cli-small" -q --threads 2
+for i in $(seq "$runs"); do
+    rm -rf "$work"/rays
+    echo "glint.ray    run $i: wall $(t viaray "$work/small/input" "$work/rays" 2) s, render $(report_s "$work/rays.json"), load $(load)"
+    echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
+done
+echo "byte-identical to glint render: $(diff -rq "$work/rays" "$work/cli-small" >/dev/null && echo yes || echo NO)"
