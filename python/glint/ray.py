@@ -80,6 +80,8 @@ class _Frame:
         self.error: Optional[dict] = None
         self.outputs: list[str] = []
         self.tasks: list[str] = []
+        # Per task, where its result came from and how long it took there.
+        self.results: dict[str, dict] = {}
         self.left = 0
         self.scene: Optional[glint.Scene] = None
         self.films: dict[int, np.ndarray] = {}
@@ -210,6 +212,7 @@ def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
     except Exception as e:  # the task raised, or its worker died more often than retried
         f.fail({"message": f"{type(e).__name__}: {e}"})
         return
+    f.results[r["key"]] = {"pid": r["pid"], "host": r["host"], "seconds": r["seconds"]}
     if not r["ok"]:
         f.fail(r["error"])
         return
@@ -233,7 +236,8 @@ def _report(frames, attempts, started, render_s, stale, local, address, tiles, t
     for f in frames:
         for key in f.tasks:
             tries = attempts.get(key, [])
-            tasks.append({"task": key, "scene": f.path, "attempts": len(tries), "processes": tries})
+            done = f.results.get(key, {})
+            tasks.append({"task": key, "scene": f.path, "attempts": len(tries), "processes": tries, "result": done})
     count = lambda status: sum(1 for f in frames if f.status == status)  # noqa: E731
     return {
         "cluster": "local (127.0.0.1)" if local else address,

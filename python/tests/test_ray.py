@@ -80,6 +80,8 @@ def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
     assert r["retried"], "the killed worker's task is not named as retried"
     retried = [t for t in r["tasks"] if t["task"] in r["retried"]]
     assert any(p["pid"] == killed for t in retried for p in t["processes"])
+    # Every task says where its result came from and how long it took.
+    assert all(t["result"]["seconds"] > 0 and t["result"]["pid"] != killed for t in r["tasks"])
     assert same_files(out, tmp_path / "cli") == []
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")], "a temporary file was left"
 
