@@ -42,16 +42,22 @@ def error_record(e: glint.SceneError) -> dict:
     return {"file": e.file, "line": e.line, "column": e.column, "path": e.path, "message": e.message, "text": str(e)}
 
 
-def _started(ledger, key: str) -> dict:
-    """Tells the ledger that an attempt of ``key`` starts here; what the result says of where it ran."""
+def _started(ledger, key: str, title: str) -> dict:
+    """Tells the ledger that an attempt of ``key`` starts here, then names the process after its
+    work (``ray::render_frame windmill_003.json`` in ps, once the ledger has it; Ray names it
+    back when the task ends); what the result says of where it ran."""
     where = {"pid": os.getpid(), "host": socket.gethostname()}
     ray.get(ledger.started.remote(key, where["pid"], where["host"], time.time()))
+    try:
+        ray._raylet.setproctitle(title)  # Ray's own (private) call for the titles it sets
+    except Exception:  # a cosmetic name: nothing depends on it but people watching ps
+        pass
     return where
 
 
 def render_frame(ledger, key: str, path: str, output_dir: str, threads: int) -> dict:
     """Renders every camera of the scene file ``path`` and writes its images into ``output_dir``."""
-    where = _started(ledger, key)
+    where = _started(ledger, key, f"ray::render_frame {os.path.basename(path)}")
     t = time.perf_counter()
     try:
         s = scene(path)
@@ -66,7 +72,7 @@ def render_frame(ledger, key: str, path: str, output_dir: str, threads: int) -> 
 
 def render_tile(ledger, key: str, path: str, camera: int, region: tuple, threads: int) -> dict:
     """Renders ``region`` (x0, y0, x1, y1) of camera ``camera`` of the scene file ``path``."""
-    where = _started(ledger, key)
+    where = _started(ledger, key, f"ray::render_tile {os.path.basename(path)} camera {camera} {tuple(region)}")
     t = time.perf_counter()
     try:
         film = glint.render(scene(path), camera, threads=threads, region=tuple(region))

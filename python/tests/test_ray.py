@@ -59,11 +59,12 @@ def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
     cmd = glint_ray(scenes, "--output-dir", str(out), "--num-cpus", "2", "--report", str(report), "-q")
     run = subprocess.Popen(cmd, cwd=REPO)
     try:
-        # Wait until some frames are written and a worker is rendering one, then kill that worker.
+        # Wait until some frames are written and a worker is rendering one (named after its frame
+        # once the ledger has its attempt), then kill that worker.
         killed = None
         while killed is None and run.poll() is None:
             done = len(list(out.glob("frame_*.png"))) if out.exists() else 0
-            busy = [p for p in descendants(run.pid) if cmdline(p).startswith("ray::render_frame")]
+            busy = [p for p in descendants(run.pid) if cmdline(p).startswith("ray::render_frame frame_")]
             if done >= 4 and busy:
                 os.kill(busy[0], signal.SIGKILL)
                 killed = busy[0]
@@ -80,8 +81,10 @@ def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
     assert r["retried"], "the killed worker's task is not named as retried"
     retried = [t for t in r["tasks"] if t["task"] in r["retried"]]
     assert any(p["pid"] == killed for t in retried for p in t["processes"])
-    # Every task says where its result came from and how long it took.
-    assert all(t["result"]["seconds"] > 0 and t["result"]["pid"] != killed for t in r["tasks"])
+    # Every task says where its result came from and how long it took; a retried one, not from
+    # the killed process.
+    assert all(t["result"]["seconds"] > 0 for t in r["tasks"])
+    assert all(t["result"]["pid"] != killed for t in retried)
     assert same_files(out, tmp_path / "cli") == []
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")], "a temporary file was left"
 
