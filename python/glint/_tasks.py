@@ -24,17 +24,19 @@ _SCENES: "OrderedDict[tuple[str, int], glint.Scene]" = OrderedDict()
 _KEEP = 2
 
 
-def scene(path: str) -> glint.Scene:
-    """The scene file at ``path``, loaded once per worker (until two others were loaded since)."""
+def scene(path: str) -> tuple[glint.Scene, bool]:
+    """The scene file at ``path``, loaded once per worker (until two others were loaded since),
+    and whether this call loaded it."""
     key = (path, os.stat(path).st_mtime_ns)
     s = _SCENES.get(key)
+    loaded = s is None
     if s is None:
         s = glint.load(path)
         _SCENES[key] = s
         while len(_SCENES) > _KEEP:
             _SCENES.popitem(last=False)
     _SCENES.move_to_end(key)
-    return s
+    return s, loaded
 
 
 def error_record(e: glint.SceneError) -> dict:
@@ -60,7 +62,7 @@ def render_frame(ledger, key: str, path: str, output_dir: str, threads: int) -> 
     where = _started(ledger, key, f"ray::render_frame {os.path.basename(path)}")
     t = time.perf_counter()
     try:
-        s = scene(path)
+        s, where["loaded"] = scene(path)
         written = []
         for cam in s.cameras:
             film = glint.render(s, cam.index, threads=threads)
@@ -75,7 +77,8 @@ def render_tile(ledger, key: str, path: str, camera: int, region: tuple, threads
     where = _started(ledger, key, f"ray::render_tile {os.path.basename(path)} camera {camera} {tuple(region)}")
     t = time.perf_counter()
     try:
-        film = glint.render(scene(path), camera, threads=threads, region=tuple(region))
+        s, where["loaded"] = scene(path)
+        film = glint.render(s, camera, threads=threads, region=tuple(region))
     except glint.SceneError as e:
         return {"key": key, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t, **where}
     return {"key": key, "ok": True, "film": film, "seconds": time.perf_counter() - t, **where}

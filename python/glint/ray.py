@@ -212,7 +212,7 @@ def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
     except Exception as e:  # the task raised, or its worker died more often than retried
         f.fail({"message": f"{type(e).__name__}: {e}"})
         return
-    f.results[r["key"]] = {"pid": r["pid"], "host": r["host"], "seconds": r["seconds"]}
+    f.results[r["key"]] = {k: r[k] for k in ("pid", "host", "seconds", "loaded") if k in r}
     if not r["ok"]:
         f.fail(r["error"])
         return

@@ -45,3 +45,7 @@ def test_glint_ray_tiles_are_byte_identical_to_glint_render(tmp_path, glint_bin)
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["rendered"] == 2 and report["failed"] == 0
     assert len(report["tasks"]) == 2 * 16
+    # Each worker read each frame's scene file once, for all the tiles it rendered of it.
+    loads = [(t["scene"], t["result"]["pid"]) for t in report["tasks"] if t["result"]["loaded"]]
+    workers = {(t["scene"], t["result"]["pid"]) for t in report["tasks"]}
+    assert sorted(loads) == sorted(workers)
