@@ -58,15 +58,15 @@ def _started(ledger, key: str, title: str) -> dict:
 
 
 def render_frame(ledger, key: str, path: str, output_dir: str, threads: int) -> dict:
-    """Renders every camera of the scene file ``path`` and writes its images into ``output_dir``."""
+    """Renders every camera of the scene file ``path``, then writes their images into ``output_dir``."""
     where = _started(ledger, key, f"ray::render_frame {os.path.basename(path)}")
     t = time.perf_counter()
     try:
         s, where["loaded"] = scene(path)
-        written = []
-        for cam in s.cameras:
-            film = glint.render(s, cam.index, threads=threads)
-            written += glint.write_images(s, cam.index, film, output_dir)
+        # Every camera rendered before any image is written, as glint render does: a scene
+        # writes all its images or none.
+        films = [glint.render(s, cam.index, threads=threads) for cam in s.cameras]
+        written = [p for cam, film in zip(s.cameras, films) for p in glint.write_images(s, cam.index, film, output_dir)]
     except glint.SceneError as e:
         return {"key": key, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t, **where}
     return {"key": key, "ok": True, "outputs": written, "seconds": time.perf_counter() - t, **where}

@@ -203,7 +203,7 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
 
 
 def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
-    """Takes one finished task's result into its frame (and writes a frame's tiled camera once
+    """Takes one finished task's result into its frame (and writes a tiled frame's images once
     all its regions are in)."""
     import ray
 
@@ -224,9 +224,11 @@ def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
         return
     f.films[ci][y0:y1, x0:x1, :] = r["film"]
     f.tiles_left[ci] -= 1
-    if f.tiles_left[ci] == 0 and f.status == "pending":
+    # Once every camera is in, all the frame's images are written (a frame writes all or none).
+    if not any(f.tiles_left.values()) and f.status == "pending":
         try:
-            f.outputs += glint.write_images(f.scene, ci, f.films.pop(ci), output_dir)
+            for c in sorted(f.films):
+                f.outputs += glint.write_images(f.scene, c, f.films[c], output_dir)
         except glint.SceneError as e:
             f.fail(_tasks.error_record(e))
 

@@ -4,6 +4,7 @@ pixel's sums are added in the same order however the frame is cut."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
@@ -35,16 +36,21 @@ def test_glint_ray_tiles_are_byte_identical_to_glint_render(tmp_path, glint_bin)
     if why:
         pytest.skip(why)
     frames = make_frames(tmp_path / "scenes", 2, size="200 120", spp=2)
+    # The first frame has a second camera: a frame's cameras are tiled and put together apart.
+    scene = json.loads(frames[0].read_text())
+    cam = scene["Scene"]["Cameras"]["Camera"]
+    other = dict(cam, _id="2", Position="1 3 6", ImageName="frame_000_b.png", ImageResolution="90 70")
+    scene["Scene"]["Cameras"]["Camera"] = [cam, other]
+    frames[0].write_text(json.dumps(scene))
     cli_render(glint_bin, frames, tmp_path / "cli")
+    assert len(list((tmp_path / "cli").iterdir())) == 3
     cmd = [sys.executable, "-m", "glint.ray", "render", *map(str, frames), "--output-dir", str(tmp_path / "ray"),
            "--tiles", "16", "--num-cpus", "2", "--report", str(tmp_path / "report.json"), "-q"]
     subprocess.run(cmd, check=True, cwd=REPO, timeout=300)
     assert same_files(tmp_path / "ray", tmp_path / "cli") == []
-    import json
-
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["rendered"] == 2 and report["failed"] == 0
-    assert len(report["tasks"]) == 2 * 16
+    assert len(report["tasks"]) == 2 * 16 + 9  # 90 x 70 has only 3 x 3 tiles to split
     # Each worker read each frame's scene file once, for all the tiles it rendered of it.
     loads = [(t["scene"], t["result"]["pid"]) for t in report["tasks"] if t["result"]["loaded"]]
     workers = {(t["scene"], t["result"]["pid"]) for t in report["tasks"]}
