@@ -14,6 +14,7 @@ mod outputs;
 
 pub use outputs::{Outputs, output_path};
 
+use crate::aov::{AovFrame, ObjectTable, tag_objects};
 use crate::camera::Aperture;
 use crate::develop::{DevelopOptions, develop};
 use crate::error::{Diagnostic, Error};
@@ -21,10 +22,11 @@ use crate::image::RgbImage;
 use crate::integrator::RayStats;
 use crate::region::Region;
 use crate::render::{Budget, Film, Progressive, RenderOptions, Stopped, render_budgeted, render_region};
-use crate::scene::desc::SceneDesc;
+use crate::scene::desc::{SceneDesc, TextureSource};
 use crate::scene::load::{self, film_bytes, format_bytes};
 use crate::scene::tree::{Node, SourceLoc};
 use crate::scene::{GeometryCache, Scene, build};
+use crate::texture::Interpolation;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -36,12 +38,25 @@ pub struct Options {
     pub render: RenderOptions,
     /// The lens shape of every thin-lens camera instead of the course's square.
     pub aperture: Option<Aperture>,
+    /// The interpolation of every image texture instead of each texture map's own.
+    pub texture_filter: Option<Interpolation>,
     /// How films become 8-bit images (tone map, quantization).
     pub develop: DevelopOptions,
     /// Warnings are errors: the stage that finds one fails and no image is made.
     pub strict: bool,
     /// When each image may stop before all its samples (`--time-limit`, Ctrl-C).
     pub budget: Budget,
+    /// Give every object of the file a material of its own before building, so that hits name
+    /// their object ([`crate::aov::tag_objects`]; the images are unchanged): for the object-id
+    /// AOVs and `glint check`. The `objects` integrator implies it.
+    pub object_ids: bool,
+}
+
+impl Options {
+    /// Whether scenes are built with object ids.
+    pub fn wants_object_ids(&self) -> bool {
+        self.object_ids || self.render.integrator == Some(crate::integrator::Integrator::Objects)
+    }
 }
 
 /// Why a scene (or one of its images) could not be made: the errors, and the warnings found
@@ -130,6 +145,8 @@ pub fn error_chain(e: &dyn std::error::Error) -> String {
 #[derive(Debug)]
 pub struct Loaded {
     pub desc: SceneDesc,
+    /// The objects by id, when [`Options::object_ids`] tagged them.
+    pub objects: Option<ObjectTable>,
     pub warnings: Vec<Diagnostic>,
     pub locator: Locator,
     pub parse_s: f64,
@@ -139,6 +156,8 @@ pub struct Loaded {
 pub struct Prepared {
     pub file: PathBuf,
     pub scene: Scene,
+    /// The objects by id, when [`Options::object_ids`] tagged them.
+    pub objects: Option<ObjectTable>,
     /// Every warning of loading and building, located.
     pub warnings: Vec<Diagnostic>,
     pub locator: Locator,
@@ -192,12 +211,20 @@ pub fn load(file: &Path, opts: &Options) -> Result<Loaded, Failure> {
     if let Err(e) = check_memory(&desc, &locator, memory_limit()) {
         return Err(Failure::new(file, vec![e], warnings));
     }
-    Ok(Loaded { desc, warnings, locator, parse_s: t.elapsed().as_secs_f64() })
+    let objects = opts.wants_object_ids().then(|| tag_objects(&mut desc));
+    Ok(Loaded { desc, objects, warnings, locator, parse_s: t.elapsed().as_secs_f64() })
 }
 
 /// Builds a loaded scene (reading its PLY files through `cache`).
 pub fn build_scene(loaded: Loaded, cache: &GeometryCache, opts: &Options) -> Result<Prepared, Failure> {
-    let Loaded { desc, mut warnings, locator, parse_s } = loaded;
+    let Loaded { mut desc, objects, mut warnings, locator, parse_s } = loaded;
+    if let Some(filter) = opts.texture_filter {
+        for t in &mut desc.textures {
+            if let TextureSource::Image { interpolation, .. } = &mut t.source {
+                *interpolation = filter;
+            }
+        }
+    }
     let file = desc.file.clone();
     let t = Instant::now();
     let mut scene = match catch_unwind(AssertUnwindSafe(|| build(&desc, cache))) {
@@ -216,7 +243,7 @@ pub fn build_scene(loaded: Loaded, cache: &GeometryCache, opts: &Options) -> Res
             cam.aperture = aperture;
         }
     }
-    Ok(Prepared { file, scene, warnings, locator, parse_s, build_s: t.elapsed().as_secs_f64() })
+    Ok(Prepared { file, scene, objects, warnings, locator, parse_s, build_s: t.elapsed().as_secs_f64() })
 }
 
 /// Loads and builds a scene file.
@@ -285,6 +312,14 @@ fn finish(p: &Prepared, camera: usize, opts: &Options, r: Progressive, t: Instan
         return Err(strict_failure(&p.file, warnings));
     }
     Ok(Rendered { camera, film, stats, render_s, warnings, samples, asked, stopped })
+}
+
+/// The auxiliary outputs of camera `camera` ([`crate::aov`]): object ids where the scene was
+/// prepared with [`Options::object_ids`].
+pub fn render_aovs(p: &Prepared, camera: usize, opts: &Options) -> Result<AovFrame, Failure> {
+    let cull = opts.render.trace.cull_backfaces;
+    catch_unwind(AssertUnwindSafe(|| crate::aov::render_aovs(&p.scene, camera, p.objects.as_ref(), cull)))
+        .map_err(|_| Failure::new(&p.file, vec![internal(&p.file, "rendering the AOVs")], Vec::new()))
 }
 
 /// A rendered film as an 8-bit image (what a PNG holds).
