@@ -8,22 +8,19 @@
 //! scene is reported as failed and the others still render.
 
 mod cli;
+mod inspect;
 mod ui;
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use cli::{
-    BenchRaysArgs, CheckArgs, Cli, Command, CompareArgs, ConvertArgs, ExportArgs, RenderArgs, ReportArgs, TonemapArgs,
-    VideoArgs,
-};
+use cli::{BenchRaysArgs, Cli, Command, ConvertArgs, ExportArgs, RenderArgs, TonemapArgs, VideoArgs};
 use glint::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
 use glint::error::{escape_controls, shown};
-use glint::image::{self, AnyImage, output_file_name, write_film, write_png};
+use glint::image::{self, AnyImage, output_file_name, write_film};
 use glint::pipeline::{self, Failure, Prepared, error_chain};
 use glint::render::Stopped;
 use glint::report::records::{ImageRecord, Measured, Timings};
 use glint::scene::GeometryCache;
-use std::io::Write;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -44,14 +41,14 @@ fn main() -> ExitCode {
     }));
     let result = match cli.command {
         Command::Render(args) => render(&args),
-        Command::Compare(args) => compare(&args),
+        Command::Compare(args) => inspect::compare(&args),
         Command::BenchRays(args) => bench_rays(&args),
         Command::Video(args) => video(&args),
-        Command::Report(args) => report(&args),
+        Command::Report(args) => inspect::report(&args),
         Command::Convert(args) => convert(&args),
         Command::Export(args) => export(&args),
         Command::Tonemap(args) => tonemap(&args),
-        Command::Check(args) => check(&args),
+        Command::Check(args) => inspect::check(&args),
     };
     match result {
         Ok(code) => code,
@@ -400,68 +397,6 @@ fn output_path(dir: &Path, image_name: &str) -> anyhow::Result<PathBuf> {
     Ok(dir.join(name.file_name))
 }
 
-fn compare(args: &CompareArgs) -> anyhow::Result<ExitCode> {
-    for (out, flag) in [(&args.diff, "--diff"), (&args.flip_map, "--flip-map")] {
-        let Some(out) = out else { continue };
-        for (input, which) in [(&args.a, "the image under test"), (&args.b, "the reference")] {
-            if same_file(out, input) {
-                eprintln!(
-                    "error: {flag} {} is {which}; writing the heat map there would replace it: give {flag} another file",
-                    out.display()
-                );
-                return Ok(ExitCode::from(2));
-            }
-        }
-    }
-    let a = image::read_image(&args.a)?;
-    let b = image::read_image(&args.b)?;
-    // Two float images are also compared in linear space; every pair is compared in 8 bits, a
-    // float image developed as `glint render` develops a PNG (clamp to [0, 255], truncate).
-    let linear = match (&a, &b) {
-        (AnyImage::Float(fa), AnyImage::Float(fb)) => Some(image::compare_float(fa, fb)?),
-        _ => None,
-    };
-    let develop = DevelopOptions::default();
-    let (a, b) = (a.into_rgb8(&develop), b.into_rgb8(&develop));
-    let c = image::compare(&a, &b, 8)?;
-    let _ = writeln!(std::io::stdout(), "{}", c.summary());
-    if let Some(linear) = linear {
-        let _ = writeln!(std::io::stdout(), "{}", linear.summary());
-        let _ = writeln!(std::io::stdout(), "{}", linear.agreement());
-    }
-    // FLIP last: the lines before it are what compare printed before it had FLIP.
-    let flip = image::flip::flip(&a, &b)?;
-    let _ = writeln!(std::io::stdout(), "FLIP {:.4} (mean; 0 for identical images)", flip.mean);
-    if let Some(out) = &args.flip_map {
-        write_png(out, &flip.heat_map())?;
-    }
-    if let Some(out) = &args.diff {
-        write_png(out, &image::diff_image(&a, &b)?)?;
-    }
-    if let Some(min) = args.min_psnr
-        && c.psnr_db < min
-    {
-        eprintln!("error: PSNR {:.2} dB is below the required {min} dB", c.psnr_db);
-        return Ok(ExitCode::from(1));
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// Whether `a` and `b` name one existing file (through links, `..` or another spelling).
-fn same_file(a: &Path, b: &Path) -> bool {
-    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else { return false };
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        (ma.dev(), ma.ino()) == (mb.dev(), mb.ino())
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = (ma, mb);
-        matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
-    }
-}
-
 fn bench_rays(args: &BenchRaysArgs) -> anyhow::Result<ExitCode> {
     let threads = args.threads.map_or(0, usize::from);
     use glint::bench::Mode;
@@ -568,62 +503,4 @@ fn export(args: &ExportArgs) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::from(u8::from(failed > 0)))
-}
-
-fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
-    use glint::report::{ReportOptions, build_report_with, collect::CollectOptions, collect::collect_entries};
-    // A missing --images folder would otherwise mean: no image found, render them all.
-    if let Some(dir) = &args.images
-        && !dir.is_dir()
-    {
-        let why = if dir.exists() { "is not a directory" } else { "does not exist" };
-        eprintln!("error: --images {}: {why} (the folder of images to take instead of rendering)", shown(dir));
-        return Ok(ExitCode::from(2));
-    }
-    let scenes = scene_files(&args.scenes)?;
-    let opts = CollectOptions {
-        scenes_root: args.scenes_root.clone(),
-        images_dir: args.images.clone(),
-        out_dir: args.images_out.clone(),
-        pipeline: args.flags.pipeline_options(),
-    };
-    let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |e| {
-        eprintln!("{}: {}", escape_controls(&e.image_name), escape_controls(e.error.as_deref().unwrap_or("ok")));
-    });
-    let page_opts = ReportOptions { title: None, scenes_root: args.scenes_root.clone() };
-    let summary = build_report_with(&entries, &args.output, &page_opts)?;
-    println!("{}", summary.table);
-    println!("report: {}", args.output.display());
-    Ok(ExitCode::from(u8::from(summary.failed > 0)))
-}
-
-/// `glint check`: every image of every scene, a text block each on stdout; exit status 1 when an
-/// image could not be checked.
-fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
-    if !args.theirs.is_dir() {
-        eprintln!("error: --theirs {}: not a directory (the folder of the student's images)", shown(&args.theirs));
-        return Ok(ExitCode::from(2));
-    }
-    let opts = glint::check::CheckOptions {
-        theirs: args.theirs.clone(),
-        scenes_root: args.scenes_root.clone(),
-        pipeline: args.flags.pipeline_options(),
-    };
-    let cache = GeometryCache::new();
-    let mut all = Vec::new();
-    for file in scene_files(&args.scenes)? {
-        eprintln!("checking {}", shown(&file));
-        for c in glint::check::check_scene(&file, &opts, &cache) {
-            for line in glint::check::output::to_text(&c).lines() {
-                println!("{}", escape_controls(line));
-            }
-            all.push(c);
-        }
-    }
-    if let Some(json) = &args.json {
-        std::fs::write(json, glint::check::output::to_json(&all))
-            .with_context(|| format!("{}: cannot write the JSON records", json.display()))?;
-        eprintln!("check: {} record(s) written to {}", all.len(), json.display());
-    }
-    Ok(ExitCode::from(u8::from(all.iter().any(|c| c.error.is_some()))))
 }
