@@ -108,7 +108,7 @@ fn main() -> ExitCode {
         }));
     }
     let page = args.out.join("report.html");
-    let opts = ReportOptions { title: Some("glint: course corpus".into()), scenes_root: Some(root) };
+    let opts = ReportOptions { title: Some("glint: course corpus".into()), scenes_root: Some(root), their_times: None };
     match build_report_with(&entries, &page, &opts) {
         Ok(summary) => {
             println!("{}\n{}", summary.line(), summary.table);

@@ -69,6 +69,9 @@ pub enum Command {
     /// difference: the objects, materials, lit or shadowed parts, mirror or glass views and the
     /// background that hold most of the error, and patterns (speckles / shadow acne, a global
     /// tone curve or gamma, rounding, a sub-pixel shift, a flipped image, a missing object).
+    /// Per camera it renders glint's image and its AOVs (one ray per pixel), and where a pattern
+    /// is suspected glint's image again with pixel centres moved, or without one object; a
+    /// progress bar on stderr names each render.
     #[command(after_help = EXIT_HELP)]
     Check(CheckArgs),
 }

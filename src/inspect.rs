@@ -4,11 +4,14 @@
 
 use crate::cli::{CheckArgs, CompareArgs, ReportArgs};
 use crate::scene_files;
+use crate::ui::Ui;
 use anyhow::Context;
 use glint::develop::DevelopOptions;
 use glint::error::{escape_controls, shown};
 use glint::image::{self, AnyImage, write_png};
+use glint::report::TheirTimes;
 use glint::scene::GeometryCache;
+use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
@@ -85,9 +88,13 @@ pub fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
         eprintln!("error: --images {}: {why} (the folder of images to take instead of rendering)", shown(dir));
         return Ok(ExitCode::from(2));
     }
+    let their_times = match read_their_times(args.course.their_times.as_deref()) {
+        Ok(t) => t,
+        Err(code) => return Ok(code),
+    };
     let scenes = scene_files(&args.scenes)?;
     let opts = CollectOptions {
-        scenes_root: args.scenes_root.clone(),
+        scenes_root: args.course.scenes_root.clone(),
         images_dir: args.images.clone(),
         out_dir: args.images_out.clone(),
         pipeline: args.flags.pipeline_options(),
@@ -95,11 +102,60 @@ pub fn report(args: &ReportArgs) -> anyhow::Result<ExitCode> {
     let entries = collect_entries(&scenes, &opts, &GeometryCache::new(), &mut |e| {
         eprintln!("{}: {}", escape_controls(&e.image_name), escape_controls(e.error.as_deref().unwrap_or("ok")));
     });
-    let page_opts = ReportOptions { title: None, scenes_root: args.scenes_root.clone() };
+    let page_opts = ReportOptions { title: None, scenes_root: args.course.scenes_root.clone(), their_times };
     let summary = build_report_with(&entries, &args.output, &page_opts)?;
     println!("{}", summary.table);
     println!("report: {}", args.output.display());
     Ok(ExitCode::from(u8::from(summary.failed > 0)))
+}
+
+/// `--their-times FILE`, read, its warnings (`FILE:LINE: ...`) printed; a file that cannot be
+/// read is a bad command line (exit status 2).
+fn read_their_times(path: Option<&Path>) -> Result<Option<TheirTimes>, ExitCode> {
+    let Some(path) = path else { return Ok(None) };
+    match TheirTimes::read(path) {
+        Ok((times, warnings)) => {
+            for w in &warnings {
+                eprintln!("warning: {}", escape_controls(w));
+            }
+            if times.is_empty() {
+                eprintln!("warning: --their-times {}: no scene,seconds line", shown(path));
+            }
+            Ok(Some(times))
+        }
+        Err(e) => {
+            eprintln!("error: --their-times: {}", escape_controls(&glint::pipeline::error_chain(&e)));
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
+/// `glint check`'s progress on stderr: a bar over the scenes and one naming the current render.
+struct CheckProgress {
+    bar: ProgressBar,
+}
+
+impl glint::check::Progress for CheckProgress {
+    fn stage(&self, image: &str, what: &str, pixels: u64) {
+        let template = if pixels > 0 {
+            "{prefix}: {msg} [{bar:30}] {percent:>3}% {elapsed_precise}"
+        } else {
+            "{prefix}: {msg} {spinner} {elapsed_precise}"
+        };
+        self.bar.set_style(
+            ProgressStyle::with_template(template)
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        self.bar.set_prefix(escape_controls(image).into_owned());
+        self.bar.set_message(format!("rendering {what}"));
+        self.bar.set_length(pixels);
+        self.bar.reset();
+    }
+
+    fn pixels(&self, n: u64) {
+        self.bar.inc(n);
+    }
 }
 
 /// `glint check`: every image of every scene, a text block each on stdout; exit status 1 when an
@@ -109,26 +165,43 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
         eprintln!("error: --theirs {}: not a directory (the folder of the student's images)", shown(&args.theirs));
         return Ok(ExitCode::from(2));
     }
+    let their_times = match read_their_times(args.course.their_times.as_deref()) {
+        Ok(t) => t,
+        Err(code) => return Ok(code),
+    };
     let opts = glint::check::CheckOptions {
         theirs: args.theirs.clone(),
-        scenes_root: args.scenes_root.clone(),
+        scenes_root: args.course.scenes_root.clone(),
         pipeline: args.flags.pipeline_options(),
+        their_times,
+        views: args.html.is_some(),
     };
     let cache = GeometryCache::new();
+    let files = scene_files(&args.scenes)?;
+    let ui = Ui::new(false, files.len());
+    let progress = CheckProgress { bar: ui.multi.add(ProgressBar::new(0)) };
+    progress.bar.enable_steady_tick(std::time::Duration::from_millis(200));
     let mut all = Vec::new();
-    for file in scene_files(&args.scenes)? {
-        eprintln!("checking {}", shown(&file));
-        for c in glint::check::check_scene(&file, &opts, &cache) {
+    for file in &files {
+        ui.println(&format!("checking {}", shown(file)));
+        for c in glint::check::check_scene_with(file, &opts, &cache, &progress) {
             for line in glint::check::output::to_text(&c).lines() {
-                println!("{}", escape_controls(line));
+                ui.result(&escape_controls(line));
             }
             all.push(c);
         }
+        ui.scene_done();
     }
+    progress.bar.finish_and_clear();
+    ui.finish();
     if let Some(json) = &args.json {
         std::fs::write(json, glint::check::output::to_json(&all))
             .with_context(|| format!("{}: cannot write the JSON records", json.display()))?;
         eprintln!("check: {} record(s) written to {}", all.len(), json.display());
+    }
+    if let Some(html) = &args.html {
+        glint::check::html::write_page(html, &all, args.course.scenes_root.as_deref())?;
+        eprintln!("check: page written to {}", html.display());
     }
     Ok(ExitCode::from(u8::from(all.iter().any(|c| c.error.is_some()))))
 }

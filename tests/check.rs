@@ -1,6 +1,8 @@
 //! `glint check` on "student" images made from glint itself with one known defect each: the
 //! check must name the defect's object or pattern first.
 
+mod common;
+
 use glint::check::{CheckOptions, ImageCheck, check_scene};
 use glint::develop::{DevelopOptions, develop};
 use glint::image::{RgbImage, write_png};
@@ -162,4 +164,99 @@ fn a_flipped_image_is_named_flipped() {
     let first = &c.analysis.findings[0];
     assert_eq!(first.word, "flipped", "{first:?}");
     assert!(first.text.contains("mirrored left-right"), "{}", first.text);
+}
+
+/// The bytes of a standard base64 text (padding allowed).
+fn unbase64(text: &str) -> Vec<u8> {
+    let value = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {c}"),
+    };
+    let digits: Vec<u8> = text.bytes().filter(|&c| c != b'=').map(value).collect();
+    let mut out = Vec::new();
+    for chunk in digits.chunks(4) {
+        let n = chunk.iter().enumerate().fold(0u32, |n, (i, &d)| n | u32::from(d) << (18 - 6 * i));
+        out.extend(n.to_be_bytes()[1..chunk.len()].iter());
+    }
+    out
+}
+
+#[test]
+fn the_html_page_shows_the_findings_and_the_images_side_by_side() {
+    let (scene, theirs) = setup("html");
+    let mut student = image_of(&prepare(&scene));
+    for v in &mut student.data {
+        *v = (255.0 * (f32::from(*v) / 255.0).powf(1.0 / 2.2)) as u8;
+    }
+    write_png(&theirs.join("check_room.png"), &student).unwrap();
+    let (times, warnings) = glint::report::TheirTimes::parse("check_room.json,4.5\n", "times.csv");
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let opts = CheckOptions { theirs: theirs.clone(), their_times: Some(times), views: true, ..Default::default() };
+    let checks = check_scene(&scene, &opts, &GeometryCache::new());
+    let c = &checks[0];
+    assert_eq!(c.their_render_s, Some(4.5));
+    assert!(glint::check::output::to_json(&checks).contains("\"their_render_s\": 4.500"));
+    assert!(glint::check::output::to_text(c).contains(", theirs 4.500 s ("), "{}", glint::check::output::to_text(c));
+    let page = theirs.parent().unwrap().join("out/check.html");
+    glint::check::html::write_page(&page, &checks, None).unwrap();
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("<section class=\"check\" id=\"check\">\n<h2>glint check</h2>"), "{html}");
+    // The findings in the console's order, the first the defect.
+    let first = &c.analysis.findings[0];
+    assert_eq!(first.word, "tone-curve");
+    let items: Vec<&str> = html.match_indices("<li><span class=\"kind\">[").map(|(i, _)| &html[i..]).collect();
+    assert_eq!(items.len(), c.analysis.findings.len());
+    for (item, f) in items.iter().zip(&c.analysis.findings) {
+        assert!(item.starts_with(&format!("<li><span class=\"kind\">[{} ", f.word)), "{item:.80}");
+    }
+    assert!(html.contains("gamma of 2.2 applied once too often"), "{html:.2000}");
+    assert!(html.contains("theirs 4.500 s"));
+    // Theirs, glint and the FLIP map (there is no reference beside this scene), each a PNG of
+    // theirs' size (the thumbnails of a 160-pixel-wide image are not shrunk).
+    let mut alts = Vec::new();
+    for (i, _) in html.match_indices("<img ") {
+        let tag = &html[i..i + html[i..].find('>').unwrap()];
+        let b64 = tag.split("src=\"data:image/png;base64,").nth(1).unwrap().split('"').next().unwrap();
+        let png = page.with_file_name(format!("img{}.png", alts.len()));
+        std::fs::write(&png, unbase64(b64)).unwrap();
+        let img = glint::image::read_png(&png).unwrap();
+        assert_eq!((img.width, img.height), (student.width, student.height));
+        alts.push(tag.split("alt=\"").nth(1).unwrap().split('"').next().unwrap().to_string());
+    }
+    assert_eq!(alts, ["theirs", "glint", "FLIP: theirs vs glint"]);
+    assert!(html.contains("no reference"));
+}
+
+#[test]
+fn a_course_scene_without_its_sphere_is_named_missing() {
+    let Some(root) = common::corpus_root() else {
+        eprintln!("SKIPPED: the course scenes (../shared/scenes) are not here");
+        return;
+    };
+    let scene = root.join("hw1/inputs/simple.json");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let sphere = r#""Sphere": {
+        "_id": "1",
+        "Material": "1",
+        "Center": "8",
+        "Radius": "0.3"
+      },"#;
+    assert_eq!(text.matches(sphere).count(), 1, "simple.json changed");
+    let dir = std::env::temp_dir().join(format!("glint-check-course-{}", std::process::id()));
+    let theirs = dir.join("theirs");
+    std::fs::create_dir_all(&theirs).unwrap();
+    write_png(&theirs.join("simple.png"), &render_text(&dir, &text.replace(sphere, ""))).unwrap();
+    let opts = CheckOptions { theirs, ..Default::default() };
+    let c = check_scene(&scene, &opts, &GeometryCache::new()).remove(0);
+    eprintln!("{}", glint::check::output::to_text(&c));
+    assert_eq!(c.error, None);
+    assert!(c.reference.as_ref().is_some_and(|r| r.ends_with("hw1/reference/simple.png")), "{:?}", c.reference);
+    assert!(c.glint_vs_reference.is_some_and(|s| s.psnr > 50.0), "{:?}", c.glint_vs_reference);
+    let first = c.analysis.findings.first().expect("a finding");
+    assert_eq!((first.word, first.object), ("missing-object", Some(2)), "{first:?}");
+    assert!(first.text.starts_with("object 3 (Sphere id 1, material 1, diffuse) is missing"), "{}", first.text);
 }

@@ -202,7 +202,14 @@ fn report_page_and_summary() {
     assert!(s.line().starts_with("4 image(s): 2 compared, median PSNR inf dB, worst "), "{}", s.line());
 
     let html = std::fs::read_to_string(&page).unwrap();
-    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 7);
+    // Ours x3, references x2, difference and FLIP maps x2 (the two compared rows).
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 9);
+    assert_eq!(html.matches("alt=\"FLIP error map\"").count(), 2);
+    assert!(html.contains(">FLIP</th>") && html.contains(">FLIP map</th>"));
+    // FLIP 0 for the identical pair, more for the changed one.
+    assert!(html.contains("<td class=\"num\" data-v=\"0.000000\">0.0000</td>"), "no FLIP 0 cell");
+    // Without --their-times, no column of theirs.
+    assert!(!html.contains(">Theirs</th>") && !html.contains("num theirs"));
     for remote in ["http:", "https:", "src=\"file:", "src=\"/"] {
         assert!(!html.contains(remote), "the page refers to {remote}");
     }
@@ -210,6 +217,33 @@ fn report_page_and_summary() {
     let pos = |name: &str| html.find(&format!("<div class=\"name\">{name}</div>")).unwrap();
     assert!(pos("d.png") < pos("b.png") && pos("b.png") < pos("a.png") && pos("a.png") < pos("c.png"));
     assert!(html.contains("<title>glint report</title>") && html.contains("document.title += ': ok'"));
+}
+
+#[test]
+fn their_times_get_a_column_beside_glints() {
+    use glint::report::{ReportOptions, TheirTimes, build_report_with};
+    let dir = TempDir::new("their-times");
+    let img = gradient(32, 16);
+    let (ours, reference) = (dir.0.join("a.png"), dir.0.join("a_ref.png"));
+    write_png(&ours, &img).unwrap();
+    write_png(&reference, &img).unwrap();
+    let entry = |name: &str| ReportEntry {
+        scene: dir.0.join(format!("hw1/inputs/{name}.json")),
+        image_name: format!("{name}.png"),
+        ours: Some(ours.clone()),
+        reference: Some(reference.clone()),
+        timings: Some(Timings { parse_s: 0.0, build_s: 0.0, render_s: 0.5 }),
+        ..Default::default()
+    };
+    let (times, warnings) = TheirTimes::parse("scene,seconds\nhw1/inputs/a.json,2\nb.json,x\n", "t.csv");
+    assert_eq!(warnings, ["t.csv:3: \"x\" is not a number of seconds (0 or more); line skipped"]);
+    let opts = ReportOptions { their_times: Some(times), ..Default::default() };
+    let page = dir.0.join("r.html");
+    build_report_with(&[entry("a"), entry("b")], &page, &opts).unwrap();
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains(">Theirs</th>"));
+    assert!(html.contains("<td class=\"num theirs\" data-v=\"2.000000\">2.000 s (4.0x glint&#39;s)</td>"), "{html}");
+    assert!(html.contains("<td class=\"num theirs\" data-v=\"-1\">-</td>"));
 }
 
 #[test]

@@ -8,17 +8,20 @@
 //! regions ([`regions`]: objects, materials, background, direct or through a mirror or glass,
 //! lit or shadowed per light) and the patterns ([`patterns`]: flipped, tone curve, rounding,
 //! speckles, sub-pixel shift, missing object), sorted by how much of the difference each
-//! explains. [`output`] writes the console table and the JSON records (`"version": 1`).
+//! explains. [`output`] writes the console table and the JSON records (`"version": 1`), [`html`]
+//! a page in the report's look with the findings and the images side by side ([`views`]).
 
 pub mod analyse;
+pub mod html;
 pub mod output;
 pub mod patterns;
 pub mod regions;
 pub mod run;
+pub mod views;
 
 pub use analyse::{Analysis, Finding, Probe, analyse};
 pub use regions::{Region, RegionKind};
-pub use run::{CheckOptions, ImageCheck, check_scene};
+pub use run::{CheckOptions, ImageCheck, Progress, check_scene, check_scene_with};
 
 use crate::image::RgbImage;
 

@@ -10,7 +10,7 @@
 //!    "psnr_vs_reference": 31.2 | null, "flip_vs_reference": 0.05 | null,
 //!    "psnr_vs_glint": 30.9, "flip_vs_glint": 0.06,
 //!    "glint_psnr_vs_reference": 48.0 | null, "glint_flip_vs_reference": 0.01 | null,
-//!    "render_s": 0.2,
+//!    "render_s": 0.2, "their_render_s": 3.5 | null,
 //!    "findings": [{"kind": "region" | "missing-object" | "shift" | "speckles" | "tone-curve"
 //!                  | "rounding" | "flipped", "explains": 0.93, "object": 3 | null, "text": "..."}],
 //!    "regions": [{"kind": "object" | "material" | "background" | "direct" | "specular" | "lit"
@@ -22,7 +22,10 @@
 //! Findings are sorted by `explains` (highest first); regions by score (`error_share -
 //! area_share`). Object ids in `object` and `index` count from 0; texts count from 1
 //! (`object 3` is id 2). Infinite PSNRs (identical pixels) are written as `null`.
+//! `their_render_s` (added in version 1; `null` without `--their-times` or a line for the scene)
+//! is the student's time from `--their-times`.
 
+use super::regions::Region;
 use super::run::{Against, ImageCheck, Scores};
 use crate::report::records::json_string;
 use std::fmt::Write;
@@ -50,7 +53,8 @@ pub fn to_json(checks: &[ImageCheck]) -> String {
             out,
             "  {{\"scene\": {}, \"image\": {}, \"theirs\": {}, \"reference\": {}, \"against\": \"{}\", \
              \"psnr_vs_reference\": {pr}, \"flip_vs_reference\": {fr}, \"psnr_vs_glint\": {pg}, \"flip_vs_glint\": {fg}, \
-             \"glint_psnr_vs_reference\": {gr}, \"glint_flip_vs_reference\": {gf}, \"render_s\": {},\n    \"findings\": [",
+             \"glint_psnr_vs_reference\": {gr}, \"glint_flip_vs_reference\": {gf}, \"render_s\": {}, \
+             \"their_render_s\": {},\n    \"findings\": [",
             json_string(&c.scene.display().to_string()),
             json_string(&c.image_name),
             path(&c.theirs),
@@ -60,6 +64,7 @@ pub fn to_json(checks: &[ImageCheck]) -> String {
                 Against::Glint => "glint",
             },
             num(c.render_s, 3),
+            c.their_render_s.map_or("null".into(), |t| num(t, 3)),
         );
         for (k, f) in c.analysis.findings.iter().enumerate() {
             let _ = write!(
@@ -96,8 +101,39 @@ pub fn to_json(checks: &[ImageCheck]) -> String {
     out
 }
 
-fn db(v: f64) -> String {
+/// A PSNR in dB with one decimal, or `identical`.
+pub fn db(v: f64) -> String {
     if v.is_finite() { format!("{v:.1} dB") } else { "identical".into() }
+}
+
+/// The lines on how their image scores: against the reference (or that there is none), against
+/// glint, glint against the reference, and the render times when theirs is known.
+pub fn score_lines(c: &ImageCheck) -> Vec<String> {
+    let score = |s: Scores| format!("PSNR {}, FLIP {:.4}", db(s.psnr), s.flip);
+    let mut lines = Vec::new();
+    lines.push(match c.vs_reference {
+        Some(s) => format!("theirs vs reference: {}", score(s)),
+        None => "no reference image: the findings compare with glint's render".into(),
+    });
+    if let Some(s) = c.vs_glint {
+        lines.push(format!("theirs vs glint:     {}", score(s)));
+    }
+    if let Some(s) = c.glint_vs_reference {
+        lines.push(format!("glint vs reference:  {}", score(s)));
+    }
+    if let Some(t) = c.their_render_s {
+        lines.push(format!(
+            "render time:         glint {:.3} s, theirs {}",
+            c.render_s,
+            crate::report::their_times::versus(t, Some(c.render_s))
+        ));
+    }
+    lines
+}
+
+/// The regions worth a line (score above 0.02), at most six, highest score first.
+pub fn worst_regions(c: &ImageCheck) -> Vec<&Region> {
+    c.analysis.regions.iter().filter(|r| r.score() > 0.02).take(6).collect()
 }
 
 /// The console text of one image: its scores, findings (numbered) and worst regions.
@@ -107,28 +143,16 @@ pub fn to_text(c: &ImageCheck) -> String {
         let _ = writeln!(out, "  error: {e}");
         return out;
     }
-    let score = |s: Scores| format!("PSNR {}, FLIP {:.4}", db(s.psnr), s.flip);
-    match c.vs_reference {
-        Some(s) => {
-            let _ = writeln!(out, "  theirs vs reference: {}", score(s));
-        }
-        None => {
-            let _ = writeln!(out, "  no reference image: the findings compare with glint's render");
-        }
-    }
-    if let Some(s) = c.vs_glint {
-        let _ = writeln!(out, "  theirs vs glint:     {}", score(s));
-    }
-    if let Some(s) = c.glint_vs_reference {
-        let _ = writeln!(out, "  glint vs reference:  {}", score(s));
+    for line in score_lines(c) {
+        let _ = writeln!(out, "  {line}");
     }
     if c.analysis.findings.is_empty() {
-        let _ = writeln!(out, "  no finding: the images agree, or differ evenly everywhere");
+        let _ = writeln!(out, "  {NO_FINDING}");
     }
     for (i, f) in c.analysis.findings.iter().enumerate() {
         let _ = writeln!(out, "  {}. [{} {:.0}%] {}", i + 1, f.word, 100.0 * f.explains, f.text);
     }
-    let worst: Vec<_> = c.analysis.regions.iter().filter(|r| r.score() > 0.02).take(6).collect();
+    let worst = worst_regions(c);
     if !worst.is_empty() {
         let _ = writeln!(out, "  {:<58} {:>7} {:>7} {:>10} {:>10}", "region", "error", "pixels", "inside", "elsewhere");
         for r in worst {
@@ -145,3 +169,6 @@ pub fn to_text(c: &ImageCheck) -> String {
     }
     out
 }
+
+/// What an image without findings says.
+pub const NO_FINDING: &str = "no finding: the images agree, or differ evenly everywhere";

@@ -6,6 +6,20 @@ use super::RenderFlags;
 use clap::Args;
 use std::path::PathBuf;
 
+/// Where the course's references are and the student's times, for `report` and `check`.
+#[derive(Args)]
+pub struct CourseFlags {
+    /// The course corpus (with hwN/reference folders) to find references in; default: inferred
+    /// from the scene paths (.../hwN/inputs/...).
+    #[arg(long, value_name = "DIR")]
+    pub scenes_root: Option<PathBuf>,
+    /// The student's render times, shown beside glint's (check: also in the JSON as
+    /// their_render_s): a CSV file of scene,seconds lines (header optional), the scene a file name
+    /// (simple.json) or a path ending the scene's (hw1/inputs/simple.json; a path wins over a name).
+    #[arg(long, value_name = "FILE")]
+    pub their_times: Option<PathBuf>,
+}
+
 #[derive(Args)]
 pub struct CheckArgs {
     /// Scene files (.json or .xml), directories of them, or quoted patterns.
@@ -17,10 +31,12 @@ pub struct CheckArgs {
     /// Also write the results as JSON (version 1, one record per image; see the README).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// The course corpus (with hwN/reference folders) to find references in; default: inferred
-    /// from the scene paths (.../hwN/inputs/...).
-    #[arg(long, value_name = "DIR")]
-    pub scenes_root: Option<PathBuf>,
+    /// Also write an HTML page in the report's look: per image its scores, the findings as the
+    /// console lists them, the worst regions, and theirs | reference | glint | FLIP map side by side.
+    #[arg(long, value_name = "OUT.html")]
+    pub html: Option<PathBuf>,
+    #[command(flatten)]
+    pub course: CourseFlags,
     #[command(flatten)]
     pub flags: RenderFlags,
 }
@@ -39,10 +55,8 @@ pub struct ReportArgs {
     /// Take images from DIR (DIR/<ImageName>) instead of rendering, where they exist.
     #[arg(long, value_name = "DIR")]
     pub images: Option<PathBuf>,
-    /// The course corpus (with hwN/reference folders) to find references in; default: inferred
-    /// from the scene paths (.../hwN/inputs/...).
-    #[arg(long, value_name = "DIR")]
-    pub scenes_root: Option<PathBuf>,
+    #[command(flatten)]
+    pub course: CourseFlags,
     #[command(flatten)]
     pub flags: RenderFlags,
 }

@@ -23,6 +23,24 @@ impl Flip {
         let rgb = map.apply_color_lut(&nv_flip::magma_lut());
         RgbImage { width: self.width, height: self.height, data: rgb.to_vec() }
     }
+
+    /// The map shrunk by a whole factor `f` (partial blocks at the right and bottom edges keep
+    /// what they have), each block holding its largest error, so that one visible pixel still
+    /// shows in a thumbnail. The mean stays the whole image's.
+    pub fn shrink_max(&self, f: u32) -> Flip {
+        let f = f.max(1);
+        if f == 1 {
+            return self.clone();
+        }
+        let (w, h) = (self.width.div_ceil(f), self.height.div_ceil(f));
+        let mut errors = vec![0.0f32; (w * h) as usize];
+        for (i, &e) in self.errors.iter().enumerate() {
+            let (x, y) = (i as u32 % self.width, i as u32 / self.width);
+            let block = &mut errors[((y / f) * w + x / f) as usize];
+            *block = block.max(e);
+        }
+        Flip { mean: self.mean, errors, width: w, height: h }
+    }
 }
 
 /// FLIP of `test` against `reference` (8-bit sRGB images of one size), at the implementation's
@@ -66,5 +84,12 @@ mod tests {
         assert!(f.errors[0] > f.errors[(11 * 16 + 15) as usize]);
         assert_eq!(f.heat_map().data.len(), 16 * 12 * 3);
         assert!(flip(&a, &RgbImage::new(3, 3)).is_err());
+        let small = f.shrink_max(3);
+        assert_eq!((small.width, small.height), (6, 4));
+        assert_eq!(
+            small.errors[0],
+            f.errors[..3].iter().chain(&f.errors[16..19]).chain(&f.errors[32..35]).fold(0.0f32, |m, &e| m.max(e))
+        );
+        assert_eq!(small.mean, f.mean);
     }
 }

@@ -1,12 +1,14 @@
 //! The report page: one self-contained HTML file (images as `data:` URIs, inline CSS and a few
 //! lines of plain JavaScript; nothing is fetched). A summary line, then a table with one row per
-//! image: ours | reference | difference map, PSNR, share of differing pixels, times, features.
+//! image: ours | reference | difference map | FLIP map, PSNR, FLIP, share of differing pixels,
+//! times (and the student's, with `--their-times`), features.
 //! Clicking a column header sorts by it (the page opens sorted worst PSNR first); clicking our
 //! image flips it with the reference in place. The script's last statement appends `: ok` to the
 //! page title, so a headless browser can tell that it ran without an error.
 
 use super::row::{Outcome, Row, THRESHOLD};
 use super::summary::{Summary, db};
+use super::their_times::{TheirTimes, versus};
 use std::fmt::Write as _;
 
 /// Text made safe for HTML content and attribute values.
@@ -25,7 +27,8 @@ pub fn escape(s: &str) -> String {
     out
 }
 
-const STYLE: &str = r#"
+/// The report's look, shared with `glint check --html`'s page.
+pub const STYLE: &str = r#"
 body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; color: #222; background: #fafafa; }
 h1 { font-size: 1.4em; margin: 0 0 .3em; }
 .summary { font-size: 1.1em; font-weight: 600; }
@@ -125,7 +128,7 @@ fn image_cell(uri: &Option<String>, class: &str, alt: &str, caption: &str) -> St
     }
 }
 
-fn row_html(row: &Row, scene_label: &str) -> String {
+fn row_html(row: &Row, scene_label: &str, their: Option<&TheirTimes>) -> String {
     let e = &row.entry;
     let class = match row.outcome {
         Outcome::Failed(_) => "bad",
@@ -172,6 +175,10 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         }
         (_, uri) => image_cell(uri, "diff", "difference map", "difference"),
     };
+    h += &match &row.flip_uri {
+        Some(_) => image_cell(&row.flip_uri, "flip", "FLIP error map", "FLIP"),
+        None => "<td></td>".to_string(),
+    };
     let (psnr, share) = match row.outcome {
         Outcome::Compared { psnr_db, differing_share, max_diff } => (
             format!("{} dB", db(psnr_db)),
@@ -186,6 +193,10 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         Outcome::NoReference => "-1".into(),
     };
     let _ = write!(h, "<td class=\"num psnr\" data-v=\"{}\">{psnr}</td>", psnr_sort_value(row));
+    let _ = match row.flip {
+        Some(f) => write!(h, "<td class=\"num\" data-v=\"{f:.6}\">{f:.4}</td>"),
+        None => write!(h, "<td class=\"num\" data-v=\"-1\">-</td>"),
+    };
     let _ = write!(h, "<td class=\"num\" data-v=\"{share_v}\">{share}</td>");
     match e.timings {
         Some(t) => {
@@ -197,13 +208,29 @@ fn row_html(row: &Row, scene_label: &str) -> String {
         }
         None => h.push_str("<td class=\"num\" data-v=\"-1\">-</td>"),
     }
+    if let Some(their) = their {
+        let _ = match their.lookup(&e.scene) {
+            Some(t) => {
+                let text = versus(t, e.timings.map(|t| t.render_s));
+                write!(h, "<td class=\"num theirs\" data-v=\"{t:.6}\">{}</td>", escape(&text))
+            }
+            None => write!(h, "<td class=\"num theirs\" data-v=\"-1\">-</td>"),
+        };
+    }
     let features: Vec<String> = e.features.iter().map(|f| escape(f)).collect();
     let _ = writeln!(h, "<td class=\"features\">{}</td></tr>", features.join(", "));
     h
 }
 
-/// The whole page for `rows` (already in worst-first order).
-pub fn page(title: &str, rows: &[Row], summary: &Summary, scene_label: &dyn Fn(&Row) -> String) -> String {
+/// The whole page for `rows` (already in worst-first order); with `their`, a column of the
+/// student's render times beside glint's.
+pub fn page(
+    title: &str,
+    rows: &[Row],
+    summary: &Summary,
+    scene_label: &dyn Fn(&Row) -> String,
+    their: Option<&TheirTimes>,
+) -> String {
     let mut h = String::new();
     let title = escape(title);
     let _ = write!(
@@ -215,7 +242,8 @@ pub fn page(title: &str, rows: &[Row], summary: &Summary, scene_label: &dyn Fn(&
         h,
         "<p class=\"help\">Click a column header to sort; click our image to flip it with the reference. \
          Difference maps: gray = equal, blue = {THRESHOLD} levels, green 16, yellow 32, red 64 or more \
-         (shrunk thumbnails show each block's most different pixel).</p>"
+         (shrunk thumbnails show each block's most different pixel). FLIP maps (NVIDIA's perceptual \
+         difference): black = no visible difference, yellow = the most.</p>"
     );
     h.push_str("<table id=\"report\">\n<thead><tr>");
     for (name, class, kind, dir) in [
@@ -223,17 +251,23 @@ pub fn page(title: &str, rows: &[Row], summary: &Summary, scene_label: &dyn Fn(&
         ("Ours", "", "", ""),
         ("Reference", "", "", ""),
         ("Difference", "", "", ""),
+        ("FLIP map", "", "", ""),
         ("PSNR", "sortable", "num", "asc"),
+        ("FLIP", "sortable", "num", ""),
         ("Differing", "sortable", "num", ""),
         ("Render", "sortable", "num", ""),
+        ("Theirs", "sortable", "num", ""),
         ("Features", "sortable", "text", ""),
     ] {
+        if name == "Theirs" && their.is_none() {
+            continue;
+        }
         let dir = if dir.is_empty() { String::new() } else { format!(" data-dir=\"{dir}\"") };
         let _ = write!(h, "<th class=\"{class}\" data-type=\"{kind}\"{dir}>{name}</th>");
     }
     h.push_str("</tr></thead>\n<tbody>\n");
     for r in rows {
-        h += &row_html(r, &scene_label(r));
+        h += &row_html(r, &scene_label(r), their);
     }
     let _ = write!(h, "</tbody>\n</table>\n<script>{SCRIPT}</script>\n</body>\n</html>\n");
     h

@@ -15,6 +15,7 @@ pub mod records;
 pub mod reference;
 pub mod row;
 pub mod summary;
+pub mod their_times;
 pub mod thumbnail;
 
 pub use collect::{CollectOptions, collect_entries};
@@ -22,6 +23,7 @@ pub use features::scene_features;
 pub use records::{ImageRecord, Measured, RecordFormat, Timings, peak_memory_mib, write_records};
 pub use reference::{find_reference, infer_scenes_root};
 pub use summary::Summary;
+pub use their_times::TheirTimes;
 
 use crate::error::{Error, Result};
 use rayon::prelude::*;
@@ -45,7 +47,7 @@ pub struct ReportEntry {
     pub error: Option<String>,
 }
 
-/// Page title and path shortening for [`build_report_with`].
+/// Page title, path shortening and the student's times for [`build_report_with`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ReportOptions {
     /// Page title (default `glint report`).
@@ -53,6 +55,8 @@ pub struct ReportOptions {
     /// Scene paths are shown relative to this folder when they lie under it (default: the root
     /// inferred from the course layout, [`infer_scenes_root`]).
     pub scenes_root: Option<PathBuf>,
+    /// The student's render times (`--their-times`), shown in a column beside glint's.
+    pub their_times: Option<TheirTimes>,
 }
 
 /// Writes the HTML report of `entries` to `out_html` (atomically, creating its folder) and
@@ -72,7 +76,7 @@ pub fn build_report_with(entries: &[ReportEntry], out_html: &Path, opts: &Report
     let label = |r: &row::Row| scene_label(&r.entry.scene, root.as_deref());
     let summary = summary::summarise(&rows, &label);
     let title = opts.title.as_deref().unwrap_or("glint report");
-    let page = html::page(title, &rows, &summary, &label);
+    let page = html::page(title, &rows, &summary, &label, opts.their_times.as_ref());
     let io_err = |cause| Error::Io { path: out_html.to_path_buf(), cause };
     if let Some(dir) = out_html.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io_err)?;
@@ -83,7 +87,7 @@ pub fn build_report_with(entries: &[ReportEntry], out_html: &Path, opts: &Report
 
 /// `scene` relative to `root` (or, without one, to the root inferred from the course layout)
 /// when it lies under it, else as given.
-fn scene_label(scene: &Path, root: Option<&Path>) -> String {
+pub(crate) fn scene_label(scene: &Path, root: Option<&Path>) -> String {
     let relative = (root.map(Path::to_path_buf).or_else(|| infer_scenes_root(scene))).and_then(|root| {
         let scene = std::fs::canonicalize(scene).ok()?;
         scene.strip_prefix(root).ok().map(Path::to_path_buf)

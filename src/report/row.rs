@@ -1,10 +1,11 @@
 //! One line of the report: an entry's images read, compared with the reference
-//! ([`crate::image::compare()`], threshold 8 levels), its difference map made, and thumbnails of
-//! all three ready to embed.
+//! ([`crate::image::compare()`], threshold 8 levels, and FLIP, [`crate::image::flip`]), its
+//! difference and FLIP maps made, and thumbnails of all four ready to embed.
 
 use super::thumbnail::{THUMB_WIDTH, box_downscale, data_uri, factor, max_downscale};
 use super::{ReportEntry, error_chain};
 use crate::develop::DevelopOptions;
+use crate::image::flip::flip;
 use crate::image::{RgbImage, compare, diff_image, read_rgb8};
 
 /// Levels beyond which a pixel counts as differing.
@@ -33,6 +34,10 @@ pub struct Row {
     pub ours_uri: Option<String>,
     pub reference_uri: Option<String>,
     pub diff_uri: Option<String>,
+    /// Mean FLIP of ours against the reference, when compared.
+    pub flip: Option<f32>,
+    /// FLIP's error map (magma; each block of a shrunk map shows its largest error).
+    pub flip_uri: Option<String>,
 }
 
 impl Row {
@@ -72,6 +77,8 @@ pub fn analyse(entry: &ReportEntry) -> Row {
         ours_uri: None,
         reference_uri: None,
         diff_uri: None,
+        flip: None,
+        flip_uri: None,
     };
     let mut notes = Vec::new();
     // Float images (EXR, HDR, PFM) are developed as `glint render` develops its PNGs.
@@ -106,6 +113,11 @@ pub fn analyse(entry: &ReportEntry) -> Row {
                 if let Ok(diff) = diff_image(&ours, &r) {
                     let small = max_downscale(&diff, &ours, &r, factor(diff.width, THUMB_WIDTH));
                     row.diff_uri = data_uri(&small).map_err(|e| notes.push(format!("thumbnail: {e}"))).ok();
+                }
+                if let Ok(f) = flip(&ours, &r) {
+                    row.flip = Some(f.mean);
+                    let small = f.shrink_max(factor(f.width, THUMB_WIDTH)).heat_map();
+                    row.flip_uri = data_uri(&small).map_err(|e| notes.push(format!("thumbnail: {e}"))).ok();
                 }
                 Outcome::Compared { psnr_db: c.psnr_db, differing_share: c.differing_share, max_diff: c.max_diff }
             }
