@@ -260,3 +260,45 @@ fn a_course_scene_without_its_sphere_is_named_missing() {
     assert_eq!((first.word, first.object), ("missing-object", Some(2)), "{first:?}");
     assert!(first.text.starts_with("object 3 (Sphere id 1, material 1, diffuse) is missing"), "{}", first.text);
 }
+
+/// Records what a check tells its progress.
+#[derive(Default)]
+struct Recorder {
+    stages: std::sync::Mutex<Vec<(String, String, u64)>>,
+    pixels: std::sync::atomic::AtomicU64,
+}
+
+impl glint::check::Progress for Recorder {
+    fn stage(&self, image: &str, what: &str, pixels: u64) {
+        self.stages.lock().unwrap().push((image.to_string(), what.to_string(), pixels));
+    }
+
+    fn pixels(&self, n: u64) {
+        self.pixels.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+#[test]
+fn each_render_of_a_check_is_announced_to_its_progress() {
+    // A half-pixel shift: the check renders glint's image, the AOVs and a shifted image.
+    let (scene, theirs) = setup("progress");
+    let mut p = prepare(&scene);
+    let cam = &mut p.scene.cameras[0];
+    let pixels = u64::from(cam.width) * u64::from(cam.height);
+    let [l, r, b, t] = cam.near_plane;
+    let (hx, hy) = (0.5 * (r - l) / cam.width as f32, 0.5 * (t - b) / cam.height as f32);
+    cam.near_plane = [l - hx, r - hx, b + hy, t + hy];
+    write_png(&theirs.join("check_room.png"), &image_of(&p)).unwrap();
+    let opts = CheckOptions { theirs, ..Default::default() };
+    let progress = Recorder::default();
+    let c = glint::check::check_scene_with(&scene, &opts, &GeometryCache::new(), &progress).remove(0);
+    assert_eq!(c.analysis.findings[0].word, "shift");
+    let stages = progress.stages.into_inner().unwrap();
+    let whats: Vec<&str> = stages.iter().map(|s| s.1.as_str()).collect();
+    assert_eq!(whats[..3], ["loading and building the scene", "glint's image", "the AOVs (object ids, masks)"]);
+    let renders = stages.iter().filter(|s| s.2 == pixels).count();
+    assert!(whats.iter().any(|w| w.starts_with("glint's image shifted by")), "{whats:?}");
+    assert!(stages[1..].iter().all(|s| s.0 == "check_room.png"), "{stages:?}");
+    // Every render with a pixel count reports all its pixels.
+    assert_eq!(progress.pixels.into_inner(), renders as u64 * pixels);
+}
