@@ -72,13 +72,19 @@ fn gradient(i: i64, j: i64, k: i64) -> Vec3 {
 
 /// The raw noise at `p`, in about [-1, 1].
 pub fn noise(p: Vec3) -> f32 {
-    noise_and_gradient(p).0
+    lattice::<false>(p).0
 }
 
-/// The raw noise at `p` and its gradient (by `p`), in one pass over the eight corners: the
-/// weights are products of one factor per axis, so each axis's two factors and their
-/// derivatives are found once.
+/// The raw noise at `p` and its gradient (by `p`), in one pass over the eight corners.
 pub fn noise_and_gradient(p: Vec3) -> (f32, Vec3) {
+    lattice::<true>(p)
+}
+
+/// The noise at `p`, and with `GRADIENT` its gradient (else zero, at no cost): the weights are
+/// products of one factor per axis, so each axis's two factors and their derivatives are found
+/// once.
+#[inline(always)]
+fn lattice<const GRADIENT: bool>(p: Vec3) -> (f32, Vec3) {
     if !p.is_finite() {
         return (0.0, Vec3::ZERO);
     }
@@ -98,7 +104,9 @@ pub fn noise_and_gradient(p: Vec3) -> (f32, Vec3) {
         let w = x * y * z;
         let dot = g.dot(delta);
         n += w * dot;
-        grad += Vec3::new(dx * y * z, x * dy * z, x * y * dz) * dot + w * g;
+        if GRADIENT {
+            grad += Vec3::new(dx * y * z, x * dy * z, x * y * dz) * dot + w * g;
+        }
     }
     (n, grad)
 }
@@ -107,18 +115,24 @@ impl Perlin {
     /// The converted noise at the point `p` (before `NoiseScale`).
     #[inline]
     pub fn at(&self, p: Vec3) -> f32 {
-        self.at_with_gradient(p).0
+        self.octaves::<false>(p).0
     }
 
     /// [`Perlin::at`] and its gradient by `p` (for bump mapping). Where `absval` folds the noise
     /// at zero the gradient is that of the side `p` is on.
     pub fn at_with_gradient(&self, p: Vec3) -> (f32, Vec3) {
+        self.octaves::<true>(p)
+    }
+
+    /// The octaves' sum, converted, and with `GRADIENT` its gradient (else zero).
+    #[inline(always)]
+    fn octaves<const GRADIENT: bool>(&self, p: Vec3) -> (f32, Vec3) {
         let p = p * self.scale;
         let (mut sum, mut grad) = (0.0, Vec3::ZERO);
         let mut amp = 1.0;
         let mut freq = 1.0;
         for _ in 0..self.octaves.max(1) {
-            let (n, g) = noise_and_gradient(p * freq);
+            let (n, g) = lattice::<GRADIENT>(p * freq);
             let (n, g) = if self.conversion == NoiseConversion::Absval && n < 0.0 { (-n, -g) } else { (n, g) };
             sum += amp * n;
             grad += g * (amp * freq);
