@@ -37,28 +37,24 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-/// A corpus scene and how tests/corpus.tsv's flags render it.
-struct CorpusScene {
-    scene: String,
-    cull: bool,
-    spp: Option<u32>,
-    bilinear: bool,
-}
+// The table's flags column, read as the corpus test reads it (`region` is the test's alone).
+#[allow(dead_code)]
+#[path = "../tests/common/corpus_flags.rs"]
+mod corpus_flags;
+use corpus_flags::CorpusFlags;
 
 /// The corpus table's scenes, each once, with its flags.
-fn corpus_scenes(only: &[String]) -> Vec<CorpusScene> {
+fn corpus_scenes(only: &[String]) -> Vec<(String, CorpusFlags)> {
     let text = include_str!("../tests/corpus.tsv");
-    let mut scenes: Vec<CorpusScene> = Vec::new();
+    let mut scenes: Vec<(String, CorpusFlags)> = Vec::new();
     for line in text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
         let f: Vec<&str> = line.split('\t').collect();
-        let flags: Vec<&str> = f.get(5).map_or(Vec::new(), |s| s.split(',').collect());
         let scene = f[0].to_string();
         let hw = scene.split('/').next().unwrap_or("");
-        if (!only.is_empty() && !only.iter().any(|o| o == hw)) || scenes.iter().any(|s| s.scene == scene) {
+        if (!only.is_empty() && !only.iter().any(|o| o == hw)) || scenes.iter().any(|s| s.0 == scene) {
             continue;
         }
-        let spp = flags.iter().find_map(|f| f.strip_prefix("spp=")).and_then(|n| n.parse().ok());
-        scenes.push(CorpusScene { scene, cull: flags.contains(&"cull"), spp, bilinear: flags.contains(&"bilinear") });
+        scenes.push((scene, CorpusFlags::parse(f.get(5).copied().unwrap_or(""))));
     }
     scenes
 }
@@ -80,21 +76,13 @@ fn main() -> ExitCode {
     }
     let cache = GeometryCache::new();
     let mut entries: Vec<ReportEntry> = Vec::new();
-    for CorpusScene { scene, cull, spp, bilinear } in corpus_scenes(&args.only) {
+    for (scene, flags) in corpus_scenes(&args.only) {
         let folder = Path::new(&scene).parent().unwrap_or(Path::new("")).to_path_buf();
         let opts = CollectOptions {
             scenes_root: Some(root.clone()),
             images_dir: args.images.as_ref().map(|d| d.join(&folder)),
             out_dir: args.out.join("images").join(&folder),
-            pipeline: glint::pipeline::Options {
-                render: glint::render::RenderOptions {
-                    trace: glint::integrator::Options { cull_backfaces: cull, ..Default::default() },
-                    spp,
-                    ..Default::default()
-                },
-                texture_filter: bilinear.then_some(glint::texture::Interpolation::Bilinear),
-                ..Default::default()
-            },
+            pipeline: flags.pipeline_options(),
         };
         entries.extend(collect_entries(&[root.join(&scene)], &opts, &cache, &mut |e| {
             let how = if e.error.is_some() {

@@ -7,14 +7,14 @@
 //! `target/corpus/` and the PSNR and worst pixel are printed.
 
 mod common;
+#[path = "common/corpus_flags.rs"]
+mod corpus_flags;
 use common::corpus_root;
+use corpus_flags::CorpusFlags;
 use glint::develop::{DevelopOptions, develop, tonemapped_outputs};
 use glint::image::{compare, diff_image, read_png, write_png};
-use glint::integrator::Options;
 use glint::pipeline;
-use glint::render::RenderOptions;
 use glint::scene::GeometryCache;
-use glint::texture::Interpolation;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -24,15 +24,7 @@ struct Row {
     reference: String,
     min_psnr: f64,
     max_share_percent: f64,
-    cull: bool,
-    /// `bilinear`: every image texture read bilinearly (`--texture-filter bilinear`), for a
-    /// reference measurably made with that filter where its file names another.
-    bilinear: bool,
-    /// Samples per pixel instead of the file's (`spp=N`), to keep the sampled scenes quick.
-    spp: Option<u32>,
-    /// `region=X0:Y0:X1:Y1`: compare only the pixels with X0 <= x < X1 and Y0 <= y < Y1 (for a
-    /// reference that shows an object its scene file lacks).
-    region: Option<[u32; 4]>,
+    flags: CorpusFlags,
 }
 
 /// The pixels of `region` (or all) of a `width` x `height` image, row-major.
@@ -62,27 +54,13 @@ fn table() -> Vec<Row> {
         .map(|l| {
             let f: Vec<&str> = l.split('\t').collect();
             assert!(f.len() == 5 || f.len() == 6, "corpus.tsv: bad row {l:?}");
-            let flags: Vec<&str> = f.get(5).copied().unwrap_or("").split(',').filter(|s| !s.is_empty()).collect();
-            let spp = flags.iter().find_map(|f| f.strip_prefix("spp=")).map(|n| n.parse().expect("spp=N"));
-            for flag in &flags {
-                assert!(
-                    *flag == "cull" || *flag == "bilinear" || flag.starts_with("region=") || flag.starts_with("spp="),
-                    "corpus.tsv: unknown flag {flag:?}"
-                );
-            }
             Row {
                 scene: f[0].into(),
                 image: f[1].into(),
                 reference: f[2].into(),
                 min_psnr: f[3].parse().expect("min PSNR"),
                 max_share_percent: f[4].parse().expect("max share"),
-                cull: flags.contains(&"cull"),
-                bilinear: flags.contains(&"bilinear"),
-                spp,
-                region: flags.iter().find_map(|f| f.strip_prefix("region=")).map(|r| {
-                    let n: Vec<u32> = r.split(':').map(|n| n.parse().expect("region=X0:Y0:X1:Y1")).collect();
-                    n.try_into().expect("region=X0:Y0:X1:Y1")
-                }),
+                flags: CorpusFlags::parse(f.get(5).copied().unwrap_or("")),
             }
         })
         .collect()
@@ -105,13 +83,7 @@ fn course_scenes_match_their_references() {
     for row in &rows {
         if !images.contains_key(&row.scene) {
             // The same pipeline as `glint render` (with the row's flags).
-            let render = RenderOptions {
-                trace: Options { cull_backfaces: row.cull, ..Default::default() },
-                spp: row.spp,
-                ..Default::default()
-            };
-            let texture_filter = row.bilinear.then_some(Interpolation::Bilinear);
-            let opts = pipeline::Options { render, texture_filter, ..Default::default() };
+            let opts = row.flags.pipeline_options();
             let p = pipeline::prepare(&root.join(&row.scene), &cache, &opts)
                 .unwrap_or_else(|f| panic!("{}: {}", row.scene, f.summary()));
             let mut by_name = HashMap::new();
@@ -130,8 +102,8 @@ fn course_scenes_match_their_references() {
             .unwrap_or_else(|| panic!("{}: no camera writes {}", row.scene, row.image));
         let reference = read_png(&root.join(&row.reference)).unwrap();
         let c = compare(ours, &reference, 8).unwrap();
-        let (psnr, share) = if row.region.is_some() {
-            let mask = region_mask(ours.width, ours.height, row.region);
+        let (psnr, share) = if row.flags.region.is_some() {
+            let mask = region_mask(ours.width, ours.height, row.flags.region);
             let (psnr, share, kept) = masked_scores(ours, &reference, &mask);
             println!(
                 "{:<34} (whole image {:.2} dB; {:.1}% of the pixels compared)",
