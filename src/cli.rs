@@ -380,7 +380,7 @@ pub struct RenderFlags {
     /// units: 0-255 for the course's LDR scenes) is scaled down to MAX, keeping its hue. Biased
     /// (darker where light is concentrated) but far less speckled; off by default. The course's
     /// `_clamping` path-tracing scenes ask for one; their file syntax was not seen.
-    #[arg(long, value_name = "MAX", value_parser = positive_f32)]
+    #[arg(long, value_name = "MAX", value_parser = positive)]
     pub clamp: Option<f32>,
     /// The interpolation of every image texture instead of each texture map's own: nearest or
     /// bilinear (for seeing what a map's filter does; some course references were made with
@@ -393,14 +393,6 @@ pub struct RenderFlags {
 pub enum TextureFilterArg {
     Nearest,
     Bilinear,
-}
-
-/// A finite number above zero.
-fn positive_f32(s: &str) -> Result<f32, String> {
-    match s.parse::<f32>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        _ => Err(format!("expected a positive number, found \"{s}\"")),
-    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
