@@ -1,6 +1,6 @@
-"""What runs on the Ray workers of ``glint.ray``: one task renders a frame (every camera of one
-scene file, written into the output directory atomically by the library), or one tile (a region
-of one camera, returned to the driver as a float32 array).
+"""What runs on the Ray workers of ``glint.ray``: one task renders a batch of frames, one after
+the other (every camera of each scene file, written into the output directory atomically by the
+library), or one tile (a region of one camera, returned to the driver as a float32 array).
 
 A worker reads each scene file once: the scene it last loaded is kept (so the tiles of one frame
 build it once per worker), and meshes and textures stay in the library's per-process cache.
@@ -46,30 +46,42 @@ def error_record(e: glint.SceneError) -> dict:
 
 def _started(ledger, key: str, title: str) -> dict:
     """Tells the ledger that an attempt of ``key`` starts here, then names the process after its
-    work (``ray::render_frame windmill_003.json`` in ps, once the ledger has it; Ray names it
-    back when the task ends); what the result says of where it ran."""
+    work (``_title``); what the result says of where it ran."""
     where = {"pid": os.getpid(), "host": socket.gethostname()}
     ray.get(ledger.started.remote(key, where["pid"], where["host"], time.time()))
+    _title(title)
+    return where
+
+
+def _title(title: str) -> None:
+    """Names the process after what it does now (``ray::render_frame windmill_003.json`` in ps;
+    Ray names it back when the task ends)."""
     try:
         ray._raylet.setproctitle(title)  # Ray's own (private) call for the titles it sets
     except Exception:  # a cosmetic name: nothing depends on it but people watching ps
         pass
-    return where
 
 
-def render_frame(ledger, key: str, path: str, output_dir: str, threads: int) -> dict:
-    """Renders every camera of the scene file ``path``, then writes their images into ``output_dir``."""
-    where = _started(ledger, key, f"ray::render_frame {os.path.basename(path)}")
-    t = time.perf_counter()
-    try:
-        s, where["loaded"] = scene(path)
-        # Every camera rendered before any image is written, as glint render does: a scene
-        # writes all its images or none.
-        films = [glint.render(s, cam.index, threads=threads) for cam in s.cameras]
-        written = [p for cam, film in zip(s.cameras, films) for p in glint.write_images(s, cam.index, film, output_dir)]
-    except glint.SceneError as e:
-        return {"key": key, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t, **where}
-    return {"key": key, "ok": True, "outputs": written, "seconds": time.perf_counter() - t, **where}
+def render_frames(ledger, key: str, paths: list[str], output_dir: str, threads: int) -> dict:
+    """Renders the scene files ``paths`` in turn, each one's cameras all before any of its images
+    is written (as glint render does: a scene writes all its images or none), into
+    ``output_dir``; one result per frame, in order."""
+    where = _started(ledger, key, f"ray::render_frame {os.path.basename(paths[0])}")
+    start = time.perf_counter()
+    frames = []
+    for i, path in enumerate(paths):
+        if i:
+            _title(f"ray::render_frame {os.path.basename(path)}")
+        t = time.perf_counter()
+        try:
+            s, loaded = scene(path)
+            films = [glint.render(s, cam.index, threads=threads) for cam in s.cameras]
+            written = [p for cam, film in zip(s.cameras, films) for p in glint.write_images(s, cam.index, film, output_dir)]
+        except glint.SceneError as e:
+            frames.append({"scene": path, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t})
+            continue
+        frames.append({"scene": path, "ok": True, "outputs": written, "seconds": time.perf_counter() - t, "loaded": loaded})
+    return {"key": key, "frames": frames, "seconds": time.perf_counter() - start, **where}
 
 
 def render_tile(ledger, key: str, path: str, camera: int, region: tuple, threads: int) -> dict:

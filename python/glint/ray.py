@@ -1,9 +1,11 @@
 """Distributed rendering on Ray: ``python -m glint.ray render SCENES... --output-dir DIR``.
 
-Every frame (scene file) is one Ray task, which renders all its cameras with ``--threads``
-threads (its Ray CPU request) and writes their images into the output directory atomically
-(temporary file, then rename); with ``--tiles N`` a frame's cameras are split into N regions on
-tile boundaries, one task each, and the driver puts the regions together and writes the images.
+Frames (scene files) go to Ray tasks in batches (``glint._batches``: one frame a task at
+first, then as many as take about a second); a task renders each frame's cameras with
+``--threads`` threads (its Ray CPU request) and writes their images into the output directory
+atomically (temporary file, then rename). With ``--tiles N`` a frame's cameras are split into N
+regions on tile boundaries, one task each, and the driver puts the regions together and writes
+the images.
 Either way the images are those of ``glint render``, byte for byte: every pixel's samples
 depend only on the scene, the pixel and the seed.
 
@@ -32,6 +34,7 @@ import numpy as np
 import glint
 
 from . import _glint, _tasks
+from ._batches import BatchSizer
 from ._progress import Progress
 
 SCENE_EXTENSIONS = (".json", ".xml")
@@ -79,9 +82,10 @@ class _Frame:
         self.status = "pending"  # ok, failed, skipped, missing
         self.error: Optional[dict] = None
         self.outputs: list[str] = []
+        # The tasks that render it: one (which may render other frames too), or one per tile.
         self.tasks: list[str] = []
-        # Per task, where its result came from and how long it took there.
-        self.results: dict[str, dict] = {}
+        # Its own seconds in its task, and whether that task's worker read the scene file for it.
+        self.result: dict = {}
         self.left = 0
         self.scene: Optional[glint.Scene] = None
         self.films: dict[int, np.ndarray] = {}
@@ -114,9 +118,11 @@ def run(
     num_cpus: Optional[int] = None,
     max_retries: int = 3,
     quiet: bool = False,
+    frames_per_task: Optional[int] = None,
 ) -> dict:
     """Renders every frame of ``scenes`` on Ray into ``output_dir``; returns the report (also
-    written to ``report`` as JSON when given)."""
+    written to ``report`` as JSON when given). ``frames_per_task``: that many frames a task
+    instead of batches sized as the run goes (``glint._batches``)."""
     started = time.time()
     frames = [_Frame(p) for p in scene_files(scenes)]
     os.makedirs(output_dir, exist_ok=True)
@@ -130,10 +136,10 @@ def run(
     for f in frames:
         if f.status != "pending":
             progress.frame_done(f.status != "failed")
-    attempts, render_s, local = {}, 0.0, False
+    attempts, results, render_s, local = {}, {}, 0.0, False
     if todo:
-        attempts, render_s, local = _render_on_ray(
-            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress
+        attempts, results, render_s, local = _render_on_ray(
+            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, frames_per_task
         )
     progress.draw(final=True)
     # What killed workers left before their rename (hidden .NAME.tmp-PID-N files).
@@ -142,16 +148,16 @@ def run(
         if f.status == "ok" and not all(os.path.exists(p) for p in f.outputs):
             f.status = "missing"
             f.error = {"message": "missing after the run: " + ", ".join(p for p in f.outputs if not os.path.exists(p))}
-    result = _report(frames, attempts, started, render_s, stale, local, address, tiles, threads)
+    result = _report(frames, attempts, results, started, render_s, stale, local, address, tiles, threads)
     if report:
         _write_json(report, result)
     return result
 
 
-def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress):
-    """Renders the frames ``todo`` on Ray; returns every task's attempts (from the ledger), the
-    seconds from the first task's submission to the last result, and whether a local cluster was
-    started (and stopped again)."""
+def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, batch):
+    """Renders the frames ``todo`` on Ray; returns every task's attempts (from the ledger), where
+    each task's result came from, the seconds from the first task's submission to the last
+    result, and whether a local cluster was started (and stopped again)."""
     import ray
 
     local = _start_ray(address, num_cpus, quiet)
@@ -159,65 +165,102 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
         from ._ledger import Ledger
 
         ledger = Ledger.remote()
-        frame_task = ray.remote(_tasks.render_frame).options(num_cpus=threads, max_retries=max_retries)
-        tile_task = ray.remote(_tasks.render_tile).options(num_cpus=threads, max_retries=max_retries)
-        render_start = time.time()
-        pending: dict = {}
-        for f in todo:
-            if tiles <= 1:
-                ref = frame_task.remote(ledger, f.path, f.path, output_dir, threads)
-                pending[ref], f.left = (f, None), 1
-                f.tasks.append(f.path)
-                continue
-            s = _load(f)
-            if s is None:
-                progress.frame_done(False)
-                continue
-            for cam in s.cameras:
-                regions = glint.split(cam.width, cam.height, tiles)
-                f.films[cam.index] = np.zeros((cam.height, cam.width, 3), dtype=np.float32)
-                f.tiles_left[cam.index] = len(regions)
-                for r in regions:
-                    key = f"{f.path}#camera{cam.index}#{r[0]},{r[1]},{r[2]},{r[3]}"
-                    ref = tile_task.remote(ledger, key, f.path, cam.index, r, threads)
-                    pending[ref] = (f, (cam.index, r))
-                    f.tasks.append(key)
-                    f.left += 1
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
-            for ref in ready:
-                f, tile = pending.pop(ref)
-                _collect(f, tile, ref, output_dir)
-                f.left -= 1
-                if f.left == 0:
-                    if f.status == "pending":
-                        f.status = "ok"
-                    f.films.clear()
-                    progress.frame_done(f.status == "ok")
+        render_start, results = time.time(), {}
+        if tiles <= 1:
+            _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results)
+        else:
+            _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results)
         render_s = time.time() - render_start
         attempts = ray.get(ledger.attempts.remote())
     finally:
         if local:
             ray.shutdown()
-    return attempts, render_s, local
+    return attempts, results, render_s, local
 
 
-def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
-    """Takes one finished task's result into its frame (and writes a tiled frame's images once
-    all its regions are in)."""
-    import ray
+def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results) -> None:
+    """Frames in batches (``glint._batches``), a few tasks queued per slot so that no worker waits
+    for the driver between them."""
+    from collections import deque
 
+    task = ray.remote(_tasks.render_frames).options(num_cpus=threads, max_retries=max_retries)
+    slots = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
+    sizer = BatchSizer(slots, batch)
+    queue, pending = deque(todo), {}
+    while queue or pending:
+        while queue and len(pending) < 2 * slots:
+            frames = [queue.popleft() for _ in range(sizer.next(len(queue)))]
+            key = frames[0].path if len(frames) == 1 else f"{frames[0].path} .. {frames[-1].path} ({len(frames)} frames)"
+            ref = task.remote(ledger, key, [f.path for f in frames], output_dir, threads)
+            pending[ref] = (key, frames)
+            for f in frames:
+                f.tasks = [key]
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        for ref in ready:
+            key, frames = pending.pop(ref)
+            try:
+                r = ray.get(ref)
+            except Exception as e:  # the task raised, or its worker died more often than retried
+                for f in frames:
+                    f.fail({"message": f"{type(e).__name__}: {e}"})
+                    progress.frame_done(False)
+                continue
+            results[key] = {"pid": r["pid"], "host": r["host"], "seconds": r["seconds"]}
+            sizer.measured(len(frames), sum(x["seconds"] for x in r["frames"]))
+            for f, x in zip(frames, r["frames"]):
+                f.result = {k: x[k] for k in ("seconds", "loaded") if k in x}
+                if x["ok"]:
+                    f.outputs += x["outputs"]
+                    f.status = "ok"
+                else:
+                    f.fail(x["error"])
+                progress.frame_done(f.status == "ok")
+
+
+def _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results) -> None:
+    """Every camera of every frame in ``tiles`` regions, one task each, all submitted at once; the
+    driver writes a frame's images once all its regions are in."""
+    task = ray.remote(_tasks.render_tile).options(num_cpus=threads, max_retries=max_retries)
+    pending: dict = {}
+    for f in todo:
+        s = _load(f)
+        if s is None:
+            progress.frame_done(False)
+            continue
+        for cam in s.cameras:
+            regions = glint.split(cam.width, cam.height, tiles)
+            f.films[cam.index] = np.zeros((cam.height, cam.width, 3), dtype=np.float32)
+            f.tiles_left[cam.index] = len(regions)
+            for r in regions:
+                key = f"{f.path}#camera{cam.index}#{r[0]},{r[1]},{r[2]},{r[3]}"
+                ref = task.remote(ledger, key, f.path, cam.index, r, threads)
+                pending[ref] = (f, key, (cam.index, r))
+                f.tasks.append(key)
+                f.left += 1
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        for ref in ready:
+            f, key, tile = pending.pop(ref)
+            _collect_tile(ray, f, key, tile, ref, output_dir, results)
+            f.left -= 1
+            if f.left == 0:
+                if f.status == "pending":
+                    f.status = "ok"
+                f.films.clear()
+                progress.frame_done(f.status == "ok")
+
+
+def _collect_tile(ray, f: _Frame, key: str, tile, ref, output_dir: str, results: dict) -> None:
+    """Takes one finished tile into its frame, and writes the frame's images once all its regions
+    are in."""
     try:
         r = ray.get(ref)
     except Exception as e:  # the task raised, or its worker died more often than retried
         f.fail({"message": f"{type(e).__name__}: {e}"})
         return
-    f.results[r["key"]] = {k: r[k] for k in ("pid", "host", "seconds", "loaded") if k in r}
+    results[key] = {k: r[k] for k in ("pid", "host", "seconds", "loaded") if k in r}
     if not r["ok"]:
         f.fail(r["error"])
-        return
-    if tile is None:
-        f.outputs += r["outputs"]
         return
     ci, (x0, y0, x1, y1) = tile
     if ci not in f.films:
@@ -233,13 +276,22 @@ def _collect(f: _Frame, tile, ref, output_dir: str) -> None:
             f.fail(_tasks.error_record(e))
 
 
-def _report(frames, attempts, started, render_s, stale, local, address, tiles, threads) -> dict:
-    tasks = []
+def _report(frames, attempts, results, started, render_s, stale, local, address, tiles, threads) -> dict:
+    # Every task once, in the order of its first frame, with the frames it rendered.
+    scenes_of: dict[str, list[str]] = {}
     for f in frames:
         for key in f.tasks:
-            tries = attempts.get(key, [])
-            done = f.results.get(key, {})
-            tasks.append({"task": key, "scene": f.path, "attempts": len(tries), "processes": tries, "result": done})
+            scenes_of.setdefault(key, []).append(f.path)
+    tasks = [
+        {
+            "task": key,
+            "scenes": paths,
+            "attempts": len(attempts.get(key, [])),
+            "processes": attempts.get(key, []),
+            "result": results.get(key, {}),
+        }
+        for key, paths in scenes_of.items()
+    ]
     count = lambda status: sum(1 for f in frames if f.status == status)  # noqa: E731
     return {
         "cluster": "local (127.0.0.1)" if local else address,
@@ -253,7 +305,10 @@ def _report(frames, attempts, started, render_s, stale, local, address, tiles, t
         "wall_s": time.time() - started,
         "render_s": render_s,
         "stale_temp_files_removed": stale,
-        "scenes": [{"scene": f.path, "status": f.status, "outputs": f.outputs, "error": f.error} for f in frames],
+        "scenes": [
+            {"scene": f.path, "status": f.status, "outputs": f.outputs, "error": f.error, "tasks": f.tasks, **f.result}
+            for f in frames
+        ],
         "tasks": tasks,
     }
 
@@ -275,6 +330,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     r.add_argument("--output-dir", "-o", required=True, metavar="DIR", help="where the images go (seen by every node)")
     r.add_argument("--address", metavar="auto|ADDR", help="a running cluster (default: start a local one on 127.0.0.1)")
     r.add_argument("--tiles", type=int, default=1, metavar="N", help="split each camera's image into N tasks")
+    r.add_argument(
+        "--frames-per-task",
+        type=int,
+        metavar="N",
+        help="frames one task renders (default: batches of about a second each, sized as the run goes)",
+    )
     r.add_argument("--report", metavar="FILE.json", help="write what ran where, retries and times as JSON")
     r.add_argument("--resume", action="store_true", help="skip frames whose images all exist already")
     r.add_argument("--threads", type=int, default=1, metavar="N", help="render threads (and Ray CPUs) per task")
@@ -282,8 +343,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     r.add_argument("--max-retries", type=int, default=3, metavar="N", help="retries of a task whose worker died")
     r.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
-    if args.tiles < 1 or args.threads < 1:
-        parser.error("--tiles and --threads must be at least 1")
+    if args.tiles < 1 or args.threads < 1 or (args.frames_per_task is not None and args.frames_per_task < 1):
+        parser.error("--tiles, --threads and --frames-per-task must be at least 1")
     result = run(
         args.scenes,
         args.output_dir,
@@ -295,6 +356,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         num_cpus=args.num_cpus,
         max_retries=args.max_retries,
         quiet=args.quiet,
+        frames_per_task=args.frames_per_task,
     )
     for s in result["scenes"]:
         if s["status"] in ("failed", "missing"):

@@ -78,6 +78,9 @@ def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
     assert r["frames"] == 41 and r["rendered"] == 40 and r["failed"] == 1
     failed = [s for s in r["scenes"] if s["status"] == "failed"]
     assert failed[0]["scene"] == str(broken) and failed[0]["error"]["line"] == 1
+    # Frames went in batches once a frame's time was known (glint._batches), each in one task.
+    assert sorted(p for t in r["tasks"] for p in t["scenes"]) == sorted(s["scene"] for s in r["scenes"])
+    assert max(len(t["scenes"]) for t in r["tasks"]) > 1
     assert r["retried"], "the killed worker's task is not named as retried"
     retried = [t for t in r["tasks"] if t["task"] in r["retried"]]
     assert any(p["pid"] == killed for t in retried for p in t["processes"])

@@ -52,6 +52,7 @@ def test_glint_ray_tiles_are_byte_identical_to_glint_render(tmp_path, glint_bin)
     assert report["rendered"] == 2 and report["failed"] == 0
     assert len(report["tasks"]) == 2 * 16 + 9  # 90 x 70 has only 3 x 3 tiles to split
     # Each worker read each frame's scene file once, for all the tiles it rendered of it.
-    loads = [(t["scene"], t["result"]["pid"]) for t in report["tasks"] if t["result"]["loaded"]]
-    workers = {(t["scene"], t["result"]["pid"]) for t in report["tasks"]}
+    assert all(len(t["scenes"]) == 1 for t in report["tasks"])
+    loads = [(t["scenes"][0], t["result"]["pid"]) for t in report["tasks"] if t["result"]["loaded"]]
+    workers = {(t["scenes"][0], t["result"]["pid"]) for t in report["tasks"]}
     assert sorted(loads) == sorted(workers)
