@@ -3,7 +3,10 @@
 #   1. the windmill's frames through glint.ray on a local cluster of two one-CPU workers (each task
 #      one render thread) against one such worker, and byte-identical to glint render;
 #   2. the cost of the distribution: the same frames at a small size through glint.ray (two
-#      one-CPU workers) against `glint render --threads 2` on the same two cores.
+#      one-CPU workers) against `glint render --threads 2` on the same two cores, first with the
+#      local Ray instance that glint.ray starts and stops, then on a running one (`ray start
+#      --head`, `--address`), where each command still starts its own workers.
+# SECTIONS (default "big small") picks the parts: big, small.
 # Each configuration runs RUNS times, alternating; every line gives the load average.
 # Usage: scripts/ray_bench.sh [FRAMES (default 360)] [RUNS (default 3)]
 # Needs: target/release/glint and a Python with the package built in release (PY, default
@@ -29,8 +32,11 @@ done
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 t() { local s=$(date +%s.%N); "$@" >/dev/null 2>"$work/last.err" || { echo "FAILED: $* ($(tail -3 "$work/last.err"))" >&2; exit 1; }; echo "$(date +%s.%N) - $s" | bc; }
 viaray() { "$py" -m glint.ray render "$1" --output-dir "$2" --num-cpus "$3" --threads 1 -q --report "$2.json"; }
+onray() { "$py" -m glint.ray render "$1" --output-dir "$2" --address "$3" --threads 1 -q --report "$2.json"; }
+sections=${SECTIONS:-big small}
 report_s() { "$py" -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{r['render_s']:.2f}\", r['rendered'], r['failed'], len(r['retried']))" "$1"; }
 
+if [[ " $sections " == *" big "* ]]; then
 echo "== $frames windmill frames, 800x800: glint.ray, 2 one-CPU workers vs 1 (wall s incl. Ray start; render s from first task; rendered failed retried)"
 $glint render "$work/big/input" --output-dir "$work/cli-big" -q --threads 1
 for i in $(seq "$runs"); do
@@ -40,6 +46,8 @@ for i in $(seq "$runs"); do
     echo "glint render --threads 1 run $i: $(t $glint render "$work/big/input" --output-dir "$work/cli1" -q --threads 1) s, load $(load)"
 done
 echo "byte-identical to glint render: two workers $(diff -rq "$work/ray2" "$work/cli-big" >/dev/null && echo yes || echo NO), one worker $(diff -rq "$work/ray1" "$work/cli-big" >/dev/null && echo yes || echo NO)"
+fi
+[[ " $sections " == *" small "* ]] || exit 0
 
 echo "== $frames windmill frames, 200x200: glint.ray (2 one-CPU workers) vs glint render --threads 2"
 $glint render "$work/small/input" --output-dir "$work/cli-small" -q --threads 2
@@ -49,3 +57,14 @@ for i in $(seq "$runs"); do
     echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
 done
 echo "byte-identical to glint render: $(diff -rq "$work/rays" "$work/cli-small" >/dev/null && echo yes || echo NO)"
+
+echo "== the same on a running local Ray (ray start --head --num-cpus 2): glint.ray --address vs glint render --threads 2"
+ray=$(dirname "$py")/ray
+"$ray" start --head --num-cpus 2 --node-ip-address 127.0.0.1 --port 6391 --include-dashboard false >/dev/null 2>&1
+trap '"$ray" stop >/dev/null 2>&1 || true' EXIT
+for i in $(seq "$runs"); do
+    rm -rf "$work"/rayc
+    echo "glint.ray --address run $i: wall $(t onray "$work/small/input" "$work/rayc" 127.0.0.1:6391) s, render $(report_s "$work/rayc.json"), load $(load)"
+    echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
+done
+echo "byte-identical to glint render: $(diff -rq "$work/rayc" "$work/cli-small" >/dev/null && echo yes || echo NO)"
