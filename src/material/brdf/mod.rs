@@ -174,5 +174,23 @@ pub(crate) fn average(v: Vec3) -> f32 {
 /// times cheaper than `powf` (and as accurate to a few ulps).
 #[inline]
 pub(crate) fn phong_lobe(nh: f32, p: f32) -> f32 {
-    if p == p.trunc() && (0.0..=65536.0).contains(&p) { nh.powi(p as i32) } else { nh.powf(p) }
+    if p == p.trunc() && (0.0..=65536.0).contains(&p) { powi(nh, p as u32) } else { nh.powf(p) }
+}
+
+/// `x^n` by repeated squaring, inlined: the multiplications of `f32::powi`, in the same order
+/// (bit for bit its result), which compiles to a call into the compiler's runtime
+/// (`__powisf2`) for an exponent not known at compile time.
+#[inline(always)]
+fn powi(mut x: f32, mut n: u32) -> f32 {
+    let mut r = 1.0;
+    loop {
+        if n & 1 == 1 {
+            r *= x;
+        }
+        n >>= 1;
+        if n == 0 {
+            return r;
+        }
+        x *= x;
+    }
 }
