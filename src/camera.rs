@@ -97,6 +97,16 @@ impl Camera {
         [-right, right, -top, top]
     }
 
+    /// The angle one pixel spans (radians): its size on the near plane over the near distance,
+    /// the geometric mean of its width and height (the spread of a camera ray's cone:
+    /// [`crate::texture::footprint`]).
+    pub fn pixel_spread(&self) -> f32 {
+        let [l, r, b, t] = self.near_plane;
+        let (pw, ph) = ((r - l) / self.width.max(1) as f32, (t - b) / self.height.max(1) as f32);
+        let s = (pw * ph).abs().sqrt() / self.near_distance.abs();
+        if s.is_finite() { s } else { 0.0 }
+    }
+
     /// The pinhole ray through image position `(x, y)` (pixel units, origin at the top-left corner).
     #[inline]
     pub fn ray(&self, x: f32, y: f32) -> Ray {

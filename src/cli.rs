@@ -382,9 +382,9 @@ pub struct RenderFlags {
     /// `_clamping` path-tracing scenes ask for one; their file syntax was not seen.
     #[arg(long, value_name = "MAX", value_parser = positive)]
     pub clamp: Option<f32>,
-    /// The interpolation of every image texture instead of each texture map's own: nearest or
-    /// bilinear (for seeing what a map's filter does; some course references were made with
-    /// another filter than their file names).
+    /// The interpolation of every image texture instead of each texture map's own: nearest,
+    /// bilinear or trilinear (mipmapped; for seeing what a map's filter does; some course
+    /// references were made with another filter than their file names).
     #[arg(long, value_enum, value_name = "NAME")]
     pub texture_filter: Option<TextureFilterArg>,
 }
@@ -393,6 +393,7 @@ pub struct RenderFlags {
 pub enum TextureFilterArg {
     Nearest,
     Bilinear,
+    Trilinear,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -495,6 +496,7 @@ impl RenderFlags {
             texture_filter: self.texture_filter.map(|f| match f {
                 TextureFilterArg::Nearest => Interpolation::Nearest,
                 TextureFilterArg::Bilinear => Interpolation::Bilinear,
+                TextureFilterArg::Trilinear => Interpolation::Trilinear,
             }),
             develop,
             strict: self.strict,
@@ -519,7 +521,7 @@ impl RenderFlags {
             FilterArg::Mitchell => "mitchell",
         };
         RenderOptions {
-            trace: Options { cull_backfaces: self.cull_backfaces, clamp: self.clamp },
+            trace: Options { cull_backfaces: self.cull_backfaces, clamp: self.clamp, ..Default::default() },
             integrator: match self.renderer {
                 Some(RendererArg::Whitted) => Some(Integrator::Whitted),
                 Some(RendererArg::Path) => Some(Integrator::Path(PathParams::RECOMMENDED)),

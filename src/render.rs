@@ -18,6 +18,7 @@ use crate::integrator::{Integrator, LaneCtx, Options, PathParams, RayStats};
 use crate::sampling::filter::Filter;
 use crate::sampling::{Dim, Sampler, SamplerKind};
 use crate::scene::Scene;
+use crate::texture::RayCone;
 use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -289,7 +290,6 @@ pub fn render_budgeted(
 struct TileJob<'a> {
     scene: &'a Scene,
     cam: &'a Camera,
-    opts: &'a RenderOptions,
     sampler: &'a Sampler,
     integrator: Integrator,
     /// The filter samples are splatted with; `None` for the default box filter, which adds
@@ -300,6 +300,8 @@ struct TileJob<'a> {
     /// Whether the camera has a lens and the scene moves: only then are lens and time drawn.
     thin_lens: bool,
     moving: bool,
+    /// The options' tracing options with this camera's cone (at the render's samples a pixel).
+    trace: Options,
 }
 
 impl<'a> TileJob<'a> {
@@ -308,13 +310,21 @@ impl<'a> TileJob<'a> {
         TileJob {
             scene,
             cam,
-            opts,
             sampler,
             integrator: opts.integrator_of(cam),
             splat: (!matches!(filter, Filter::Box { radius } if radius == 0.5)).then_some(filter),
             margin: (filter.radius() - 0.5).max(0.0).ceil() as i64,
             thin_lens: cam.aperture_size > 0.0,
             moving: scene.objects.iter().any(|o| o.motion != Vec3::ZERO),
+            // Cones only where a trilinear map reads them.
+            trace: Options {
+                cone_spread: if scene.texture_sets.iter().any(|s| s.footprint) {
+                    RayCone::camera_spread(cam.pixel_spread(), sampler.spp)
+                } else {
+                    0.0
+                },
+                ..opts.trace
+            },
         }
     }
 
@@ -389,7 +399,7 @@ impl<'a> TileJob<'a> {
         // Camera samples go in packets of eight, in pixel then sample order: a pixel's samples
         // (or, at one sample per pixel, neighbouring pixels) travel together.
         let mut batch = Batch::new(sampler, self.thin_lens, self.moving);
-        let (scene, cam, opts) = (self.scene, self.cam, &self.opts.trace);
+        let (scene, cam, opts) = (self.scene, self.cam, &self.trace);
         let integrator = self.integrator;
         let w = cam.width;
         for y in y0..y1 {

@@ -81,7 +81,7 @@ fn bad_command_line_exits_2() {
     let r = glint().args(["--help"]).output().unwrap();
     assert_eq!(r.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&r.stdout).contains("Exit status"));
-    for bad in [["--clamp", "0"], ["--clamp", "inf"], ["--texture-filter", "trilinear"]] {
+    for bad in [["--clamp", "0"], ["--clamp", "inf"], ["--texture-filter", "cubic"]] {
         let r = glint().args(["render", "examples/showcase.json"]).args(bad).output().unwrap();
         assert_eq!(r.status.code(), Some(2), "{bad:?}");
     }

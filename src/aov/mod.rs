@@ -19,6 +19,7 @@ pub use ids::{ObjectInfo, ObjectTable, tag_objects};
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::integrator::surface::Surface;
 use crate::scene::Scene;
+use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
 /// The auxiliary outputs glint writes.
@@ -122,7 +123,10 @@ struct Px {
 /// [`tag_objects`].
 pub fn render_aovs(scene: &Scene, camera: usize, ids: Option<&ObjectTable>, cull_backfaces: bool) -> AovFrame {
     let cam = &scene.cameras[camera];
-    let px = crate::render::centre_rays(scene, camera, &|p: &RayPacket| first_hits(scene, p, ids, cull_backfaces));
+    // One ray through each pixel's centre: the cone of a one-sample render.
+    let cone = RayCone::camera(cam.pixel_spread());
+    let px =
+        crate::render::centre_rays(scene, camera, &|p: &RayPacket| first_hits(scene, p, ids, cull_backfaces, cone));
     let lights = scene.lights.len().min(MAX_LIGHTS);
     AovFrame {
         width: cam.width,
@@ -138,13 +142,13 @@ pub fn render_aovs(scene: &Scene, camera: usize, ids: Option<&ObjectTable>, cull
     }
 }
 
-fn first_hits(scene: &Scene, p: &RayPacket, ids: Option<&ObjectTable>, cull: bool) -> [Px; LANES] {
+fn first_hits(scene: &Scene, p: &RayPacket, ids: Option<&ObjectTable>, cull: bool, cone: RayCone) -> [Px; LANES] {
     let hits = scene.intersect_packet(p, cull);
     let mut out = [Px { depth: f32::INFINITY, ..Px::default() }; LANES];
     for i in lanes(p.active) {
         let Some(h) = &hits[i] else { continue };
         let ray = &p.rays[i];
-        let s = Surface::new(scene, ray, h);
+        let s = Surface::new(scene, ray, h, cone);
         let o = &mut out[i];
         o.normal = s.ns;
         o.depth = h.t;

@@ -23,7 +23,7 @@ fn first_hits(
     let mut out = [Vec3::ZERO; LANES];
     for i in lanes(p.active) {
         if let Some(h) = &hits[i] {
-            out[i] = shade(i, &Surface::new(scene, &p.rays[i], h), stats);
+            out[i] = shade(i, &Surface::new(scene, &p.rays[i], h, opts.camera_cone()), stats);
         }
     }
     out

@@ -22,6 +22,7 @@ pub use path::PathParams;
 
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::scene::Scene;
+use crate::texture::RayCone;
 use glam::Vec3;
 
 /// Options of every integrator.
@@ -33,6 +34,18 @@ pub struct Options {
     /// is scaled down until its largest channel is this (its hue kept). Biased: it trades the
     /// rare very bright samples of a path tracer for a darker, less noisy image. `None`: off.
     pub clamp: Option<f32>,
+    /// The spread angle (radians) of a camera ray's cone, which trilinear textures take their
+    /// footprint from ([`crate::texture::footprint`]); set per camera by the renderer. 0 reads
+    /// them at their finest level.
+    pub cone_spread: f32,
+}
+
+impl Options {
+    /// The cone a camera ray starts with.
+    #[inline(always)]
+    pub fn camera_cone(&self) -> RayCone {
+        RayCone::camera(self.cone_spread)
+    }
 }
 
 impl Options {

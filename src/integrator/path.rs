@@ -40,6 +40,7 @@ use crate::geometry::Ray;
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::Scene;
+use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
 /// How emission found by directions drawn for the reflection model is weighed against light
@@ -178,6 +179,8 @@ struct PathState {
     pdf: f32,
     /// The absorption coefficient of the dielectric the ray travels in.
     medium: Option<Vec3>,
+    /// The ray's cone where it starts (for trilinear textures).
+    cone: RayCone,
 }
 
 /// Radiance arriving along a camera ray.
@@ -198,6 +201,7 @@ pub fn camera_ray(
         normal: ray.d,
         pdf: 0.0,
         medium: None,
+        cone: opts.camera_cone(),
     };
     walk(scene, state, params, opts, ctx, stats)
 }
@@ -223,7 +227,9 @@ fn walk(
         if let Some(c) = st.medium {
             st.beta *= (-c * hit.t).exp();
         }
-        let s = Surface::new(scene, &st.ray, &hit);
+        let s = Surface::new(scene, &st.ray, &hit, st.cone);
+        // From here on the cone is the one the rays leaving this hit start with.
+        st.cone = st.cone.at(hit.t);
         l += st.beta * emission(scene, &s, &st, params);
         // MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last
         // vertex still samples the lights, as Whitted shading does at its recursion limit. The
@@ -412,6 +418,7 @@ fn scatter(
             normal: bsdf.n,
             pdf: 0.0,
             medium,
+            cone: st.cone,
         });
     }
     let p_model = 1.0 - p_delta;
@@ -438,5 +445,6 @@ fn scatter(
         normal: bsdf.n,
         pdf: pdf * p_model,
         medium: st.medium,
+        cone: st.cone,
     })
 }

@@ -2,10 +2,12 @@
 //! which side of the surface the viewer is on. Every integrator starts from one.
 
 use crate::geometry::Ray;
+use crate::geometry::interaction::UvGeometry;
 use crate::geometry::object::Shape;
 use crate::material::{Bsdf, Material, MaterialKind};
 use crate::scene::{Hit, Scene, SurfaceInteraction};
-use crate::texture::{Decal, Lookup};
+use crate::texture::footprint::uv_footprint;
+use crate::texture::{Decal, Lookup, RayCone};
 use glam::Vec3;
 
 /// What shading needs of a hit.
@@ -28,6 +30,15 @@ pub struct Surface<'a> {
     /// How far off the surface rays leave: `ShadowRayEpsilon`, or more where the hit point's
     /// own rounding is larger (see [`origin_error`]).
     pub offset: f32,
+}
+
+/// The footprint in uv of a cone arriving along `ray` (at the hit, `cone`) at a surface of
+/// geometric normal `ng` ([`uv_footprint`]). Out of line, so that the hits of materials without
+/// trilinear maps, which skip it, never work it out ahead of the branch.
+#[cold]
+#[inline(never)]
+fn footprint(cone: RayCone, ray: &Ray, ng: Vec3, g: &UvGeometry) -> f32 {
+    uv_footprint(cone.width, ray.d, ng, g.dpdu, g.dpdv)
 }
 
 /// A bound on how far the f32 hit point `o + t*d` of a ray from `o` may lie off the true
@@ -60,8 +71,11 @@ fn max_abs(v: Vec3) -> f32 {
 }
 
 impl<'a> Surface<'a> {
+    /// The surface `ray` meets at `hit`; `cone` is the ray's cone where it starts (read by
+    /// trilinear textures only; the cone rays leaving the surface start with is
+    /// `cone.at(hit.t)`).
     #[inline(always)]
-    pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
+    pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit, cone: RayCone) -> Self {
         let it = scene.interaction(ray, hit);
         let m = &scene.materials[it.material as usize];
         let wo = -ray.d;
@@ -80,7 +94,7 @@ impl<'a> Surface<'a> {
         let offset = if err > eps { err } else { eps };
         let mut s = Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient, offset };
         if let Some(set) = m.textures {
-            s.textured(scene, ray, hit, set);
+            s.textured(scene, ray, hit, set, cone);
         }
         s
     }
@@ -90,14 +104,17 @@ impl<'a> Surface<'a> {
     /// `replace_all` map paints the surface.
     #[cold]
     #[inline(never)]
-    fn textured(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32) {
+    fn textured(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32, cone: RayCone) {
         let g = scene.uv_geometry(ray, hit);
         let it = &mut self.it;
         let mut bsdf = self.bsdf;
         let mut paint = None;
         // Solid textures (checkerboard, Perlin) read the point in the object's own space
         // (textured objects are not merged into the world; see the checkerboard).
-        let at = Lookup { uv: g.uv, p: g.p_object };
+        let set = &scene.texture_sets[set as usize];
+        // Trilinear maps average over the cone's footprint (worked out only for them).
+        let footprint = if set.footprint { footprint(cone.at(hit.t), ray, it.ng, &g) } else { 0.0 };
+        let at = Lookup { uv: g.uv, p: g.p_object, footprint };
         // Bump maps on transformed meshes displace in the mesh's own space (its tangents and
         // normal there), and the normal found is taken to the world: bump_mapping_transformed's
         // scaled (-0.05, 0.05, 0.05) floor matches this (45.2 dB against 21.0 in
@@ -107,7 +124,7 @@ impl<'a> Surface<'a> {
             Some(o) if !it.primitive.plane && matches!(o.shape, Shape::Mesh(_)) => o.transform.as_ref(),
             _ => None,
         };
-        for &t in &scene.texture_sets[set as usize] {
+        for &t in &set.maps {
             let map = &scene.textures[t as usize];
             match map.decal {
                 Decal::ReplaceKd => bsdf.kd = map.colour(at),

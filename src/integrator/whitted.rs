@@ -29,6 +29,7 @@ use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::light::{LanePoint, Light, LightSample};
 use crate::scene::Scene;
+use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
 /// Events of one bounce, for [`crate::sampling::Dim::bounce`]: glossy reflection, glossy
@@ -37,13 +38,22 @@ const FIRST_LIGHT: u32 = 2;
 
 /// Radiance arriving along a camera ray.
 pub fn camera_ray(scene: &Scene, ray: &Ray, opts: &Options, ctx: &SampleCtx, stats: &mut RayStats) -> Vec3 {
-    trace(scene, ray, 0, None, opts, ctx, stats)
+    if opts.cone_spread > 0.0 {
+        trace::<true>(scene, ray, opts.camera_cone(), 0, None, opts, ctx, stats)
+    } else {
+        trace::<false>(scene, ray, RayCone::default(), 0, None, opts, ctx, stats)
+    }
 }
 
-/// `medium` is the absorption coefficient of the dielectric the ray travels through, if any.
-fn trace(
+/// `medium` is the absorption coefficient of the dielectric the ray travels through, if any;
+/// `cone` the ray's cone where it starts (for trilinear textures), followed only where `CONES`
+/// (a render with no cone spread, or a scene without trilinear maps, carries none: its rays pay
+/// nothing for them).
+#[allow(clippy::too_many_arguments)]
+fn trace<const CONES: bool>(
     scene: &Scene,
     ray: &Ray,
+    cone: RayCone,
     depth: u32,
     medium: Option<Vec3>,
     opts: &Options,
@@ -55,10 +65,10 @@ fn trace(
     let Some(hit) = scene.intersect(ray, f32::INFINITY, cull) else {
         return scene.escaped(ray, depth);
     };
-    let s = Surface::new(scene, ray, &hit);
+    let s = Surface::new(scene, ray, &hit, if CONES { cone } else { RayCone::default() });
     let mut l = s.ambient(medium) + s.emitted();
     l += direct(scene, ray, &s, depth, ctx, stats);
-    bounces(scene, ray, &s, &mut l, depth, medium, opts, ctx, stats);
+    bounces::<CONES>(scene, ray, &s, cone, &mut l, depth, medium, opts, ctx, stats);
     if let Some(c) = medium {
         l *= (-c * hit.t).exp();
     }
@@ -66,13 +76,14 @@ fn trace(
 }
 
 /// Adds to `l` what the surface reflects and refracts from further rays, below
-/// `MaxRecursionDepth` bounces.
+/// `MaxRecursionDepth` bounces; `cone` is `ray`'s cone where it starts.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn bounces(
+fn bounces<const CONES: bool>(
     scene: &Scene,
     ray: &Ray,
     s: &Surface,
+    cone: RayCone,
     l: &mut Vec3,
     depth: u32,
     medium: Option<Vec3>,
@@ -83,6 +94,9 @@ fn bounces(
     if depth >= scene.settings.max_recursion_depth || !s.m.has_delta() {
         return;
     }
+    // The cone where the ray meets the surface (worked out here, for surfaces that send rays
+    // on, from the hit point: `ray.d` is unit length).
+    let cone = if CONES { cone.at((s.it.p - ray.o).dot(ray.d)) } else { RayCone::default() };
     s.m.for_each_delta_lobe(
         s.wo,
         s.ns,
@@ -98,7 +112,7 @@ fn bounces(
                 None
             };
             let ray = s.spawn(ray, lobe.wi, lobe.transmitted);
-            *l += lobe.weight * trace(scene, &ray, depth + 1, next, opts, ctx, stats);
+            *l += lobe.weight * trace::<CONES>(scene, &ray, cone, depth + 1, next, opts, ctx, stats);
         },
     );
 }
@@ -131,6 +145,22 @@ pub fn camera_packet(
     ctx: &LaneCtx,
     stats: &mut RayStats,
 ) -> [Vec3; LANES] {
+    if opts.cone_spread > 0.0 {
+        packet::<true>(scene, p, opts, ctx, stats)
+    } else {
+        packet::<false>(scene, p, opts, ctx, stats)
+    }
+}
+
+/// [`camera_packet`], following the rays' cones where `CONES` (see [`trace`]).
+#[inline(always)]
+fn packet<const CONES: bool>(
+    scene: &Scene,
+    p: &RayPacket,
+    opts: &Options,
+    ctx: &LaneCtx,
+    stats: &mut RayStats,
+) -> [Vec3; LANES] {
     stats.rays += p.active.count_ones() as u64;
     let hits = scene.intersect_packet(p, opts.cull_backfaces);
     let mut out = [Vec3::ZERO; LANES];
@@ -140,7 +170,8 @@ pub fn camera_packet(
         match &hits[i] {
             None => out[i] = scene.escaped(&p.rays[i], 0),
             Some(h) => {
-                let s = surfaces[i].insert(Surface::new(scene, &p.rays[i], h));
+                let cone = if CONES { opts.camera_cone() } else { RayCone::default() };
+                let s = surfaces[i].insert(Surface::new(scene, &p.rays[i], h, cone));
                 out[i] = s.ambient(None) + s.emitted();
                 lit |= (s.lit() as u32) << i;
             }
@@ -181,14 +212,17 @@ pub fn camera_packet(
     for i in lanes(p.active) {
         if let Some(s) = &surfaces[i] {
             out[i] += direct[i];
-            bounces(scene, &p.rays[i], s, &mut out[i], 0, None, opts, &ctx.lane(i), stats);
+            let cone = if CONES { opts.camera_cone() } else { RayCone::default() };
+            bounces::<CONES>(scene, &p.rays[i], s, cone, &mut out[i], 0, None, opts, &ctx.lane(i), stats);
         }
     }
     out
 }
 
 /// Lighting from every light that the surface sees (its shadow rays leave `ShadowRayEpsilon`
-/// off it along [`Surface::light_normal`]).
+/// off it along [`Surface::light_normal`]). (Inlined into both kinds of [`trace`], as it was
+/// into the one trace there was before there were two.)
+#[inline(always)]
 fn direct(scene: &Scene, ray: &Ray, s: &Surface, depth: u32, ctx: &SampleCtx, stats: &mut RayStats) -> Vec3 {
     let mut l = Vec3::ZERO;
     if !s.lit() {

@@ -19,7 +19,7 @@ use crate::geometry::transform::Transform;
 use crate::geometry::{Ray, Tolerance};
 use crate::light::{EnvMap, EnvironmentLight, Light};
 use crate::material::Material;
-use crate::texture::{Image, ImageTexture, Texture, TextureMap};
+use crate::texture::{Image, ImageTexture, Interpolation, MipPyramid, Texture, TextureMap};
 use glam::{DMat4, Vec2, Vec3};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -32,6 +32,8 @@ pub struct GeometryCache {
     meshes: Mutex<HashMap<(PathBuf, bool), Arc<Mesh>>>,
     /// Texture images, decoded once per run.
     images: Mutex<HashMap<PathBuf, Arc<Image>>>,
+    /// Mip pyramids of the images that trilinear maps read, built once per run.
+    mips: Mutex<HashMap<PathBuf, Arc<MipPyramid>>>,
 }
 
 impl GeometryCache {
@@ -57,13 +59,23 @@ pub struct Scene {
     /// Texture maps, the lists of them that textured materials name ([`Material::textures`]),
     /// and the map that replaces the background colour.
     pub textures: Vec<TextureMap>,
-    pub texture_sets: Vec<Vec<u32>>,
+    pub texture_sets: Vec<TextureSet>,
     pub background_texture: Option<u32>,
     /// Triangles as placed in the world (instances counted each time).
     pub triangle_count: usize,
     /// Meshes, mesh instances and spheres in the file (`objects` may hold fewer: small scenes
     /// merge into one).
     pub file_objects: usize,
+}
+
+/// The texture maps of a textured material, in the order they apply.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TextureSet {
+    /// Indices into the scene's texture maps.
+    pub maps: Vec<u32>,
+    /// Whether a map of the set reads a footprint (a trilinear image map): only then do hits
+    /// work one out.
+    pub footprint: bool,
 }
 
 /// The closest intersection of a ray with the scene.
@@ -182,6 +194,14 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     let mut lights = desc.lights.clone();
     lights.extend(super::emitters::emitter_lights(desc, &meshes)?);
     lights.extend(environments.iter().cloned().map(Light::Environment));
+    let texture_sets = desc
+        .texture_sets
+        .iter()
+        .map(|maps| TextureSet {
+            footprint: maps.iter().any(|&t| textures.get(t as usize).is_some_and(TextureMap::wants_footprint)),
+            maps: maps.clone(),
+        })
+        .collect();
     let scene = Scene {
         settings: desc.settings.clone(),
         tolerance: Tolerance::new(desc.settings.intersection_epsilon),
@@ -194,7 +214,7 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         tlas,
         planes: desc.planes.clone(),
         textures,
-        texture_sets: desc.texture_sets.clone(),
+        texture_sets,
         background_texture: desc.background_texture,
         triangle_count,
         file_objects: desc.meshes.len() + desc.spheres.len(),
@@ -282,7 +302,8 @@ fn texture(desc: &SceneDesc, t: &TextureDesc, cache: &GeometryCache) -> Result<T
         TextureSource::Perlin(p) => Texture::Perlin(*p),
         TextureSource::Image { path, interpolation } => {
             let image = cached_image(desc, cache, path, &format!("{}.ImageId", t.origin))?;
-            Texture::Image(ImageTexture { image, interpolation: *interpolation })
+            let mips = (*interpolation == Interpolation::Trilinear).then(|| cached_mips(cache, path, &image));
+            Texture::Image(ImageTexture { image, interpolation: *interpolation, mips })
         }
     };
     Ok(TextureMap { texture, decal: t.decal, normalizer: t.normalizer, bump_factor: t.bump_factor })
@@ -323,6 +344,21 @@ fn cached_image(desc: &SceneDesc, cache: &GeometryCache, path: &std::path::Path,
         c.insert(key, image.clone());
     }
     Ok(image)
+}
+
+/// The mip pyramid of `image`, the image at `path`: built once per run.
+fn cached_mips(cache: &GeometryCache, path: &std::path::Path, image: &Image) -> Arc<MipPyramid> {
+    let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    if let Some(m) = cache.mips.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return m;
+    }
+    // Built outside the lock (maps are built in parallel); two maps of one image racing here
+    // both build it, and the first kept is what both use from then on.
+    let built = Arc::new(MipPyramid::new(image));
+    match cache.mips.lock() {
+        Ok(mut c) => c.entry(key).or_insert(built).clone(),
+        Err(_) => built,
+    }
 }
 
 /// Builds (or fetches from the cache) one geometry; the string is a warning worth showing.
@@ -490,7 +526,10 @@ impl Scene {
         // galactica_static's (1 sample), texel for texel; a lookup per sample blurs it.
         let size = Vec2::new(cam.width as f32, cam.height as f32);
         let uv = (uv * size).floor().clamp(Vec2::ZERO, size - 1.0) / size;
-        self.textures[t as usize].background(crate::texture::Lookup { uv, p: ray.o + ray.d })
+        let map = &self.textures[t as usize];
+        // A trilinear background averages what a pixel covers: a texel per pixel of the film.
+        let footprint = if map.wants_footprint() { 1.0 / (size.x * size.y).sqrt() } else { 0.0 };
+        map.background(crate::texture::Lookup { uv, p: ray.o + ray.d, footprint })
     }
 
     /// The surface at a hit: where, which way it faces, and what it is. Its parameterisation

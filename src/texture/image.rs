@@ -6,9 +6,13 @@
 //! bilinear blends the four texels around (u W, v H) with no half-texel shift; texels past an
 //! edge repeat the edge.
 //!
+//! Trilinear lookups read the image's mip pyramid ([`super::mip`]) by a footprint
+//! ([`super::footprint`]).
+//!
 //! A texel's raw value is 0-255 for 8-bit images and the stored float for HDR ones; both are
 //! divided by the map's `Normalizer` (the course's HDR textures set it to 1).
 
+use super::mip::MipPyramid;
 use glam::{Vec2, Vec3};
 use std::path::Path;
 use std::sync::Arc;
@@ -47,6 +51,23 @@ pub enum Interpolation {
     #[default]
     Nearest,
     Bilinear,
+    /// Mipmapped: bilinear lookups of the two levels of the image's [`MipPyramid`] around the
+    /// lookup's footprint, blended.
+    Trilinear,
+}
+
+impl Interpolation {
+    /// The accepted `Interpolation` words.
+    pub const NAMES: &'static str = "nearest, bilinear, trilinear";
+
+    pub fn parse(s: &str) -> Option<Interpolation> {
+        Some(match s.trim().to_ascii_lowercase().as_str() {
+            "nearest" => Interpolation::Nearest,
+            "bilinear" => Interpolation::Bilinear,
+            "trilinear" => Interpolation::Trilinear,
+            _ => return None,
+        })
+    }
 }
 
 /// An image bound to its lookup.
@@ -54,16 +75,36 @@ pub enum Interpolation {
 pub struct ImageTexture {
     pub image: Arc<Image>,
     pub interpolation: Interpolation,
+    /// The image's pyramid, built (once per run, shared like the image) for trilinear maps only;
+    /// a trilinear map without one reads the image bilinearly.
+    pub mips: Option<Arc<MipPyramid>>,
 }
 
 impl ImageTexture {
-    /// The raw (0-255) value at `uv`.
+    /// The raw (0-255) value at `uv`, averaged over a footprint of `footprint` uv units where
+    /// the map is trilinear (the others read no footprint).
     #[inline]
-    pub fn lookup(&self, uv: Vec2) -> Vec3 {
+    pub fn lookup(&self, uv: Vec2, footprint: f32) -> Vec3 {
         match self.interpolation {
             Interpolation::Nearest => self.image.nearest(uv),
             Interpolation::Bilinear => self.image.bilinear(uv),
+            Interpolation::Trilinear => self.trilinear(uv, footprint),
         }
+    }
+
+    /// The trilinear lookup (out of the line of the other two).
+    #[inline(never)]
+    fn trilinear(&self, uv: Vec2, footprint: f32) -> Vec3 {
+        match &self.mips {
+            Some(m) => m.trilinear(&self.image, uv, footprint),
+            None => self.image.bilinear(uv),
+        }
+    }
+
+    /// Whether lookups read a footprint (only then is it worth working out).
+    #[inline]
+    pub fn wants_footprint(&self) -> bool {
+        self.interpolation == Interpolation::Trilinear
     }
 }
 

@@ -6,13 +6,21 @@
 //! Normalizer default 255; checkerboard and Perlin values are used as they are). Normal maps read
 //! `2 texel / 255 - 1` in the tangent frame of dp/du, dp/dv; bump maps displace along the
 //! normal by `BumpFactor` times a height (an image's raw RGB mean, or the noise).
+//!
+//! Image maps read nearest, bilinear or trilinear (mipmapped: [`mip`]) lookups; trilinear ones
+//! average over the footprint of the ray's cone at the hit ([`footprint`]), which [`Lookup`]
+//! carries.
 
 pub mod checkerboard;
+pub mod footprint;
 pub mod image;
+pub mod mip;
 pub mod perlin;
 
 pub use checkerboard::Checkerboard;
+pub use footprint::RayCone;
 pub use image::{Image, ImageTexture, Interpolation, Texels};
+pub use mip::MipPyramid;
 pub use perlin::{NoiseConversion, Perlin};
 
 use glam::{Vec2, Vec3};
@@ -85,6 +93,9 @@ pub struct Lookup {
     pub uv: Vec2,
     /// The point that solid textures (checkerboard, Perlin) read.
     pub p: Vec3,
+    /// The size in uv units of what the lookup stands for ([`footprint::uv_footprint`]); read
+    /// by trilinear image maps only (0: their finest level).
+    pub footprint: f32,
 }
 
 impl TextureMap {
@@ -92,10 +103,16 @@ impl TextureMap {
     #[inline]
     pub fn colour(&self, at: Lookup) -> Vec3 {
         match &self.texture {
-            Texture::Image(t) => t.lookup(at.uv) / self.normalizer,
+            Texture::Image(t) => t.lookup(at.uv, at.footprint) / self.normalizer,
             Texture::Checkerboard(c) => c.at(at.p) / self.normalizer,
             Texture::Perlin(n) => Vec3::splat(n.at(at.p)) / self.normalizer,
         }
+    }
+
+    /// Whether the map's lookups read [`Lookup::footprint`] (trilinear image maps; bump maps
+    /// read nearest texels whatever their interpolation).
+    pub fn wants_footprint(&self) -> bool {
+        matches!(&self.texture, Texture::Image(t) if t.wants_footprint()) && self.decal != Decal::BumpNormal
     }
 
     /// What a `replace_background` map shows: the raw texel (images: 0-255, the units of
@@ -111,7 +128,7 @@ impl TextureMap {
         let out = match (&self.texture, self.decal) {
             (Texture::Image(t), Decal::ReplaceNormal) => {
                 // Normalizer is not used here: the references read 2 c / 255 - 1 (section 1.4).
-                let c = t.lookup(at.uv) * (2.0 / 255.0) - Vec3::ONE;
+                let c = t.lookup(at.uv, at.footprint) * (2.0 / 255.0) - Vec3::ONE;
                 let (tu, tv) = (dpdu.normalize_or_zero(), dpdv.normalize_or_zero());
                 (c.x * tu + c.y * tv + c.z * n).normalize_or_zero()
             }

@@ -227,26 +227,19 @@ impl Ctx {
                     return Ok(None);
                 };
                 let interpolation = match word(self, "Interpolation")?.as_deref() {
-                    None | Some("nearest") => Interpolation::Nearest,
-                    Some("bilinear") => Interpolation::Bilinear,
-                    Some("trilinear") => {
-                        let d = self.diag(
-                            node.get("Interpolation"),
-                            &format!("{path}.Interpolation"),
-                            "trilinear interpolation (mipmaps) is not supported yet; bilinear is used",
-                        );
-                        self.warn(d);
-                        Interpolation::Bilinear
-                    }
-                    Some(other) => {
-                        let d = self.diag(
-                            node.get("Interpolation"),
-                            &format!("{path}.Interpolation"),
-                            format!("unknown interpolation \"{}\"; nearest is used", abbreviate(other)),
-                        );
-                        self.warn(d.with_help("accepted: nearest, bilinear"));
-                        Interpolation::Nearest
-                    }
+                    None => Interpolation::Nearest,
+                    Some(w) => match Interpolation::parse(w) {
+                        Some(i) => i,
+                        None => {
+                            let d = self.diag(
+                                node.get("Interpolation"),
+                                &format!("{path}.Interpolation"),
+                                format!("unknown interpolation \"{}\"; nearest is used", abbreviate(w)),
+                            );
+                            self.warn(d.with_help(format!("accepted: {}", Interpolation::NAMES)));
+                            Interpolation::Nearest
+                        }
+                    },
                 };
                 (TextureSource::Image { path: file.clone(), interpolation }, 255.0)
             }
