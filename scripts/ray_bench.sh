@@ -49,22 +49,23 @@ echo "byte-identical to glint render: two workers $(diff -rq "$work/ray2" "$work
 fi
 [[ " $sections " == *" small "* ]] || exit 0
 
+# The small frames through glint.ray (label $1, function $2 with its last argument $4, into
+# $work/$3) against glint render --threads 2, alternating.
+small_runs() {
+    for i in $(seq "$runs"); do
+        rm -rf "${work:?}/$3"
+        echo "$1 run $i: wall $(t "$2" "$work/small/input" "$work/$3" "$4") s, render $(report_s "$work/$3.json"), load $(load)"
+        echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
+    done
+    echo "byte-identical to glint render: $(diff -rq "$work/$3" "$work/cli-small" >/dev/null && echo yes || echo NO)"
+}
+
 echo "== $frames windmill frames, 200x200: glint.ray (2 one-CPU workers) vs glint render --threads 2"
 $glint render "$work/small/input" --output-dir "$work/cli-small" -q --threads 2
-for i in $(seq "$runs"); do
-    rm -rf "$work"/rays
-    echo "glint.ray    run $i: wall $(t viaray "$work/small/input" "$work/rays" 2) s, render $(report_s "$work/rays.json"), load $(load)"
-    echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
-done
-echo "byte-identical to glint render: $(diff -rq "$work/rays" "$work/cli-small" >/dev/null && echo yes || echo NO)"
+small_runs "glint.ray" viaray rays 2
 
 echo "== the same on a running local Ray (ray start --head --num-cpus 2): glint.ray --address vs glint render --threads 2"
 ray=$(dirname "$py")/ray
 "$ray" start --head --num-cpus 2 --node-ip-address 127.0.0.1 --port 6391 --include-dashboard false >/dev/null 2>&1
 trap '"$ray" stop >/dev/null 2>&1 || true' EXIT
-for i in $(seq "$runs"); do
-    rm -rf "$work"/rayc
-    echo "glint.ray --address run $i: wall $(t onray "$work/small/input" "$work/rayc" 127.0.0.1:6391) s, render $(report_s "$work/rayc.json"), load $(load)"
-    echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
-done
-echo "byte-identical to glint render: $(diff -rq "$work/rayc" "$work/cli-small" >/dev/null && echo yes || echo NO)"
+small_runs "glint.ray --address" onray rayc 127.0.0.1:6391
