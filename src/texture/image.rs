@@ -219,10 +219,11 @@ impl Image {
     }
 }
 
-/// A texel coordinate's integer part (NaN reads texel 0). Without `f32::floor`, which compiles
-/// to a call into libm where the CPU's rounding instruction is not assumed (SSE4.1).
+/// A texel coordinate's integer part (NaN reads texel 0), clamped to +-1e9; also the lattice
+/// cell of Perlin noise. Without `f32::floor`, which compiles to a call into libm where the
+/// CPU's rounding instruction is not assumed (SSE4.1).
 #[inline(always)]
-fn to_index(x: f32) -> i64 {
+pub(crate) fn to_index(x: f32) -> i64 {
     if x.is_nan() {
         return 0;
     }

@@ -6,6 +6,7 @@
 //! gives |n|, `linear` (n + 1) / 2. `NumOctaves` K (default 1) sums octaves k = 0..K-1 at
 //! weights 2^-k, abs per octave for absval (course question Q6; unverified).
 
+use super::image::to_index;
 use glam::Vec3;
 
 /// The 16 gradients of the slides.
@@ -89,9 +90,9 @@ fn lattice<const GRADIENT: bool>(p: Vec3) -> (f32, Vec3) {
         return (0.0, Vec3::ZERO);
     }
     let p = p.clamp(Vec3::splat(-1e9), Vec3::splat(1e9));
-    let base = p.floor();
-    let (i, j, k) = (base.x as i64, base.y as i64, base.z as i64);
-    let f = p - base;
+    // The cell's corner: the floor of each coordinate (exact as a float again).
+    let (i, j, k) = (to_index(p.x), to_index(p.y), to_index(p.z));
+    let f = p - Vec3::new(i as f32, j as f32, k as f32);
     // Per axis, the factors of the corner below (0) and above (1) and their derivatives.
     let axis = |t: f32| [weight(t), weight(t - 1.0)];
     let (wx, wy, wz) = (axis(f.x), axis(f.y), axis(f.z));
