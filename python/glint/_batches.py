@@ -3,7 +3,7 @@
 which frames of a few milliseconds cannot hide. So frames go in batches, sized as the run goes
 (guided self-scheduling): the first tasks take one frame each, later ones as many as fill about
 ``TARGET_S`` seconds at the time per frame of the tasks that ended last (not of all so far: a
-worker's first frames also pay for its start and for reading the meshes), but never more than
+worker's first frame also pays for its start, numpy's import among it), but never more than
 the frames left over four times the task slots, so that the last tasks are small and end
 together."""
 

@@ -27,6 +27,7 @@ import json
 import os
 import sys
 import time
+from collections import deque
 from typing import Optional, Sequence
 
 import numpy as np
@@ -181,8 +182,6 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
 def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results) -> None:
     """Frames in batches (``glint._batches``), a few tasks queued per slot so that no worker waits
     for the driver between them."""
-    from collections import deque
-
     task = ray.remote(_tasks.render_frames).options(num_cpus=threads, max_retries=max_retries)
     slots = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
     sizer = BatchSizer(slots, batch)
