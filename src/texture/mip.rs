@@ -15,7 +15,7 @@
 //!   texels are fractions, and rounding them to bytes at every level would move the mean by up
 //!   to half a level per level (a drift the mean-preservation above rules out); floats also let
 //!   one lookup serve both kinds. The cost is memory: 4 bytes per channel against 1, on a third
-//!   of the image's texel count (levels 1 and up), so 16/9 of an 8-bit image's own bytes more.
+//!   of the image's texel count (levels 1 and up), so 4/3 of an 8-bit image's own bytes more.
 //!   Level 0 is the shared image itself, never copied.
 //! - **Lookup.** With `lambda = log2(footprint in texels of level 0)`: at most 0, the bilinear
 //!   lookup of level 0; beyond the last level, that level (1x1: the image's mean); between, the
