@@ -213,8 +213,9 @@ fn the_course_cornell_box() {
     let doc = Document::parse(&text).expect("well-formed XML");
     let integrator = plugin(doc.root_element(), "integrator").unwrap();
     assert_eq!(integrator.attribute("type"), Some("path"));
-    // MaxRecursionDepth 3, no Russian roulette.
-    assert_eq!((prop(integrator, "max_depth"), prop(integrator, "rr_depth")), ("4", "4"));
+    // MaxRecursionDepth 3 with next-event estimation (its last vertex samples the lights: five
+    // segments), no Russian roulette.
+    assert_eq!((prop(integrator, "max_depth"), prop(integrator, "rr_depth")), ("5", "5"));
     let sensor = plugin(doc.root_element(), "sensor").unwrap();
     assert!(close(&floats(prop(sensor, "fov")), &[45.0]), "FovY 45 on a square image");
     assert_eq!(plugin(doc.root_element(), "default").unwrap().attribute("value"), Some("4"));

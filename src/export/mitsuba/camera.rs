@@ -12,7 +12,10 @@
 //!   `independent` with `sample_count` the camera's samples, given as the parameter `spp` (so
 //!   `mitsuba -D spp=N` changes it).
 //! - Renderer: the path tracer (`Integrator::Path`) becomes `path` with `max_depth` =
-//!   `MaxRecursionDepth + 1` (Mitsuba counts the camera segment), or -1 (unbounded) with Russian
+//!   `MaxRecursionDepth + 1` (Mitsuba counts the camera segment), one more with next-event
+//!   estimation (glint's last vertex still samples the lights, so the longest path is
+//!   `MaxRecursionDepth + 2` segments; the Cornell box's converged renders differ by 7% in mean
+//!   luminance with one segment less, 1.7% with it), or -1 (unbounded) with Russian
 //!   roulette, which starts at `rr_depth` = `MinRecursionDepth + 1`; without it `rr_depth` is
 //!   `max_depth` (no roulette). Mitsuba's `path` always samples lights and weighs by MIS, so the
 //!   course's estimators without next-event estimation differ in noise (and in which lights count:
@@ -122,7 +125,7 @@ pub fn integrator(
 }
 
 fn path(p: &PathParams, max_recursion_depth: u32, lights: LightKinds, warn: &mut dyn FnMut(String)) -> Element {
-    let max_depth = if p.russian_roulette { -1 } else { max_recursion_depth as i64 + 1 };
+    let max_depth = if p.russian_roulette { -1 } else { max_recursion_depth as i64 + 1 + p.next_event as i64 };
     let rr_depth = if p.russian_roulette { p.min_depth as i64 + 1 } else { max_depth };
     if !p.next_event && lights.non_geometric {
         warn("without NextEventEstimation glint's path tracer ignores point, spot, directional and square area lights (the course's rule); Mitsuba's path integrator always samples them".into());
@@ -199,7 +202,12 @@ mod tests {
         let mut p = PathParams { next_event: true, ..PathParams::default() };
         let lights = LightKinds { non_geometric: true };
         let ints = |e: &Element| e.children.iter().map(|c| c.attrs[1].1.clone()).collect::<Vec<_>>();
+        // With NEE the last of 3 bounces' vertices samples the lights: 5 segments; without, 4.
         let e = integrator(Integrator::Path(p), 3, lights, &mut |w| warnings.push(w));
+        assert_eq!(ints(&e), ["5", "5"]);
+        let e = integrator(Integrator::Path(PathParams::default()), 3, LightKinds { non_geometric: false }, &mut |w| {
+            warnings.push(w)
+        });
         assert_eq!(ints(&e), ["4", "4"]);
         p.russian_roulette = true;
         p.min_depth = 2;
