@@ -3,7 +3,8 @@
 # ({diffuse,glass}[_next][_importance][_russian]: NextEventEstimation, ImportanceSampling,
 # RussianRoulette), at the references' 100 samples per pixel, and compares each with its
 # reference EXR: mean luminance ratio and block PSNR (8x8 and 16x16 pixels; `glint compare`).
-# The diffuse scene gets its left sphere's material back as its references show it.
+# Both scene files are a student's edited copies: each gets back what its references show, the
+# diffuse file its left sphere's material, both their camera's Gaze (see tests/expectation.tsv).
 #   scripts/hw6_path_variants.sh [OUT_DIR] [SPP] [VARIANT...]     (defaults: target/hw6-path, 100, all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,23 +28,27 @@ for v in $variants; do
     mkdir -p "$dir"
     start=$(date +%s.%N)
     scene="$S/inputs/pathTracing/cornellbox_jaroslav_path_$kind.xml"
-    if [ "$kind" = diffuse ]; then
-        # The corpus's diffuse file is a student's copy whose left sphere is glass; its references
-        # show the yellow material 5 (as tests/expectation.tsv restores it).
-        python3 - "$scene" "$dir/scene.xml" <<'PY'
+    # The files' GazePoint holds the unit direction that their references looked along (the
+    # course's original Gaze; glint warns about it). The diffuse file is a student's copy whose
+    # left sphere is glass; its references show the yellow material 5 (as tests/expectation.tsv
+    # restores both).
+    python3 - "$scene" "$dir/scene.xml" "$kind" <<'PY'
 import sys
 s = open(sys.argv[1]).read()
-old = "<Material>7</Material>\n            <Center>9</Center>"
-assert s.count(old) == 1
-open(sys.argv[2], "w").write(s.replace(old, "<Material>5</Material>\n            <Center>9</Center>"))
+edits = [("<GazePoint>0.00688625 0.998505 -0.0542161</GazePoint>", "<Gaze>0.00688625 0.998505 -0.0542161</Gaze>")]
+if sys.argv[3] == "diffuse":
+    edits.append(("<Material>7</Material>\n            <Center>9</Center>", "<Material>5</Material>\n            <Center>9</Center>"))
+for old, new in edits:
+    assert s.count(old) == 1, old
+    s = s.replace(old, new)
+open(sys.argv[2], "w").write(s)
 PY
-        scene="$dir/scene.xml"
-    fi
+    scene="$dir/scene.xml"
     ./target/release/glint render --quiet --spp "$spp" --renderer path --renderer-params "$flags" \
         --output-dir "$dir" "$scene" 2>/dev/null
     secs=$(echo "$(date +%s.%N) - $start" | bc)
     image=$(ls "$dir"/*.exr | head -1)
-    line=$(./target/release/glint compare "$image" "$S/reference/pathTracing/$v.exr" | tail -1)
+    line=$(./target/release/glint compare "$image" "$S/reference/pathTracing/$v.exr" | grep "mean luminance ratio")
     ratio=$(echo "$line" | sed -E 's/.*ratio ([0-9.]+).*/\1/')
     b8=$(echo "$line" | sed -E 's/.*PSNR ([0-9.inf]+) dB \(8x8\).*/\1/')
     b16=$(echo "$line" | sed -E 's/.*, ([0-9.inf]+) dB \(16x16\).*/\1/')

@@ -23,9 +23,9 @@ struct Row {
     max_mean_off_percent: f64,
     block: u32,
     min_block_psnr: f64,
-    /// `OLD=>NEW`: a text edit of the scene file (`\n` for a line break) that makes it the
-    /// scene its reference shows (the corpus's copies are a student's edited files).
-    edit: Option<(String, String)>,
+    /// `OLD=>NEW`, one a column: text edits of the scene file (`\n` for a line break) that make
+    /// it the scene its reference shows (the corpus's copies are a student's edited files).
+    edits: Vec<(String, String)>,
 }
 
 fn table() -> Vec<Row> {
@@ -34,7 +34,7 @@ fn table() -> Vec<Row> {
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| {
             let f: Vec<&str> = l.split('\t').collect();
-            assert!(f.len() == 8 || f.len() == 9, "expectation.tsv: bad row {l:?}");
+            assert!(f.len() >= 8, "expectation.tsv: bad row {l:?}");
             Row {
                 scene: f[0].into(),
                 image: f[1].into(),
@@ -44,10 +44,13 @@ fn table() -> Vec<Row> {
                 max_mean_off_percent: f[5].parse().expect("mean"),
                 block: f[6].parse().expect("block"),
                 min_block_psnr: f[7].parse().expect("block PSNR"),
-                edit: f.get(8).map(|e| {
-                    let (old, new) = e.split_once("=>").expect("edit OLD=>NEW");
-                    (old.replace("\\n", "\n"), new.replace("\\n", "\n"))
-                }),
+                edits: f[8..]
+                    .iter()
+                    .map(|e| {
+                        let (old, new) = e.split_once("=>").expect("edit OLD=>NEW");
+                        (old.replace("\\n", "\n"), new.replace("\\n", "\n"))
+                    })
+                    .collect(),
             }
         })
         .collect()
@@ -75,15 +78,18 @@ fn sampled_references_are_matched_in_expectation() {
         };
         let opts = pipeline::Options { render, ..Default::default() };
         let mut scene = root.join(&row.scene);
-        if let Some((old, new)) = &row.edit {
+        if !row.edits.is_empty() {
             // The edited copy goes beside the test's other outputs (the scenes it edits name no
             // other files).
-            let text = std::fs::read_to_string(&scene).unwrap();
-            assert_eq!(text.matches(old.as_str()).count(), 1, "{}: the edit must match once", row.scene);
+            let mut text = std::fs::read_to_string(&scene).unwrap();
+            for (old, new) in &row.edits {
+                assert_eq!(text.matches(old.as_str()).count(), 1, "{}: the edit {old:?} must match once", row.scene);
+                text = text.replace(old.as_str(), new);
+            }
             let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/expectation");
             std::fs::create_dir_all(&dir).unwrap();
             scene = dir.join(format!("{}.{}", row.image, scene.extension().unwrap().to_string_lossy()));
-            std::fs::write(&scene, text.replace(old.as_str(), new)).unwrap();
+            std::fs::write(&scene, text).unwrap();
         }
         let p = pipeline::prepare(&scene, &cache, &opts).unwrap_or_else(|f| panic!("{}: {}", row.scene, f.summary()));
         let camera = p.scene.cameras.iter().position(|c| c.image_name == row.image).expect("camera writes the image");

@@ -33,7 +33,7 @@ use crate::camera::Camera;
 use crate::develop::{CameraTonemap, Photographic, Tonemap};
 use crate::image::output_file_name;
 use crate::scene::tree::{Node, Value};
-use glam::DMat4;
+use glam::{DMat4, Vec3};
 use std::collections::HashMap;
 
 /// Largest width or height accepted.
@@ -190,7 +190,11 @@ impl Ctx {
                     self.warn(d.with_help("a lookAt camera looks at its GazePoint"));
                     self.vec3_of(g, &format!("{path}.Gaze"))?
                 }
-                _ => self.vec3(node, path, "GazePoint")? - position,
+                _ => {
+                    let point = self.vec3(node, path, "GazePoint")?;
+                    self.check_gaze_point(node, path, position, point);
+                    point - position
+                }
             };
             let fovy = self.f64_of(self.require(node, path, "FovY")?, &format!("{path}.FovY"))? as f32;
             if !(fovy > 0.0 && fovy < 180.0) {
@@ -341,6 +345,30 @@ impl Ctx {
     }
 
     /// Width and height, which must fit in memory.
+    /// Warns when a `GazePoint` reads as a direction: of unit length, from a camera away from
+    /// the origin, so that looking at it and looking along it are different views. The course's
+    /// hw6 Cornell boxes are such files: a student renamed their `Gaze` and kept the numbers,
+    /// and their references look along them (glint's renders match those only with `Gaze`).
+    fn check_gaze_point(&mut self, node: &Node, path: &str, position: Vec3, point: Vec3) {
+        let (towards, along) = ((point - position).normalize_or_zero(), point);
+        if (point.length() - 1.0).abs() > 1e-4 || towards == Vec3::ZERO {
+            return;
+        }
+        let degrees = towards.dot(along).clamp(-1.0, 1.0).acos().to_degrees();
+        if degrees < 0.01 {
+            return;
+        }
+        let d = self.diag(
+            node.get("GazePoint"),
+            &format!("{path}.GazePoint"),
+            format!(
+                "GazePoint has unit length, as a direction has: the camera looks at it as a point, a view \
+                 {degrees:.2} degrees away from looking along it"
+            ),
+        );
+        self.warn(d.with_help("if it is the direction the camera looks along, name it Gaze"));
+    }
+
     fn resolution(&self, node: &Node, path: &str) -> R<(u32, u32)> {
         let n = self.require(node, path, "ImageResolution")?;
         let rpath = format!("{path}.ImageResolution");

@@ -306,6 +306,24 @@ fn older_spellings_load_with_a_warning() {
 }
 
 #[test]
+fn a_unit_gaze_point_away_from_the_origin_is_looked_at_with_a_warning() {
+    let camera = |id: u32, position: &str, gaze_point: &str| {
+        format!(
+            r#"{{"_id": "{id}", "_type": "lookAt", "Position": "{position}", "GazePoint": "{gaze_point}", "Up": "0 1 0", "FovY": "90", "ImageResolution": "4 4", "ImageName": "{id}.png"}}"#
+        )
+    };
+    let cameras = [camera(1, "0 0 5", "0.6 0 -0.8"), camera(2, "0 0 0", "0 0 -1"), camera(3, "0 0 5", "0 0 -3")];
+    let text = format!(r#"{{"Scene": {{"Cameras": {{"Camera": [{}]}}}}}}"#, cameras.join(","));
+    let d = load_tree(&json::parse(&text).unwrap(), Path::new("t.json")).unwrap();
+    let w = d.warnings.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("\n");
+    assert!(w.contains("Camera[1].GazePoint: GazePoint has unit length"), "{w}");
+    assert!(w.contains("name it Gaze"), "{w}");
+    assert_eq!(d.warnings.iter().filter(|d| d.message.contains("GazePoint")).count(), 1, "{w}");
+    // Still looked at: towards (0.6, 0, -5.8).
+    assert!((d.cameras[0].w + Vec3::new(0.6, 0.0, -5.8).normalize()).length() < 1e-6);
+}
+
+#[test]
 fn zero_based_indexing_numbers_vertices_from_zero() {
     let body = r#""ZeroBasedIndexing": "true", "VertexData": "0 0 0  1 0 0  0 1 0", "Objects": {
         "Mesh": {"_id": "1", "Material": "1", "Faces": {"_data": "0 1 2"}},
