@@ -13,6 +13,7 @@
 # Every image is kept (EXR) under OUT (default target/mitsuba_path).
 #   scripts/mitsuba_path.sh [RUNS] [CORNELL_SPP] [VEACH_SPP]      (defaults: 3, 64, 16)
 # Env: VARIANT (default: llvm_ad_rgb when it renders here, else scalar_rgb), REF_X (default 16),
+#      EQUAL_TIME=0 (stop after the equal-sample times),
 #      WORKDIR (the venv's parent, default target/raybench), SCENES (default ../shared/scenes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -96,6 +97,7 @@ for s in "${scenes[@]}"; do
     tg[$name]=$(best "$name" glint); tm[$name]=$(best "$name" "mitsuba-$variant")
     echo "| $name | $spp | ${tg[$name]} | ${tm[$name]} | $(awk -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{printf "%.2f", a/b}') |"
 done
+[ "${EQUAL_TIME:-1}" = 0 ] && exit 0
 echo
 echo "## equal time (glint's spp scaled to Mitsuba's best time); error against each renderer's own converged render ($ref_x x spp)"
 echo "| scene | renderer | spp | wall s | rel. RMSE | mean lum. ratio | 16x16 block PSNR dB |"

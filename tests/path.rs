@@ -145,3 +145,51 @@ fn the_firefly_clamp_bounds_every_sample_and_only_when_reached() {
     // Unclamped, the furnace's 2 (Le / (1 - a)); clamped at 1.5, less.
     assert!(mean(&free) > 1.8 && mean(&clamped) < 1.5, "{} {}", mean(&free), mean(&clamped));
 }
+
+/// The furnace with a glass sphere in front of the camera: a dielectric that absorbs nothing is
+/// invisible in a uniform radiance field, so every estimator still sees `Le / (1 - a)`; with a
+/// Phong lobe on the glass (the course's Cornell boxes) the sphere reflects more than it
+/// receives, but paths trapped inside it must not gain weight without bound (Russian roulette
+/// never stops a path of weight above 1).
+fn furnace_with_glass(albedo: f32, lobe: f32) -> String {
+    let glass = format!(
+        r#"{{"_id": "2", "_type": "dielectric", "RefractionIndex": "1.5", "AbsorptionCoefficient": "0 0 0",
+            "DiffuseReflectance": "0 0 0", "SpecularReflectance": "{lobe} {lobe} {lobe}", "PhongExponent": "20"}}"#
+    );
+    let scene = furnace(albedo, 2);
+    let plain = scene.find(r#"{"_id": "1", "DiffuseReflectance""#).expect("the box's material");
+    let end = plain + scene[plain..].find('}').unwrap() + 1;
+    let scene = format!("{}[{}, {glass}]{}", &scene[..plain], &scene[plain..end], &scene[end..]);
+    // The sphere's centre is a 37th vertex, after the box's 36.
+    let data = scene.find(r#""VertexData": {"_data": ""#).expect("the vertices") + r#""VertexData": {"_data": ""#.len();
+    let end = data + scene[data..].find('"').unwrap();
+    let scene = format!("{}  0 0 -0.6{}", &scene[..end], &scene[end..]);
+    let scene = scene.replacen(
+        r#""Objects": {"#,
+        r#""Objects": {"Sphere": {"_id": "1", "Material": "2", "Center": "37", "Radius": "0.4"}, "#,
+        1,
+    );
+    assert!(scene.contains("Sphere") && scene.contains("0 0 -0.6"), "{scene}");
+    scene
+}
+
+#[test]
+fn glass_keeps_the_furnace_and_trapped_paths_stay_bounded() {
+    let a = 0.5f64;
+    let nee_is = PathParams { next_event: true, importance: true, russian_roulette: true, ..Default::default() };
+    for (name, params) in
+        [("importance + rr", PathParams { next_event: false, ..nee_is }), ("nee + importance + rr", nee_is)]
+    {
+        let clear = furnace_with_glass(a as f32, 0.0);
+        assert_converges(&format!("{name}, clear glass"), render_mean(&clear, params, 16), 1.0 / (1.0 - a));
+        // With the lobe: brighter than the furnace, but by a bounded amount (before paths
+        // inside the glass went on by its lobe, some pixels reached 1e20).
+        let glossy = furnace_with_glass(a as f32, 0.3);
+        let desc = load::load_bytes(glossy.as_bytes(), Path::new("furnace.json")).expect("loads");
+        let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
+        let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(64), ..Default::default() };
+        let (film, _) = render_with(&scene, 0, &opts, &|_| {});
+        let brightest = film.pixels.iter().map(|p| p.max_element()).fold(0.0f32, f32::max);
+        assert!(brightest < 20.0, "{name}: a pixel of {brightest} behind glass with a lobe");
+    }
+}

@@ -8,7 +8,14 @@
 //! drawn for the reflection model, uniformly over the hemisphere (the course's default) or by the
 //! model's own sampling (`ImportanceSampling`: the cosine lobe for diffuse surfaces, the specular
 //! lobes too). A surface that has both picks one of the two with probability proportional to
-//! their reflectance and divides by it.
+//! their reflectance and divides by it; except where a path meets a dielectric from inside, where
+//! it goes on by reflection and refraction alone. A dielectric's model (the glass spheres' Phong
+//! lobe of the course's Cornell boxes) adds to the full reflectance of its specular part, so a
+//! path trapped inside by total internal reflection after a lobe bounce would gain weight at every
+//! hit (1.3 times for the course's glass), without bound under Russian roulette, which never stops
+//! a path of weight above 1 (pixels of 1e22 in glass_importance_russian). Seen from outside the
+//! lobe stays: the references show it (continuing dielectrics by their specular part alone moves
+//! glass_next_importance from 0.991 of the reference's mean luminance to 0.983).
 //!
 //! Emission that a direction drawn for the reflection model reaches is what next-event
 //! estimation has already counted: with NEE it adds nothing (the course's rule), or, with
@@ -245,9 +252,11 @@ fn walk(
         bsdf.n = s.ns;
         let lit = !bsdf.is_black();
         // Which part of the material continues the path, and with what probability.
+        // Inside a dielectric the path goes on by reflection and refraction alone: its model is
+        // a lobe on the outside (see the module doc).
         let p_delta = if !s.m.has_delta() {
             0.0
-        } else if !lit {
+        } else if !lit || (!s.front && s.m.medium().is_some()) {
             1.0
         } else {
             delta_share(s.m, &bsdf)
