@@ -269,8 +269,11 @@ fn walk(
         if at_end {
             return l;
         }
-        let u = ctx.get_random(st.depth, CHOICE);
-        if params.russian_roulette && st.depth >= params.min_depth {
+        // The choice's two numbers, drawn only where they decide something (a plain surface
+        // without roulette, the most common hit, needs neither).
+        let roulette = params.russian_roulette && st.depth >= params.min_depth;
+        let u = if p_delta > 0.0 || roulette { ctx.get_random(st.depth, CHOICE) } else { Vec2::ONE };
+        if roulette {
             let q = st.beta.max_element().min(1.0);
             if u.y >= q || q.is_nan() {
                 return l;
