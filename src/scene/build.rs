@@ -12,7 +12,7 @@ use crate::accel::bvh::Bvh;
 use crate::camera::Camera;
 use crate::error::{Diagnostic, Error, Result};
 use crate::geometry::interaction::{Primitive, SurfaceInteraction, UvGeometry};
-use crate::geometry::mesh::{Mesh, Shading, SpherePrim};
+use crate::geometry::mesh::{Mesh, Shading};
 use crate::geometry::object::{Object, ObjectHit, Shape};
 use crate::geometry::plane::Plane;
 use crate::geometry::transform::Transform;
@@ -169,20 +169,10 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
             motion: s.motion,
         });
     }
-    // Static meshes and untransformed spheres may merge into one world-space BVH; moving
-    // objects and ellipsoids keep their own place in the top level.
-    // Textured objects keep their own space too: bump maps on meshes displace there, and
-    // normal maps and uvs need their tangents.
+    // Static objects merge into fewer meshes (textured ones only with those sharing their space).
     let textured = |o: &Object| desc.materials.get(o.material as usize).is_some_and(|m| m.textures.is_some());
-    let mergeable = |o: &Object| {
-        o.motion == Vec3::ZERO && (matches!(o.shape, Shape::Mesh(_)) || o.transform.is_none()) && !textured(o)
-    };
-    let (still, mut objects): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(mergeable);
-    if still.len() > 1 && triangle_count <= opts.merge_budget {
-        objects.push(merge(&still));
-    } else {
-        objects.extend(still);
-    }
+    let objects =
+        if triangle_count <= opts.merge_budget { super::merge::merge_objects(objects, textured) } else { objects };
     let boxes: Vec<Aabb> = objects.iter().map(Object::bounds).collect();
     let tlas = Bvh::build(&boxes);
     let mut slots: Vec<Option<Object>> = objects.into_iter().map(Some).collect();
@@ -222,8 +212,8 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
     Ok((scene, warnings))
 }
 
-/// Up to this many placed triangles, all mesh objects are merged into one world-space mesh with
-/// one BVH: overlapping objects and instances then cost no more than their triangles, where a
+/// Up to this many placed triangles, static mesh objects are merged into one world-space mesh
+/// with one BVH (textured ones under a transform into one mesh per transform: [`super::merge`]): overlapping objects and instances then cost no more than their triangles, where a
 /// two-level BVH would traverse every overlapping instance. Above it, instances keep sharing
 /// their mesh (a thousand instances of one mesh never copy its triangles).
 pub const MERGE_BUDGET: usize = 1 << 20;
@@ -236,58 +226,6 @@ pub(crate) fn similarity_scale(m: &DMat4) -> Option<f64> {
     let k2 = (g.x_axis.x + g.y_axis.y + g.z_axis.z) / 3.0;
     let off = (g - glam::DMat3::from_diagonal(glam::DVec3::splat(k2))).to_cols_array();
     (k2 > 0.0 && k2.is_finite() && off.iter().all(|v| v.abs() <= 1e-9 * k2)).then(|| k2.sqrt())
-}
-
-/// Bakes mesh objects and untransformed spheres into one world-space mesh with per-slot
-/// materials (and per-vertex uvs where any mesh has them; zero for the others). The merged
-/// mesh's object space is the world: hits on it report world positions as `p_object`.
-fn merge(objects: &[Object]) -> Object {
-    let any_smooth = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.normals.is_some()));
-    let any_uv = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.uvs.is_some()));
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    let mut uvs = Vec::new();
-    let mut tris = Vec::new();
-    let mut materials = Vec::new();
-    let mut spheres = Vec::new();
-    for o in objects {
-        let m = match &o.shape {
-            Shape::Mesh(m) => m,
-            &Shape::Sphere { center, radius } => {
-                spheres.push(SpherePrim { center, radius, material: o.material });
-                continue;
-            }
-        };
-        let base = positions.len() as u32;
-        match &o.transform {
-            None => positions.extend_from_slice(&m.positions),
-            Some(x) => positions.extend(m.positions.iter().map(|&p| x.point_to_world(p))),
-        }
-        if any_smooth {
-            match (&m.normals, &o.transform) {
-                (None, _) => normals.extend(std::iter::repeat_n(Vec3::ZERO, m.positions.len())),
-                (Some(n), None) => normals.extend_from_slice(n),
-                (Some(n), Some(x)) => normals.extend(n.iter().map(|&v| x.normal_to_world(v).normalize_or_zero())),
-            }
-        }
-        if any_uv {
-            match &m.uvs {
-                Some(uv) => uvs.extend_from_slice(uv),
-                None => uvs.extend(std::iter::repeat_n(Vec2::ZERO, m.positions.len())),
-            }
-        }
-        // A mirroring transform reverses the winding; swap two corners so that the world-space
-        // triangle's front stays the transformed front (the geometric normal decides shading).
-        let mirrored = o.transform.as_ref().is_some_and(|x| x.world_from_object.matrix3.determinant() < 0.0);
-        tris.extend(m.tris.iter().map(|t| {
-            let [a, b, c] = t.map(|i| i + base);
-            if mirrored { [a, c, b] } else { [a, b, c] }
-        }));
-        materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
-    }
-    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals), spheres)
-        .with_uvs(any_uv.then_some(uvs));
-    Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
 
 /// The texture maps, with their images decoded (once per run: through the cache) in parallel.

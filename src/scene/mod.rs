@@ -8,6 +8,7 @@ pub mod dialect;
 mod emitters;
 pub mod json;
 pub mod load;
+mod merge;
 pub mod packet;
 pub mod ply;
 pub mod source;
