@@ -421,7 +421,7 @@ impl<'a> TileJob<'a> {
 /// Whether the CPU runs [`TileJob::render_avx2`].
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn has_avx2() -> bool {
+pub(crate) fn has_avx2() -> bool {
     use std::arch::is_x86_feature_detected as has;
     has!("avx2") && has!("bmi1") && has!("bmi2") && has!("lzcnt") && has!("popcnt")
 }

@@ -105,6 +105,24 @@ impl<'a> Surface<'a> {
     #[cold]
     #[inline(never)]
     fn textured(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32, cone: RayCone) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::render::has_avx2() {
+            // SAFETY: the CPU has every feature `textured_avx2` is compiled for.
+            return unsafe { self.textured_avx2(scene, ray, hit, set, cone) };
+        }
+        self.textured_body(scene, ray, hit, set, cone)
+    }
+
+    /// [`Surface::textured`] compiled for AVX2, like the tile loop that calls it (see
+    /// `TileJob::render_avx2`: the same IEEE operations in the same order, so the same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn textured_avx2(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32, cone: RayCone) {
+        self.textured_body(scene, ray, hit, set, cone)
+    }
+
+    #[inline(always)]
+    fn textured_body(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32, cone: RayCone) {
         let g = scene.uv_geometry(ray, hit);
         let it = &mut self.it;
         let mut bsdf = self.bsdf;

@@ -494,6 +494,7 @@ impl Scene {
     }
 
     /// The surface parameterisation at a hit (see [`crate::geometry::interaction`]).
+    #[inline(always)]
     pub fn uv_geometry(&self, ray: &Ray, hit: &Hit) -> UvGeometry {
         let g = if hit.plane {
             self.planes[hit.index as usize].geometry(ray.at(hit.t))

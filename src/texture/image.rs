@@ -83,7 +83,7 @@ pub struct ImageTexture {
 impl ImageTexture {
     /// The raw (0-255) value at `uv`, averaged over a footprint of `footprint` uv units where
     /// the map is trilinear (the others read no footprint).
-    #[inline]
+    #[inline(always)]
     pub fn lookup(&self, uv: Vec2, footprint: f32) -> Vec3 {
         match self.interpolation {
             Interpolation::Nearest => self.image.nearest(uv),
@@ -192,14 +192,14 @@ impl Image {
     }
 
     /// The texel (floor(u W), floor(v H)).
-    #[inline]
+    #[inline(always)]
     pub fn nearest(&self, uv: Vec2) -> Vec3 {
         let (x, y) = (uv.x * self.width as f32, uv.y * self.height as f32);
         self.texel(to_index(x), to_index(y))
     }
 
     /// The four texels around (u W, v H), blended by the fractions (no half-texel shift).
-    #[inline]
+    #[inline(always)]
     pub fn bilinear(&self, uv: Vec2) -> Vec3 {
         let (x, y) = (uv.x * self.width as f32, uv.y * self.height as f32);
         let (p, q) = (to_index(x), to_index(y));

@@ -100,7 +100,7 @@ pub struct Lookup {
 
 impl TextureMap {
     /// The colour the map gives (`t` of the decal modes).
-    #[inline]
+    #[inline(always)]
     pub fn colour(&self, at: Lookup) -> Vec3 {
         match &self.texture {
             Texture::Image(t) => t.lookup(at.uv, at.footprint) / self.normalizer,
@@ -124,6 +124,7 @@ impl TextureMap {
 
     /// The shading normal the map gives to a surface with unit normal `n` and tangents `dpdu`,
     /// `dpdv` (world space, not normalised); `n` itself for colour maps.
+    #[inline(always)]
     pub fn normal(&self, at: Lookup, n: Vec3, dpdu: Vec3, dpdv: Vec3) -> Vec3 {
         let out = match (&self.texture, self.decal) {
             (Texture::Image(t), Decal::ReplaceNormal) => {

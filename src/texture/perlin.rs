@@ -121,6 +121,7 @@ impl Perlin {
 
     /// [`Perlin::at`] and its gradient by `p` (for bump mapping). Where `absval` folds the noise
     /// at zero the gradient is that of the side `p` is on.
+    #[inline(always)]
     pub fn at_with_gradient(&self, p: Vec3) -> (f32, Vec3) {
         self.octaves::<true>(p)
     }
