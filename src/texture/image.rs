@@ -175,9 +175,20 @@ impl Image {
     /// The index of texel (x, y), edges repeated.
     #[inline(always)]
     fn index(&self, x: i64, y: i64) -> usize {
-        let x = x.clamp(0, self.width as i64 - 1) as usize;
-        let y = y.clamp(0, self.height as i64 - 1) as usize;
-        y * self.width as usize + x
+        self.row(y) + self.column(x)
+    }
+
+    /// Column `x` clamped to the image (edges repeated; `max` and `min` rather than `clamp`,
+    /// which would check that the image is not empty on every lookup).
+    #[inline(always)]
+    fn column(&self, x: i64) -> usize {
+        x.min(self.width as i64 - 1).max(0) as usize
+    }
+
+    /// The index of the first texel of row `y` clamped to the image (edges repeated).
+    #[inline(always)]
+    fn row(&self, y: i64) -> usize {
+        y.min(self.height as i64 - 1).max(0) as usize * self.width as usize
     }
 
     #[inline(always)]
@@ -198,13 +209,24 @@ impl Image {
         self.texel(to_index(x), to_index(y))
     }
 
+    /// The texels [`Image::nearest`] gives at `uv`, a texel forward along u (at u + 1/W) and a
+    /// texel forward along v (at v + 1/H), their rows and columns found once.
+    #[inline(always)]
+    pub fn nearest_and_forward(&self, uv: Vec2) -> [Vec3; 3] {
+        let (w, h) = (self.width as f32, self.height as f32);
+        let (x0, x1) = (self.column(to_index(uv.x * w)), self.column(to_index((uv.x + 1.0 / w) * w)));
+        let (y0, y1) = (self.row(to_index(uv.y * h)), self.row(to_index((uv.y + 1.0 / h) * h)));
+        [self.texel_at(y0 + x0), self.texel_at(y0 + x1), self.texel_at(y1 + x0)]
+    }
+
     /// The four texels around (u W, v H), blended by the fractions (no half-texel shift).
     #[inline(always)]
     pub fn bilinear(&self, uv: Vec2) -> Vec3 {
         let (x, y) = (uv.x * self.width as f32, uv.y * self.height as f32);
         let (p, q) = (to_index(x), to_index(y));
         let (dx, dy) = (fraction(x, p), fraction(y, q));
-        let [a, b, c, d] = [self.index(p, q), self.index(p + 1, q), self.index(p, q + 1), self.index(p + 1, q + 1)];
+        let (x0, x1, y0, y1) = (self.column(p), self.column(p + 1), self.row(q), self.row(q + 1));
+        let [a, b, c, d] = [y0 + x0, y0 + x1, y1 + x0, y1 + x1];
         let corners = match &self.texels {
             Texels::Ldr(t) => [a, b, c, d].map(|i| {
                 let [r, g, b] = t[i];
@@ -228,7 +250,9 @@ pub(crate) fn to_index(x: f32) -> i64 {
         return 0;
     }
     let c = x.clamp(-1e9, 1e9);
-    let i = c as i64;
+    // SAFETY: `c` is finite and within +-1e9, well inside i64 (a plain `as` would pay for
+    // saturating NaN and out-of-range values on every lookup).
+    let i = unsafe { c.to_int_unchecked::<i64>() };
     i - i64::from((i as f32) > c)
 }
 

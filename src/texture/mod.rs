@@ -136,16 +136,9 @@ impl TextureMap {
             (Texture::Image(t), Decal::BumpNormal) => {
                 // Heights are the raw RGB mean times BumpFactor, differenced a texel forward with
                 // nearest lookups whatever the Interpolation (section 1.5).
-                let img = &t.image;
-                let h = |x: f32, y: f32| {
-                    let c = img.nearest(Vec2::new(x, y));
-                    (c.x + c.y + c.z) / 3.0 * self.bump_factor
-                };
-                let (u, v) = (at.uv.x, at.uv.y);
-                let h0 = h(u, v);
-                let du = h(u + 1.0 / img.width as f32, v) - h0;
-                let dv = h(u, v + 1.0 / img.height as f32) - h0;
-                bump(n, dpdu, dpdv, du, dv)
+                let [h0, hu, hv] =
+                    t.image.nearest_and_forward(at.uv).map(|c| (c.x + c.y + c.z) / 3.0 * self.bump_factor);
+                bump(n, dpdu, dpdv, hu - h0, hv - h0)
             }
             (Texture::Perlin(noise), Decal::BumpNormal) => {
                 // The gradient of the height in 3D (analytic, one pass over the lattice); the
