@@ -48,18 +48,16 @@ pub struct Perlin {
     pub octaves: u32,
 }
 
-/// The weight `w(t)` and its derivative `w'(t)` for `t` in [-1, 1] (zero beyond).
+/// The weight `w(t)` and its derivative `w'(t)` for `t` in [-1, 1] (zero beyond; chosen after,
+/// not branched on, so that several weights can go through vector instructions at once).
 #[inline(always)]
 fn weight(t: f32) -> (f32, f32) {
     let a = t.abs();
-    if a >= 1.0 {
-        return (0.0, 0.0);
-    }
     let a2 = a * a;
     let a3 = a2 * a;
     let w = -6.0 * a3 * a2 + 15.0 * a3 * a - 10.0 * a3 + 1.0;
     let dw = (-30.0 * a2 * a2 + 60.0 * a3 - 30.0 * a2) * t.signum();
-    (w, dw)
+    if a >= 1.0 { (0.0, 0.0) } else { (w, dw) }
 }
 
 /// The gradient of lattice corner (i, j, k): the permutation indexed by each coordinate modulo 16
@@ -83,7 +81,9 @@ pub fn noise_and_gradient(p: Vec3) -> (f32, Vec3) {
 
 /// The noise at `p`, and with `GRADIENT` its gradient (else zero, at no cost): the weights are
 /// products of one factor per axis, so each axis's two factors and their derivatives are found
-/// once.
+/// once. The eight corners' terms are worked out side by side, a lane per corner (so that they
+/// go through vector instructions), and summed after in corner order: the sums a loop over the
+/// corners adding each term in turn gives, bit for bit.
 #[inline(always)]
 fn lattice<const GRADIENT: bool>(p: Vec3) -> (f32, Vec3) {
     if !p.is_finite() {
@@ -93,20 +93,42 @@ fn lattice<const GRADIENT: bool>(p: Vec3) -> (f32, Vec3) {
     // The cell's corner: the floor of each coordinate (exact as a float again).
     let (i, j, k) = (to_index(p.x), to_index(p.y), to_index(p.z));
     let f = p - Vec3::new(i as f32, j as f32, k as f32);
-    // Per axis, the factors of the corner below (0) and above (1) and their derivatives.
-    let axis = |t: f32| [weight(t), weight(t - 1.0)];
-    let (wx, wy, wz) = (axis(f.x), axis(f.y), axis(f.z));
+    // Per axis, the factors of the corner below (0) and above (1) and their derivatives (side
+    // by side too: lanes 2m and 2m + 1 for axis m).
+    let ts = [f.x, f.x - 1.0, f.y, f.y - 1.0, f.z, f.z - 1.0, 0.0, 0.0];
+    let mut ws = [(0.0, 0.0); 8];
+    for m in 0..8 {
+        ws[m] = weight(ts[m]);
+    }
+    let (wx, wy, wz) = ([ws[0], ws[1]], [ws[2], ws[3]], [ws[4], ws[5]]);
+    // Corner c is (i + a, j + b, k + d) for the bits a, b, d of c.
+    let bit = |c: usize, s: usize| (c >> s) & 1;
+    let lanes = |v: &dyn Fn(usize) -> f32| -> [f32; 8] { std::array::from_fn(v) };
+    let g: [Vec3; 8] =
+        std::array::from_fn(|c| gradient(i + bit(c, 0) as i64, j + bit(c, 1) as i64, k + bit(c, 2) as i64));
+    let (gx, gy, gz) = (lanes(&|c| g[c].x), lanes(&|c| g[c].y), lanes(&|c| g[c].z));
+    let (x, dx) = (lanes(&|c| wx[bit(c, 0)].0), lanes(&|c| wx[bit(c, 0)].1));
+    let (y, dy) = (lanes(&|c| wy[bit(c, 1)].0), lanes(&|c| wy[bit(c, 1)].1));
+    let (z, dz) = (lanes(&|c| wz[bit(c, 2)].0), lanes(&|c| wz[bit(c, 2)].1));
+    let (ex, ey, ez) = (lanes(&|c| bit(c, 0) as f32), lanes(&|c| bit(c, 1) as f32), lanes(&|c| bit(c, 2) as f32));
+    let (mut tn, mut tx, mut ty, mut tz) = ([0.0f32; 8], [0.0f32; 8], [0.0f32; 8], [0.0f32; 8]);
+    for c in 0..8 {
+        // The corner's offset `f - (a, b, d)`, its weight, and its gradient's dot with the offset.
+        let (ox, oy, oz) = (f.x - ex[c], f.y - ey[c], f.z - ez[c]);
+        let w = x[c] * y[c] * z[c];
+        let dot = gx[c] * ox + gy[c] * oy + gz[c] * oz;
+        tn[c] = w * dot;
+        if GRADIENT {
+            tx[c] = dx[c] * y[c] * z[c] * dot + w * gx[c];
+            ty[c] = x[c] * dy[c] * z[c] * dot + w * gy[c];
+            tz[c] = x[c] * y[c] * dz[c] * dot + w * gz[c];
+        }
+    }
     let (mut n, mut grad) = (0.0, Vec3::ZERO);
     for c in 0..8 {
-        let (a, b, d) = (c & 1, (c >> 1) & 1, (c >> 2) & 1);
-        let delta = f - Vec3::new(a as f32, b as f32, d as f32);
-        let g = gradient(i + a as i64, j + b as i64, k + d as i64);
-        let ((x, dx), (y, dy), (z, dz)) = (wx[a], wy[b], wz[d]);
-        let w = x * y * z;
-        let dot = g.dot(delta);
-        n += w * dot;
+        n += tn[c];
         if GRADIENT {
-            grad += Vec3::new(dx * y * z, x * dy * z, x * y * dz) * dot + w * g;
+            grad += Vec3::new(tx[c], ty[c], tz[c]);
         }
     }
     (n, grad)
