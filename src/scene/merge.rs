@@ -102,3 +102,43 @@ fn merge(objects: &[Object]) -> Object {
         .with_uvs(any_uv.then_some(uvs));
     Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::mesh::Shading;
+    use crate::geometry::transform::{Transform, build};
+
+    /// A one-triangle mesh object at height `z`, with uvs or not, under a translation by `dx`
+    /// (none for 0).
+    fn triangle(z: f32, uvs: bool, dx: f64, material: u32) -> Object {
+        let positions = vec![Vec3::new(0.0, 0.0, z), Vec3::new(1.0, 0.0, z), Vec3::new(0.0, 1.0, z)];
+        let (mesh, _) = Mesh::new(positions, vec![[0, 1, 2]], Shading::Flat, None);
+        let mesh = mesh.with_uvs(uvs.then(|| vec![Vec2::ZERO, Vec2::X, Vec2::Y]));
+        let transform = (dx != 0.0).then(|| Transform::from_dmat4(build::translation([dx, 0.0, 0.0])).unwrap());
+        Object { shape: Shape::Mesh(Arc::new(mesh)), material, transform, motion: Vec3::ZERO }
+    }
+
+    #[test]
+    fn textured_meshes_merge_only_with_those_sharing_their_space() {
+        // Materials 1 and up are textured.
+        let objects = vec![
+            triangle(0.0, false, 0.0, 0),
+            triangle(1.0, true, 5.0, 0),
+            triangle(2.0, true, 0.0, 1),
+            triangle(3.0, false, 0.0, 1),
+            triangle(4.0, true, 2.0, 2),
+            triangle(5.0, true, 2.0, 1),
+            triangle(6.0, true, 3.0, 1),
+        ];
+        let merged = merge_objects(objects, |o| o.material > 0);
+        let count = |o: &Object| o.triangle_count();
+        let shift = |o: &Object| o.transform.map(|x| x.world_from_object.translation.x);
+        // The world mesh (the untextured two, baked, and the untransformed textured one with
+        // uvs), the textured one without uvs alone, the two under +2 in one mesh keeping +2,
+        // and the one under +3 alone.
+        let mut seen: Vec<(usize, Option<f32>)> = merged.iter().map(|o| (count(o), shift(o))).collect();
+        seen.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(seen, vec![(1, None), (1, Some(3.0)), (2, Some(2.0)), (3, None)]);
+    }
+}
