@@ -128,7 +128,8 @@ impl<'a> Surface<'a> {
         let mut bsdf = self.bsdf;
         let mut paint = None;
         // Solid textures (checkerboard, Perlin) read the point in the object's own space
-        // (textured objects are not merged into the world; see the checkerboard).
+        // (textured objects merge only with those sharing it: `scene::merge`; see the
+        // checkerboard).
         let set = &scene.texture_sets[set as usize];
         // Trilinear maps average over the cone's footprint (worked out only for them).
         let footprint = if set.footprint { footprint(cone.at(hit.t), ray, it.ng, &g) } else { 0.0 };
