@@ -100,7 +100,7 @@ pub struct Lookup {
 
 impl TextureMap {
     /// The colour the map gives (`t` of the decal modes).
-    #[inline]
+    #[inline(always)]
     pub fn colour(&self, at: Lookup) -> Vec3 {
         match &self.texture {
             Texture::Image(t) => t.lookup(at.uv, at.footprint) / self.normalizer,
@@ -124,6 +124,7 @@ impl TextureMap {
 
     /// The shading normal the map gives to a surface with unit normal `n` and tangents `dpdu`,
     /// `dpdv` (world space, not normalised); `n` itself for colour maps.
+    #[inline(always)]
     pub fn normal(&self, at: Lookup, n: Vec3, dpdu: Vec3, dpdv: Vec3) -> Vec3 {
         let out = match (&self.texture, self.decal) {
             (Texture::Image(t), Decal::ReplaceNormal) => {
@@ -135,16 +136,9 @@ impl TextureMap {
             (Texture::Image(t), Decal::BumpNormal) => {
                 // Heights are the raw RGB mean times BumpFactor, differenced a texel forward with
                 // nearest lookups whatever the Interpolation (section 1.5).
-                let img = &t.image;
-                let h = |x: f32, y: f32| {
-                    let c = img.nearest(Vec2::new(x, y));
-                    (c.x + c.y + c.z) / 3.0 * self.bump_factor
-                };
-                let (u, v) = (at.uv.x, at.uv.y);
-                let h0 = h(u, v);
-                let du = h(u + 1.0 / img.width as f32, v) - h0;
-                let dv = h(u, v + 1.0 / img.height as f32) - h0;
-                bump(n, dpdu, dpdv, du, dv)
+                let [h0, hu, hv] =
+                    t.image.nearest_and_forward(at.uv).map(|c| (c.x + c.y + c.z) / 3.0 * self.bump_factor);
+                bump(n, dpdu, dpdv, hu - h0, hv - h0)
             }
             (Texture::Perlin(noise), Decal::BumpNormal) => {
                 // The gradient of the height in 3D (analytic, one pass over the lattice); the
