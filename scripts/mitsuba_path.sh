@@ -13,7 +13,9 @@
 # Every image is kept (EXR) under OUT (default target/mitsuba_path).
 #   scripts/mitsuba_path.sh [RUNS] [CORNELL_SPP] [VEACH_SPP]      (defaults: 3, 64, 16)
 # Env: VARIANT (default: llvm_ad_rgb when it renders here, else scalar_rgb), REF_X (default 16),
-#      EQUAL_TIME=0 (stop after the equal-sample times),
+#      EQUAL_TIME=0 (stop after the equal-sample times), GLINT_PARAMS (glint's RendererParams,
+#      default "NextEventEstimation ImportanceSampling MIS": Mitsuba's path integrator always
+#      weighs light and BSDF samples by MIS, the power heuristic),
 #      WORKDIR (the venv's parent, default target/raybench), SCENES (default ../shared/scenes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +23,7 @@ runs=${1:-3}
 spp_cb=${2:-64}
 spp_va=${3:-16}
 ref_x=${REF_X:-16}
+GLINT_PARAMS=${GLINT_PARAMS:-NextEventEstimation ImportanceSampling MIS}
 W=${WORKDIR:-target/raybench}
 S=${SCENES:-../shared/scenes}
 OUT=${OUT:-target/mitsuba_path}
@@ -69,7 +72,7 @@ scenes=("cornell $cb diffuse.exr $OUT/export/cornellbox_jaroslav_path_diffuse/sc
         "veach $va VeachAjar_path.exr $OUT/export/veach_ajar_path/scene.xml $spp_va")
 glint_render() { # scene image spp out.exr
     local d; d=$(mktemp -d)
-    /usr/bin/time -f "%e" -o "$d/t" $G render --quiet --renderer-params "NextEventEstimation ImportanceSampling" \
+    /usr/bin/time -f "%e" -o "$d/t" $G render --quiet --renderer-params "$GLINT_PARAMS" \
         --spp "$3" -o "$d" "$1" 2>/dev/null
     mv "$d/$2" "$4"; cat "$d/t"; rm -rf "$d"
 }
