@@ -256,7 +256,7 @@ fn walk(
         // a lobe on the outside (see the module doc).
         let p_delta = if !s.m.has_delta() {
             0.0
-        } else if !lit || (!s.front && s.m.medium().is_some()) {
+        } else if !lit || (!s.front && s.dielectric) {
             1.0
         } else {
             delta_share(s.m, &bsdf)

@@ -344,17 +344,17 @@ impl Ctx {
         Ok(cam)
     }
 
-    /// Width and height, which must fit in memory.
     /// Warns when a `GazePoint` reads as a direction: of unit length, from a camera away from
     /// the origin, so that looking at it and looking along it are different views. The course's
     /// hw6 Cornell boxes are such files: a student renamed their `Gaze` and kept the numbers,
     /// and their references look along them (glint's renders match those only with `Gaze`).
     fn check_gaze_point(&mut self, node: &Node, path: &str, position: Vec3, point: Vec3) {
-        let (towards, along) = ((point - position).normalize_or_zero(), point);
+        let towards = (point - position).normalize_or_zero();
         if (point.length() - 1.0).abs() > 1e-4 || towards == Vec3::ZERO {
             return;
         }
-        let degrees = towards.dot(along).clamp(-1.0, 1.0).acos().to_degrees();
+        // The angle between looking at the point and looking along it.
+        let degrees = towards.dot(point).clamp(-1.0, 1.0).acos().to_degrees();
         if degrees < 0.01 {
             return;
         }
@@ -369,6 +369,7 @@ impl Ctx {
         self.warn(d.with_help("if it is the direction the camera looks along, name it Gaze"));
     }
 
+    /// Width and height, which must fit in memory.
     fn resolution(&self, node: &Node, path: &str) -> R<(u32, u32)> {
         let n = self.require(node, path, "ImageResolution")?;
         let rpath = format!("{path}.ImageResolution");
