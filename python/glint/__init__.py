@@ -2,7 +2,8 @@
 
 The Rust renderer's pipeline from Python: ``load`` a scene file (JSON or XML), ``render`` one of
 its cameras into linear radiance (a float32 numpy array of shape (height, width, 3)),
-``develop`` that into 8-bit levels, ``write_images`` as ``glint render`` writes them. Renders
+``develop`` that into 8-bit levels, ``write_images`` as ``glint render`` writes them, or all of
+that for every camera of a scene in one call (``render_images``). Renders
 run without the GIL. Every scene problem is a ``SceneError`` with file, line, column and message.
 
 ``python -m glint.ray render SCENES... --output-dir DIR`` renders many frames on a Ray cluster
@@ -14,10 +15,10 @@ from __future__ import annotations
 import os
 from typing import Optional, Union
 
-from ._glint import Camera, Scene, SceneError, __version__, develop, load, split, write_images
+from ._glint import Camera, Scene, SceneError, __version__, develop, load, render_images, split, write_images
 from ._glint import render as _render
 
-__all__ = ["Camera", "Scene", "SceneError", "__version__", "develop", "load", "render", "split", "write_images"]
+__all__ = ["Camera", "Scene", "SceneError", "__version__", "develop", "load", "render", "render_images", "split", "write_images"]
 
 
 def render(

@@ -12,6 +12,7 @@ from ._glint import SceneError as SceneError
 from ._glint import __version__ as __version__
 from ._glint import develop as develop
 from ._glint import load as load
+from ._glint import render_images as render_images
 from ._glint import split as split
 from ._glint import write_images as write_images
 

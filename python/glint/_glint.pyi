@@ -43,7 +43,13 @@ class Scene:
     def expected_outputs(self, output_dir: Union[str, os.PathLike[str], None] = None) -> list[str]: ...
     def build(self) -> int: ...
 
-def load(path: Union[str, os.PathLike[str]], *, strict: bool = False, aperture: Optional[str] = None) -> Scene: ...
+def load(
+    path: Union[str, os.PathLike[str]],
+    *,
+    strict: bool = False,
+    aperture: Optional[str] = None,
+    threads: Optional[int] = None,
+) -> Scene: ...
 def render(
     scene: Scene,
     camera: Union[int, str, None] = None,
@@ -75,5 +81,8 @@ def write_images(
     output_dir: Union[str, os.PathLike[str]],
     *,
     quantize: str = "truncate",
+) -> list[str]: ...
+def render_images(
+    scene: Scene, output_dir: Union[str, os.PathLike[str]], *, threads: Optional[int] = None
 ) -> list[str]: ...
 def split(width: int, height: int, n: int) -> list[tuple[int, int, int, int]]: ...

@@ -5,7 +5,9 @@ library), or one tile (a region of one camera, returned to the driver as a float
 A worker reads each scene file once: the scene it last loaded is kept (so the tiles of one frame
 build it once per worker), and meshes and textures stay in the library's per-process cache.
 Every attempt of a task first says so to the ledger (``glint._ledger``), so that the driver can
-tell which tasks Ray retried after a worker died.
+tell which tasks Ray retried after a worker died. Frames are rendered and written by the
+library in one call (``glint.render_images``), on the task's threads only, so a worker that
+renders frames never imports numpy (a tenth of a second at its start).
 """
 
 from __future__ import annotations
@@ -24,14 +26,14 @@ _SCENES: "OrderedDict[tuple[str, int], glint.Scene]" = OrderedDict()
 _KEEP = 2
 
 
-def scene(path: str) -> tuple[glint.Scene, bool]:
-    """The scene file at ``path``, loaded once per worker (until two others were loaded since),
-    and whether this call loaded it."""
+def scene(path: str, threads: int) -> tuple[glint.Scene, bool]:
+    """The scene file at ``path``, loaded (with ``threads`` threads) once per worker (until two
+    others were loaded since), and whether this call loaded it."""
     key = (path, os.stat(path).st_mtime_ns)
     s = _SCENES.get(key)
     loaded = s is None
     if s is None:
-        s = glint.load(path)
+        s = glint.load(path, threads=threads)
         _SCENES[key] = s
         while len(_SCENES) > _KEEP:
             _SCENES.popitem(last=False)
@@ -44,11 +46,11 @@ def error_record(e: glint.SceneError) -> dict:
     return {"file": e.file, "line": e.line, "column": e.column, "path": e.path, "message": e.message, "text": str(e)}
 
 
-def _started(ledger, key: str, title: str) -> dict:
-    """Tells the ledger that an attempt of ``key`` starts here, then names the process after its
-    work (``_title``); what the result says of where it ran."""
+def _started(ledger, task: int, key: str, title: str) -> dict:
+    """Tells the ledger that an attempt of task ``task`` (``key``) starts here, then names the
+    process after its work (``_title``); what the result says of where it ran."""
     where = {"pid": os.getpid(), "host": socket.gethostname()}
-    ray.get(ledger.started.remote(key, where["pid"], where["host"], time.time()))
+    ledger.started(task, key, where["pid"], where["host"])
     _title(title)
     return where
 
@@ -62,11 +64,11 @@ def _title(title: str) -> None:
         pass
 
 
-def render_frames(ledger, key: str, paths: list[str], output_dir: str, threads: int) -> dict:
+def render_frames(ledger, task: int, key: str, paths: list[str], output_dir: str, threads: int) -> dict:
     """Renders the scene files ``paths`` in turn, each one's cameras all before any of its images
     is written (as glint render does: a scene writes all its images or none), into
     ``output_dir``; one result per frame, in order."""
-    where = _started(ledger, key, f"ray::render_frame {os.path.basename(paths[0])}")
+    where = _started(ledger, task, key, f"ray::render_frame {os.path.basename(paths[0])}")
     start = time.perf_counter()
     frames = []
     for i, path in enumerate(paths):
@@ -74,9 +76,8 @@ def render_frames(ledger, key: str, paths: list[str], output_dir: str, threads: 
             _title(f"ray::render_frame {os.path.basename(path)}")
         t = time.perf_counter()
         try:
-            s, loaded = scene(path)
-            films = [glint.render(s, cam.index, threads=threads) for cam in s.cameras]
-            written = [p for cam, film in zip(s.cameras, films) for p in glint.write_images(s, cam.index, film, output_dir)]
+            s, loaded = scene(path, threads)
+            written = glint.render_images(s, output_dir, threads=threads)
         except glint.SceneError as e:
             frames.append({"scene": path, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t})
             continue
@@ -84,12 +85,12 @@ def render_frames(ledger, key: str, paths: list[str], output_dir: str, threads: 
     return {"key": key, "frames": frames, "seconds": time.perf_counter() - start, **where}
 
 
-def render_tile(ledger, key: str, path: str, camera: int, region: tuple, threads: int) -> dict:
+def render_tile(ledger, task: int, key: str, path: str, camera: int, region: tuple, threads: int) -> dict:
     """Renders ``region`` (x0, y0, x1, y1) of camera ``camera`` of the scene file ``path``."""
-    where = _started(ledger, key, f"ray::render_tile {os.path.basename(path)} camera {camera} {tuple(region)}")
+    where = _started(ledger, task, key, f"ray::render_tile {os.path.basename(path)} camera {camera} {tuple(region)}")
     t = time.perf_counter()
     try:
-        s, where["loaded"] = scene(path)
+        s, where["loaded"] = scene(path, threads)
         film = glint.render(s, camera, threads=threads, region=tuple(region))
     except glint.SceneError as e:
         return {"key": key, "ok": False, "error": error_record(e), "seconds": time.perf_counter() - t, **where}

@@ -10,7 +10,8 @@ Either way the images are those of ``glint render``, byte for byte: every pixel'
 depend only on the scene, the pixel and the seed.
 
 Faults: Ray retries the tasks of a worker that died (``--max-retries``); the ledger
-(``glint._ledger``) tells which were retried. A scene that fails to load or render is reported
+(``glint._ledger``, files in a hidden directory of the output directory, removed at the end)
+tells which were retried. A scene that fails to load or render is reported
 with its error and the others go on. At the end every expected image is checked to exist;
 ``--resume`` skips frames whose images all exist already.
 
@@ -23,20 +24,23 @@ from __future__ import annotations
 
 import argparse
 import glob
+import itertools
 import json
 import os
 import sys
 import time
 from collections import deque
-from typing import Optional, Sequence
-
-import numpy as np
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import glint
 
 from . import _glint, _tasks
 from ._batches import BatchSizer
+from ._ledger import Ledger
 from ._progress import Progress
+
+if TYPE_CHECKING:
+    import numpy as np
 
 SCENE_EXTENSIONS = (".json", ".xml")
 
@@ -163,19 +167,21 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
 
     local = _start_ray(address, num_cpus, quiet)
     try:
-        from ._ledger import Ledger
-
-        ledger = Ledger.remote()
-        render_start, results = time.time(), {}
-        if tiles <= 1:
-            _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results)
-        else:
-            _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results)
-        render_s = time.time() - render_start
-        attempts = ray.get(ledger.attempts.remote())
+        ledger = Ledger(output_dir)
+        try:
+            render_start, results = time.time(), {}
+            if tiles <= 1:
+                _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results)
+            else:
+                _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results)
+            render_s = time.time() - render_start
+            attempts = ledger.attempts()
+        finally:
+            ledger.remove()
     finally:
-        if local:
-            ray.shutdown()
+        # Stops the local cluster, or disconnects from the running one. Said here, not left to
+        # Ray's exit hook, which first sleeps half a second for the workers' last log lines.
+        ray.shutdown()
     return attempts, results, render_s, local
 
 
@@ -185,12 +191,12 @@ def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress
     task = ray.remote(_tasks.render_frames).options(num_cpus=threads, max_retries=max_retries)
     slots = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
     sizer = BatchSizer(slots, batch)
-    queue, pending = deque(todo), {}
+    queue, pending, numbers = deque(todo), {}, itertools.count()
     while queue or pending:
         while queue and len(pending) < 2 * slots:
             frames = [queue.popleft() for _ in range(sizer.next(len(queue)))]
             key = frames[0].path if len(frames) == 1 else f"{frames[0].path} .. {frames[-1].path} ({len(frames)} frames)"
-            ref = task.remote(ledger, key, [f.path for f in frames], output_dir, threads)
+            ref = task.remote(ledger, next(numbers), key, [f.path for f in frames], output_dir, threads)
             pending[ref] = (key, frames)
             for f in frames:
                 f.tasks = [key]
@@ -219,6 +225,8 @@ def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress
 def _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results) -> None:
     """Every camera of every frame in ``tiles`` regions, one task each, all submitted at once; the
     driver writes a frame's images once all its regions are in."""
+    import numpy as np  # only here: the frames' driver needs no arrays
+
     task = ray.remote(_tasks.render_tile).options(num_cpus=threads, max_retries=max_retries)
     pending: dict = {}
     for f in todo:
@@ -232,7 +240,7 @@ def _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, pr
             f.tiles_left[cam.index] = len(regions)
             for r in regions:
                 key = f"{f.path}#camera{cam.index}#{r[0]},{r[1]},{r[2]},{r[3]}"
-                ref = task.remote(ledger, key, f.path, cam.index, r, threads)
+                ref = task.remote(ledger, len(pending), key, f.path, cam.index, r, threads)
                 pending[ref] = (f, key, (cam.index, r))
                 f.tasks.append(key)
                 f.left += 1

@@ -22,11 +22,28 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// Loads (reads and checks) a scene file; building waits for the first render or `Scene.build()`.
+/// `threads`: read its meshes with that many threads (default: the library's pool, all cores).
 #[pyfunction]
-#[pyo3(signature = (path, *, strict = false, aperture = None))]
-fn load(py: Python<'_>, path: PathBuf, strict: bool, aperture: Option<String>) -> PyResult<Scene> {
+#[pyo3(signature = (path, *, strict = false, aperture = None, threads = None))]
+fn load(
+    py: Python<'_>,
+    path: PathBuf,
+    strict: bool,
+    aperture: Option<String>,
+    threads: Option<usize>,
+) -> PyResult<Scene> {
     let opts = RenderArgs { strict, aperture, ..Default::default() }.options()?;
-    py.detach(|| Scene::load(path, &opts)).map_err(|f| scene_error(py, &f))
+    let pool = threads.map(pool).transpose()?;
+    py.detach(|| in_pool(pool.as_deref(), || Scene::load(path, &opts))).map_err(|f| scene_error(py, &f))
+}
+
+/// Runs `work` on `pool`'s threads (so that everything it does in parallel stays on them), or
+/// on the library's own pool without one.
+fn in_pool<T: Send>(pool: Option<&rayon::ThreadPool>, work: impl FnOnce() -> T + Send) -> T {
+    match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    }
 }
 
 /// A rayon pool of `threads` threads, made once per size.
@@ -72,16 +89,16 @@ fn render<'py>(
     let opts = args.options()?;
     let pool = threads.map(pool).transpose()?;
     let region = region.map(|(x0, y0, x1, y1)| Region { x0, y0, x1, y1 });
+    // The build (BVHs) too runs on the asked threads: on the library's pool, a process with
+    // `threads=1` would still build with all cores and leave their threads spinning.
     let rendered = py.detach(|| {
-        let p = scene.prepared()?;
-        let run = || match region {
-            None => pipeline::render_camera(&p, ci, &opts, &|_| {}),
-            Some(r) => pipeline::render_camera_region(&p, ci, r, &opts, &|_| {}),
-        };
-        match &pool {
-            Some(pool) => pool.install(run),
-            None => run(),
-        }
+        in_pool(pool.as_deref(), || {
+            let p = scene.prepared()?;
+            match region {
+                None => pipeline::render_camera(&p, ci, &opts, &|_| {}),
+                Some(r) => pipeline::render_camera_region(&p, ci, r, &opts, &|_| {}),
+            }
+        })
     });
     let film = rendered.map_err(|f| scene_error(py, &f))?.film;
     film_array(py, film)
@@ -166,6 +183,42 @@ fn write_images<'py>(
     Ok(outputs.paths().map(|p| p.to_string_lossy().into_owned()).collect())
 }
 
+/// Renders every camera of the scene and writes their images into `output_dir`, as `glint
+/// render` does for one scene file: all cameras are rendered before any image is written, so a
+/// scene that fails writes none. Returns the paths written. The films never become numpy arrays
+/// (this is the Ray workers' call: a worker that only renders frames never imports numpy).
+#[pyfunction]
+#[pyo3(signature = (scene, output_dir, *, threads = None))]
+fn render_images(py: Python<'_>, scene: &Scene, output_dir: PathBuf, threads: Option<usize>) -> PyResult<Vec<String>> {
+    let opts = RenderArgs::default().options()?;
+    let develop =
+        DevelopArgs { tonemap: "clamp", quantize: "truncate", key: 0.18, burn: 1.0, saturation: 1.0, gamma: 2.2 }
+            .options()?;
+    let cameras = scene.cameras_ref().len();
+    let outputs = (0..cameras)
+        .map(|ci| scene.outputs_of(ci, &output_dir, &develop))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|m| file_error(py, scene.file(), m))?;
+    let pool = threads.map(pool).transpose()?;
+    let films = py.detach(|| -> Result<Vec<Film>, _> {
+        in_pool(pool.as_deref(), || {
+            let p = scene.prepared()?;
+            (0..cameras).map(|ci| pipeline::render_camera(&p, ci, &opts, &|_| {}).map(|r| r.film)).collect()
+        })
+    });
+    let films = films.map_err(|f| scene_error(py, &f))?;
+    py.detach(|| {
+        std::fs::create_dir_all(&output_dir)
+            .map_err(|e| format!("{}: cannot create the output directory: {e}", output_dir.display()))?;
+        for (o, film) in outputs.iter().zip(&films) {
+            o.write(film).map_err(|e| pipeline::error_chain(&e))?;
+        }
+        Ok(())
+    })
+    .map_err(|m: String| file_error(py, scene.file(), m))?;
+    Ok(outputs.iter().flat_map(|o| o.paths()).map(|p| p.to_string_lossy().into_owned()).collect())
+}
+
 /// A `width` x `height` image split into at most `n` regions `(x0, y0, x1, y1)` on tile
 /// boundaries, covering it once (see the library's `Region::split`).
 #[pyfunction]
@@ -187,6 +240,7 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(develop, m)?)?;
     m.add_function(wrap_pyfunction!(write_images, m)?)?;
+    m.add_function(wrap_pyfunction!(render_images, m)?)?;
     m.add_function(wrap_pyfunction!(split, m)?)?;
     m.add_function(wrap_pyfunction!(remove_stale_temp_files, m)?)?;
     m.add_class::<Scene>()?;

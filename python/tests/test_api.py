@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -65,6 +67,26 @@ def test_written_images_are_those_of_glint_render(tmp_path, glint_bin):
         written = glint.write_images(s, 0, glint.render(s), tmp_path / "py")
         assert written == [str(tmp_path / "py" / s.cameras[0].output)]
     assert same_files(tmp_path / "py", tmp_path / "cli") == []
+
+
+def test_render_images_writes_what_glint_render_does_without_numpy(tmp_path, glint_bin):
+    frames = make_frames(tmp_path / "scenes", 2)
+    cli_render(glint_bin, frames, tmp_path / "cli")
+    # A fresh process, as a Ray worker is: rendering and writing frames never imports numpy.
+    code = (
+        "import sys, glint\n"
+        "for f in sys.argv[2:]:\n"
+        "    print(glint.render_images(glint.load(f, threads=1), sys.argv[1], threads=1))\n"
+        "assert 'numpy' not in sys.modules, 'numpy was imported'\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code, str(tmp_path / "py"), *map(str, frames)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert same_files(tmp_path / "py", tmp_path / "cli") == []
+    # An output directory that cannot be made is the scene's error, and nothing is written.
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(glint.SceneError, match="cannot create the output directory"):
+        glint.render_images(glint.load(frames[0]), tmp_path / "a-file" / "out")
 
 
 def test_rendering_releases_the_gil():
