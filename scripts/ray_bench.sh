@@ -34,7 +34,7 @@ t() { local s=$(date +%s.%N); "$@" >/dev/null 2>"$work/last.err" || { echo "FAIL
 viaray() { "$py" -m glint.ray render "$1" --output-dir "$2" --num-cpus "$3" --threads 1 -q --report "$2.json"; }
 onray() { "$py" -m glint.ray render "$1" --output-dir "$2" --address "$3" --threads 1 -q --report "$2.json"; }
 sections=${SECTIONS:-big small}
-report_s() { "$py" -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{r['render_s']:.2f}\", r['rendered'], r['failed'], len(r['retried']))" "$1"; }
+report_s() { "$py" -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{r['render_s']:.2f}\", r['rendered'], r['failed'], len(r['retried']), f\"(first task started after {r['first_task_started_s']:.2f} s)\")" "$1"; }
 
 if [[ " $sections " == *" big "* ]]; then
 echo "== $frames windmill frames, 800x800: glint.ray, 2 one-CPU workers vs 1 (wall s incl. Ray start; render s from first task; rendered failed retried)"

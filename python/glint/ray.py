@@ -141,9 +141,9 @@ def run(
     for f in frames:
         if f.status != "pending":
             progress.frame_done(f.status != "failed")
-    attempts, results, render_s, local = {}, {}, 0.0, False
+    attempts, results, timing, local = {}, {}, {"render_s": 0.0, "first_task_started_s": None}, False
     if todo:
-        attempts, results, render_s, local = _render_on_ray(
+        attempts, results, timing, local = _render_on_ray(
             todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, frames_per_task
         )
     progress.draw(final=True)
@@ -153,7 +153,7 @@ def run(
         if f.status == "ok" and not all(os.path.exists(p) for p in f.outputs):
             f.status = "missing"
             f.error = {"message": "missing after the run: " + ", ".join(p for p in f.outputs if not os.path.exists(p))}
-    result = _report(frames, attempts, results, started, render_s, stale, local, address, tiles, threads)
+    result = _report(frames, attempts, results, started, timing, stale, local, address, tiles, threads)
     if report:
         _write_json(report, result)
     return result
@@ -161,8 +161,9 @@ def run(
 
 def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, batch):
     """Renders the frames ``todo`` on Ray; returns every task's attempts (from the ledger), where
-    each task's result came from, the seconds from the first task's submission to the last
-    result, and whether a local cluster was started (and stopped again)."""
+    each task's result came from, the timing (seconds from the first task's submission to the
+    last result, and to the first attempt's start: the workers' start, as far as the nodes'
+    clocks agree with the driver's), and whether a local cluster was started (and stopped)."""
     import ray
 
     local = _start_ray(address, num_cpus, quiet)
@@ -176,13 +177,15 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
                 _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results)
             render_s = time.time() - render_start
             attempts = ledger.attempts()
+            first = min((a["at"] for tries in attempts.values() for a in tries), default=None)
+            timing = {"render_s": render_s, "first_task_started_s": None if first is None else first - render_start}
         finally:
             ledger.remove()
     finally:
         # Stops the local cluster, or disconnects from the running one. Said here, not left to
         # Ray's exit hook, which first sleeps half a second for the workers' last log lines.
         ray.shutdown()
-    return attempts, results, render_s, local
+    return attempts, results, timing, local
 
 
 def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results) -> None:
@@ -283,7 +286,7 @@ def _collect_tile(ray, f: _Frame, key: str, tile, ref, output_dir: str, results:
             f.fail(_tasks.error_record(e))
 
 
-def _report(frames, attempts, results, started, render_s, stale, local, address, tiles, threads) -> dict:
+def _report(frames, attempts, results, started, timing, stale, local, address, tiles, threads) -> dict:
     # Every task once, in the order of its first frame, with the frames it rendered.
     scenes_of: dict[str, list[str]] = {}
     for f in frames:
@@ -310,7 +313,7 @@ def _report(frames, attempts, results, started, render_s, stale, local, address,
         "failed": count("failed") + count("missing"),
         "retried": [t["task"] for t in tasks if t["attempts"] > 1],
         "wall_s": time.time() - started,
-        "render_s": render_s,
+        **timing,
         "stale_temp_files_removed": stale,
         "scenes": [
             {"scene": f.path, "status": f.status, "outputs": f.outputs, "error": f.error, "tasks": f.tasks, **f.result}

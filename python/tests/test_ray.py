@@ -76,6 +76,7 @@ def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
             run.kill()
     r = json.loads(report.read_text())
     assert r["frames"] == 41 and r["rendered"] == 40 and r["failed"] == 1
+    assert 0 <= r["first_task_started_s"] <= r["render_s"]
     failed = [s for s in r["scenes"] if s["status"] == "failed"]
     assert failed[0]["scene"] == str(broken) and failed[0]["error"]["line"] == 1
     # Frames went in batches once a frame's time was known (glint._batches), each in one task.
