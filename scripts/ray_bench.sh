@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # glint.ray against glint render on this machine (BENCH.md, "Frames on a Ray cluster"):
 #   1. the windmill's frames through glint.ray on a local cluster of two one-CPU workers (each task
-#      one render thread) against one such worker, and byte-identical to glint render;
+#      one render thread) against one such worker, and byte-identical to glint render; also
+#      glint render with one and with two threads;
 #   2. the cost of the distribution: the same frames at a small size through glint.ray (two
 #      one-CPU workers) against `glint render --threads 2` on the same two cores, first with the
 #      local Ray instance that glint.ray starts and stops, then on a running one (`ray start
@@ -44,6 +45,7 @@ for i in $(seq "$runs"); do
     echo "two workers  run $i: wall $(t viaray "$work/big/input" "$work/ray2" 2) s, render $(report_s "$work/ray2.json"), load $(load)"
     echo "one worker   run $i: wall $(t viaray "$work/big/input" "$work/ray1" 1) s, render $(report_s "$work/ray1.json"), load $(load)"
     echo "glint render --threads 1 run $i: $(t $glint render "$work/big/input" --output-dir "$work/cli1" -q --threads 1) s, load $(load)"
+    echo "glint render --threads 2 run $i: $(t $glint render "$work/big/input" --output-dir "$work/cli1" -q --threads 2) s, load $(load)"
 done
 echo "byte-identical to glint render: two workers $(diff -rq "$work/ray2" "$work/cli-big" >/dev/null && echo yes || echo NO), one worker $(diff -rq "$work/ray1" "$work/cli-big" >/dev/null && echo yes || echo NO)"
 fi
