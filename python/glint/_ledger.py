@@ -6,7 +6,9 @@ An attempt is one small file in a hidden directory of the output directory, whic
 sees already (it writes its frames there): no actor, so no process of its own to start before
 the first task can begin (about half a second on a 2-core machine), and no call to wait for.
 Each file is written under a temporary name and renamed, so the driver reads whole records
-only; the driver removes the directory at the end.
+only; the driver removes the directory at the end. A driver that was killed cannot: the next
+run into the same output directory removes the directories whose driver (named in their
+``owner`` file) no longer runs on its machine.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import socket
 import tempfile
 import time
 
@@ -24,7 +27,10 @@ class Ledger:
     """The attempts of one run, in ``directory`` (a pickle of this is just the path)."""
 
     def __init__(self, output_dir: str) -> None:
+        remove_stale(output_dir)
         self.directory = tempfile.mkdtemp(prefix=PREFIX, dir=output_dir)
+        with open(os.path.join(self.directory, "owner"), "w") as out:
+            json.dump({"host": socket.gethostname(), "pid": os.getpid()}, out)
 
     def started(self, task: int, key: str, pid: int, host: str) -> None:
         """Records that an attempt of task number ``task`` (named ``key``) starts here."""
@@ -49,3 +55,34 @@ class Ledger:
 
     def remove(self) -> None:
         shutil.rmtree(self.directory, ignore_errors=True)
+
+
+def remove_stale(output_dir: str) -> list[str]:
+    """Removes the ledgers in ``output_dir`` that killed drivers of this machine left; returns
+    their names."""
+    removed = []
+    for name in os.listdir(output_dir):
+        path = os.path.join(output_dir, name)
+        if not name.startswith(PREFIX) or not os.path.isdir(path):
+            continue
+        try:
+            with open(os.path.join(path, "owner")) as f:
+                owner = json.load(f)
+        except (OSError, ValueError):
+            continue  # being made right now, or not ours
+        if owner.get("host") == socket.gethostname() and not _running(int(owner.get("pid", 0))):
+            shutil.rmtree(path, ignore_errors=True)
+            removed.append(name)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
