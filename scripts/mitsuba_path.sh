@@ -5,7 +5,10 @@
 # those two as well).
 #
 # 1. Equal samples: whole-process wall time of each, RUNS runs alternating, best of each.
-# 2. Equal time: glint at the sample count that fits Mitsuba's best time (from the rates of 1),
+# 2. Equal time: glint at the sample count that fits Mitsuba's best time: glint's time is fitted
+#    as a fixed part plus a part per sample from its runs at the full and at half the samples
+#    (best of RUNS each), since scaling the equal-sample time alone counts glint's fixed cost
+#    (reading, building) once per sample and so gives glint less time than Mitsuba;
 #    then each image's error (relative RMSE, mean luminance ratio, block PSNR: `glint compare`)
 #    against its own renderer's converged render (REF_X times the samples), and the two
 #    converged renders against each other (how far the export is from glint's scene: see the
@@ -102,7 +105,7 @@ for s in "${scenes[@]}"; do
 done
 [ "${EQUAL_TIME:-1}" = 0 ] && exit 0
 echo
-echo "## equal time (glint's spp scaled to Mitsuba's best time); error against each renderer's own converged render ($ref_x x spp)"
+echo "## equal time (glint's spp fitted to Mitsuba's best time); error against each renderer's own converged render ($ref_x x spp)"
 echo "| scene | renderer | spp | wall s | rel. RMSE | mean lum. ratio | 16x16 block PSNR dB |"
 echo "|---|---|---|---|---|---|---|"
 for s in "${scenes[@]}"; do
@@ -110,7 +113,17 @@ for s in "${scenes[@]}"; do
     ref=$((spp * ref_x))
     [ -e "$OUT/${name}_glint_ref_${ref}spp.exr" ] || glint_render "$gscene" "$gimage" "$ref" "$OUT/${name}_glint_ref_${ref}spp.exr" >/dev/null
     [ -e "$OUT/${name}_mitsuba_ref_${ref}spp.exr" ] || mitsuba_render "$mxml" "$ref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >/dev/null
-    gspp=$(awk -v n="$spp" -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{v = int(n * b / a + 0.5); print (v < 1 ? 1 : v)}')
+    half=$((spp / 2))
+    if [ "$half" -ge 1 ]; then
+        th=$(for _ in $(seq "$runs"); do glint_render "$gscene" "$gimage" "$half" "$OUT/${name}_glint_${half}spp.exr"; done | sort -n | head -1)
+        # t(n) = fixed + per * n through (half, th) and (spp, tg); the most samples within Mitsuba's time.
+        gspp=$(awk -v n="$spp" -v h="$half" -v th="$th" -v tf="${tg[$name]}" -v tm="${tm[$name]}" 'BEGIN{
+            per = (tf - th) / (n - h); fixed = tf - per * n
+            v = per > 0 ? int((tm - fixed) / per) : int(n * tm / tf); print (v < 1 ? 1 : v)}')
+        echo "($name: glint ${half} spp ${th} s and ${spp} spp ${tg[$name]} s, so ${gspp} spp fit Mitsuba's ${tm[$name]} s)" >&2
+    else
+        gspp=$(awk -v n="$spp" -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{v = int(n * b / a); print (v < 1 ? 1 : v)}')
+    fi
     t=$(glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr")
     for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $OUT/${name}_glint_ref_${ref}spp.exr" \
              "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $OUT/${name}_mitsuba_ref_${ref}spp.exr"; do
