@@ -33,9 +33,10 @@ def render(
     camera's NumSamples. Options, as the ``glint render`` flags: ``seed``, ``sampler``
     (uniform, random, jittered, n-rooks, multi-jittered, sobol), ``filter`` (box, gaussian,
     tent, mitchell), ``renderer`` (whitted, path), ``cull_backfaces``, ``strict``, ``threads``
-    (render threads; default all cores) and ``region=(x0, y0, x1, y1)`` for a part of the image,
-    bit for bit those pixels of the whole render. Returns a float32 array (height, width, 3).
+    (render threads, which also read and build the scene; default all cores) and ``region=(x0,
+    y0, x1, y1)`` for a part of the image, bit for bit those pixels of the whole render. Returns
+    a float32 array (height, width, 3).
     """
     if not isinstance(scene, Scene):
-        scene = load(os.fspath(scene))
+        scene = load(os.fspath(scene), threads=options.get("threads"))
     return _render(scene, camera, spp, **options)
