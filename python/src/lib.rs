@@ -9,8 +9,9 @@ mod scene;
 
 use errors::{SceneError, file_error, scene_error};
 use glam::Vec3;
+use glint::develop::DevelopOptions;
 use glint::film::Film;
-use glint::pipeline;
+use glint::pipeline::{self, Outputs};
 use glint::region::Region;
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
 use options::{DevelopArgs, RenderArgs};
@@ -18,7 +19,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use scene::{Camera, Scene};
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// Loads (reads and checks) a scene file; building waits for the first render or `Scene.build()`.
@@ -165,8 +166,7 @@ fn write_images<'py>(
     quantize: &str,
 ) -> PyResult<Vec<String>> {
     let ci = scene.camera_index(Some(camera))?;
-    let develop =
-        DevelopArgs { tonemap: "clamp", quantize, key: 0.18, burn: 1.0, saturation: 1.0, gamma: 2.2 }.options()?;
+    let develop = image_develop(quantize)?;
     let film = array_film(&film)?;
     let (w, h) = (scene.cameras_ref()[ci].width, scene.cameras_ref()[ci].height);
     if (w, h) != (film.width, film.height) {
@@ -174,13 +174,34 @@ fn write_images<'py>(
         return Err(PyValueError::new_err(message));
     }
     let outputs = scene.outputs_of(ci, &output_dir, &develop).map_err(|m| file_error(py, scene.file(), m))?;
+    write_outputs(py, scene, &output_dir, &[outputs], &[film])
+}
+
+/// How `glint render` develops a camera's own image (a Tonemap entry's PNG carries its own
+/// options): clamped to [0, 255], then quantized by `quantize`.
+fn image_develop(quantize: &str) -> PyResult<DevelopOptions> {
+    DevelopArgs { tonemap: "clamp", quantize, key: 0.18, burn: 1.0, saturation: 1.0, gamma: 2.2 }.options()
+}
+
+/// Writes each camera's `outputs` from its film, in order, into `output_dir` (made first),
+/// without the GIL; a failure is the scene's error. Returns the paths written.
+fn write_outputs(
+    py: Python<'_>,
+    scene: &Scene,
+    output_dir: &Path,
+    outputs: &[Outputs],
+    films: &[Film],
+) -> PyResult<Vec<String>> {
     py.detach(|| {
-        std::fs::create_dir_all(&output_dir)
+        std::fs::create_dir_all(output_dir)
             .map_err(|e| format!("{}: cannot create the output directory: {e}", output_dir.display()))?;
-        outputs.write(&film).map_err(|e| pipeline::error_chain(&e))
+        for (o, film) in outputs.iter().zip(films) {
+            o.write(film).map_err(|e| pipeline::error_chain(&e))?;
+        }
+        Ok(())
     })
-    .map_err(|m| file_error(py, scene.file(), m))?;
-    Ok(outputs.paths().map(|p| p.to_string_lossy().into_owned()).collect())
+    .map_err(|m: String| file_error(py, scene.file(), m))?;
+    Ok(outputs.iter().flat_map(|o| o.paths()).map(|p| p.to_string_lossy().into_owned()).collect())
 }
 
 /// Renders every camera of the scene and writes their images into `output_dir`, as `glint
@@ -191,9 +212,7 @@ fn write_images<'py>(
 #[pyo3(signature = (scene, output_dir, *, threads = None))]
 fn render_images(py: Python<'_>, scene: &Scene, output_dir: PathBuf, threads: Option<usize>) -> PyResult<Vec<String>> {
     let opts = RenderArgs::default().options()?;
-    let develop =
-        DevelopArgs { tonemap: "clamp", quantize: "truncate", key: 0.18, burn: 1.0, saturation: 1.0, gamma: 2.2 }
-            .options()?;
+    let develop = image_develop("truncate")?;
     let cameras = scene.cameras_ref().len();
     let outputs = (0..cameras)
         .map(|ci| scene.outputs_of(ci, &output_dir, &develop))
@@ -207,16 +226,7 @@ fn render_images(py: Python<'_>, scene: &Scene, output_dir: PathBuf, threads: Op
         })
     });
     let films = films.map_err(|f| scene_error(py, &f))?;
-    py.detach(|| {
-        std::fs::create_dir_all(&output_dir)
-            .map_err(|e| format!("{}: cannot create the output directory: {e}", output_dir.display()))?;
-        for (o, film) in outputs.iter().zip(&films) {
-            o.write(film).map_err(|e| pipeline::error_chain(&e))?;
-        }
-        Ok(())
-    })
-    .map_err(|m: String| file_error(py, scene.file(), m))?;
-    Ok(outputs.iter().flat_map(|o| o.paths()).map(|p| p.to_string_lossy().into_owned()).collect())
+    write_outputs(py, scene, &output_dir, &outputs, &films)
 }
 
 /// A `width` x `height` image split into at most `n` regions `(x0, y0, x1, y1)` on tile
