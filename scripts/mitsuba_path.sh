@@ -111,7 +111,9 @@ echo "|---|---|---|---|---|---|---|"
 for s in "${scenes[@]}"; do
     read -r name gscene gimage mxml spp <<<"$s"
     ref=$((spp * ref_x))
-    [ -e "$OUT/${name}_glint_ref_${ref}spp.exr" ] || glint_render "$gscene" "$gimage" "$ref" "$OUT/${name}_glint_ref_${ref}spp.exr" >/dev/null
+    # glint's converged render, kept between runs, is named after the RendererParams it used.
+    gref=$OUT/${name}_glint_ref_${ref}spp_${GLINT_PARAMS// /-}.exr
+    [ -e "$gref" ] || glint_render "$gscene" "$gimage" "$ref" "$gref" >/dev/null
     [ -e "$OUT/${name}_mitsuba_ref_${ref}spp.exr" ] || mitsuba_render "$mxml" "$ref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >/dev/null
     half=$((spp / 2))
     if [ "$half" -ge 1 ]; then
@@ -125,7 +127,7 @@ for s in "${scenes[@]}"; do
         gspp=$(awk -v n="$spp" -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{v = int(n * b / a); print (v < 1 ? 1 : v)}')
     fi
     t=$(glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr")
-    for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $OUT/${name}_glint_ref_${ref}spp.exr" \
+    for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $gref" \
              "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $OUT/${name}_mitsuba_ref_${ref}spp.exr"; do
         read -r who n wall img refimg <<<"$r"
         c=$($G compare "$img" "$refimg" 2>&1 || true)
@@ -135,7 +137,7 @@ for s in "${scenes[@]}"; do
         echo "| $name | $who | $n | $wall | $rmse | $lum | $psnr |"
         echo "$c" >"$img.compare.txt"
     done
-    $G compare "$OUT/${name}_glint_ref_${ref}spp.exr" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
+    $G compare "$gref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
 done
 echo
 echo "converged glint against converged Mitsuba (the export's fidelity): $OUT/*_refs.compare.txt; all times: $all"
