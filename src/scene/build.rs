@@ -214,8 +214,9 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
 
 /// Up to this many placed triangles, static mesh objects are merged into one world-space mesh
 /// with one BVH (textured ones under a transform into one mesh per transform: [`super::merge`]):
-/// overlapping objects and instances then cost no more than their triangles, where a two-level BVH would traverse every overlapping instance. Above it, instances keep sharing
-/// their mesh (a thousand instances of one mesh never copy its triangles).
+/// overlapping objects and instances then cost no more than their triangles, where a two-level
+/// BVH would traverse every overlapping instance. Above it, instances keep sharing their mesh (a
+/// thousand instances of one mesh never copy its triangles).
 pub const MERGE_BUDGET: usize = 1 << 20;
 
 /// The scale `k` when `m` is a similarity (its linear part is `k` times a rotation, possibly
