@@ -368,8 +368,10 @@ pub struct RenderFlags {
     pub renderer: Option<RendererArg>,
     /// The path tracer's options for every path-traced camera, as the course's RendererParams:
     /// any of NextEventEstimation, ImportanceSampling, RussianRoulette, MIS_BALANCE, MIS (the power
-    /// heuristic), and SplittingFactor=N, MinRecursionDepth=N; "" is the course's default
-    /// (uniform sampling, no NEE, no Russian roulette).
+    /// heuristic), SampleOneLight (NEE samples one light per vertex, chosen uniformly, instead of
+    /// every light: faster samples, noisier ones where there are several lights), and
+    /// SplittingFactor=N, MinRecursionDepth=N; "" is the course's default (uniform sampling, no
+    /// NEE, no Russian roulette).
     #[arg(long, value_name = "WORDS", value_parser = path_params)]
     pub renderer_params: Option<PathParams>,
     /// Shape of the lens of cameras with an ApertureSize: square (edge ApertureSize, as the

@@ -157,10 +157,11 @@ impl Photographic {
         let log_avg = (log_sum / n as f64).exp();
         let scale = self.key as f64 / log_avg;
         let white = (self.burn > 0.0 || curve.needs_white()).then(|| {
-            let mut sorted = ys.clone();
-            sorted.sort_unstable_by(f32::total_cmp);
+            // The value a full sort would put at `index`, found in linear time.
+            let mut ys = ys.clone();
             let index = ((n as f64 * (100.0 - self.burn as f64) / 100.0).floor().max(0.0) as usize).min(n - 1);
-            scale * sorted[index] as f64
+            let (_, &mut at, _) = ys.select_nth_unstable_by(index, f32::total_cmp);
+            scale * at as f64
         });
         film.pixels
             .iter()

@@ -152,7 +152,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<ExitCode> {
             for scene in wrx {
                 let mut ok = true;
                 for f in scene {
-                    let written = f.outputs.write(&f.film).and_then(|_| match &f.aovs {
+                    // On the render's pool: a scene's files are encoded side by side.
+                    let written = pool.install(|| f.outputs.write(&f.film)).and_then(|_| match &f.aovs {
                         Some((frame, which)) => {
                             glint::aov::write::write_aovs(&f.outputs.path, frame, which).map(|_| ())
                         }

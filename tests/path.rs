@@ -98,6 +98,42 @@ fn every_estimator_converges_in_the_furnace() {
     }
 }
 
+/// The furnace with its walls as two emitters (the first 18 triangles and the last 18): the
+/// same radiance everywhere, so the same answer, for next-event estimation that samples one of
+/// the two lights per vertex (`SampleOneLight`).
+fn furnace_of_two_lights(albedo: f32, depth: u32) -> String {
+    let scene = furnace(albedo, depth);
+    let start = scene.find(r#""LightMesh": {"#).expect("the emitter");
+    let mesh = |faces: std::ops::RangeInclusive<u32>| {
+        let faces: Vec<String> = faces.map(|i| i.to_string()).collect();
+        let id = if faces[0] == "1" { 1 } else { 2 };
+        format!(
+            r#"{{"_id": "{id}", "Material": "1", "Radiance": "1 1 1", "Faces": {{"_data": "{}"}}}}"#,
+            faces.join(" ")
+        )
+    };
+    format!(r#"{}"LightMesh": [{}, {}]}}}}}}"#, &scene[..start], mesh(1..=18), mesh(19..=36))
+}
+
+#[test]
+fn sampling_one_light_per_vertex_converges_in_the_furnace() {
+    let (a, depth) = (0.5f64, 3);
+    let scene = furnace_of_two_lights(a as f32, depth);
+    let expected: f64 = (0..=depth + 1).map(|k| a.powi(k as i32)).sum();
+    let mut tried = 0;
+    for (name, params) in estimators().into_iter().filter(|(_, p)| p.next_event) {
+        let one = PathParams { one_light: true, ..params };
+        assert_converges(&format!("{name}, one light"), render_mean(&scene, one, 16), expected);
+        // The two emitters' light summed as one: the same furnace.
+        assert_converges(&format!("{name}, both lights"), render_mean(&scene, params, 16), expected);
+        tried += 1;
+    }
+    assert_eq!(tried, 5);
+    // Under Russian roulette, with MIS.
+    let rr = PathParams { russian_roulette: true, one_light: true, ..PathParams::RECOMMENDED };
+    assert_converges("recommended, one light", render_mean(&furnace_of_two_lights(0.6, 2), rr, 16), 1.0 / (1.0 - 0.6));
+}
+
 #[test]
 fn russian_roulette_converges_to_the_infinite_sum() {
     let a = 0.6f64;

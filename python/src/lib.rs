@@ -174,7 +174,7 @@ fn write_images<'py>(
         return Err(PyValueError::new_err(message));
     }
     let outputs = scene.outputs_of(ci, &output_dir, &develop).map_err(|m| file_error(py, scene.file(), m))?;
-    write_outputs(py, scene, &output_dir, &[outputs], &[film])
+    write_outputs(py, scene, &output_dir, &[outputs], &[film], None)
 }
 
 /// How `glint render` develops a camera's own image (a Tonemap entry's PNG carries its own
@@ -184,21 +184,24 @@ fn image_develop(quantize: &str) -> PyResult<DevelopOptions> {
 }
 
 /// Writes each camera's `outputs` from its film, in order, into `output_dir` (made first),
-/// without the GIL; a failure is the scene's error. Returns the paths written.
+/// without the GIL, on `pool` (else the global pool); a failure is the scene's error. Returns the paths written.
 fn write_outputs(
     py: Python<'_>,
     scene: &Scene,
     output_dir: &Path,
     outputs: &[Outputs],
     films: &[Film],
+    pool: Option<&rayon::ThreadPool>,
 ) -> PyResult<Vec<String>> {
     py.detach(|| {
         std::fs::create_dir_all(output_dir)
             .map_err(|e| format!("{}: cannot create the output directory: {e}", output_dir.display()))?;
-        for (o, film) in outputs.iter().zip(films) {
-            o.write(film).map_err(|e| pipeline::error_chain(&e))?;
-        }
-        Ok(())
+        in_pool(pool, || {
+            for (o, film) in outputs.iter().zip(films) {
+                o.write(film).map_err(|e| pipeline::error_chain(&e))?;
+            }
+            Ok(())
+        })
     })
     .map_err(|m: String| file_error(py, scene.file(), m))?;
     Ok(outputs.iter().flat_map(|o| o.paths()).map(|p| p.to_string_lossy().into_owned()).collect())
@@ -226,7 +229,7 @@ fn render_images(py: Python<'_>, scene: &Scene, output_dir: PathBuf, threads: Op
         })
     });
     let films = films.map_err(|f| scene_error(py, &f))?;
-    write_outputs(py, scene, &output_dir, &outputs, &films)
+    write_outputs(py, scene, &output_dir, &outputs, &films, pool.as_deref())
 }
 
 /// A `width` x `height` image split into at most `n` regions `(x0, y0, x1, y1)` on tile

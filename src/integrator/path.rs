@@ -33,9 +33,14 @@
 //! directions from a camera ray's first hit, each weighted 1/N. Light travelling inside a
 //! dielectric is attenuated by Beer's law, as in [`super::whitted`].
 //!
+//! With `SampleOneLight` (glint's own word) next-event estimation samples one light per vertex,
+//! chosen uniformly, and divides by the chance of choosing it, as Mitsuba 3's path tracer does:
+//! one shadow ray a vertex instead of one per light, for more noise per sample in scenes of
+//! several lights (the MIS weights count the choice in the light's density).
+//!
 //! Format (per camera): `"Renderer": "PathTracing"`, `"RendererParams": "NextEventEstimation
 //! ImportanceSampling RussianRoulette MIS_BALANCE"` (any order and subset; `MIS` for the power
-//! heuristic), `"SplittingFactor": "N"` (default 1), `"MinRecursionDepth": "k"` (default 0; also
+//! heuristic, `SampleOneLight`), `"SplittingFactor": "N"` (default 1), `"MinRecursionDepth": "k"` (default 0; also
 //! at scene level).
 //!
 //! Every random decision draws from the camera sample's own dimensions ([`SampleCtx`]), so a
@@ -76,6 +81,9 @@ pub struct PathParams {
     pub splitting: u32,
     /// Bounces before Russian roulette may stop a path.
     pub min_depth: u32,
+    /// Next-event estimation samples one light per vertex, chosen uniformly, instead of every
+    /// light (`SampleOneLight`, glint's own word; what Mitsuba 3's path tracer does).
+    pub one_light: bool,
 }
 
 impl Default for PathParams {
@@ -88,6 +96,7 @@ impl Default for PathParams {
             mis: Mis::Off,
             splitting: 1,
             min_depth: 0,
+            one_light: false,
         }
     }
 }
@@ -97,8 +106,8 @@ impl Default for PathParams {
 pub const MAX_SPLITTING: u32 = 4096;
 
 /// The `RendererParams` words glint knows.
-pub const PARAM_WORDS: [&str; 5] =
-    ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS"];
+pub const PARAM_WORDS: [&str; 6] =
+    ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS", "SampleOneLight"];
 
 impl PathParams {
     /// What glint recommends when nothing is asked: NEE, importance sampling, Russian roulette
@@ -110,6 +119,7 @@ impl PathParams {
         mis: Mis::Power,
         splitting: 1,
         min_depth: 0,
+        one_light: false,
     };
 
     /// Sets the flags of a `RendererParams` list (whitespace-separated, any order; case is
@@ -123,6 +133,7 @@ impl PathParams {
                 "russianroulette" => self.russian_roulette = true,
                 "mis_balance" => self.mis = Mis::Balance,
                 "mis" | "mis_power" => self.mis = Mis::Power,
+                "sampleonelight" => self.one_light = true,
                 _ => unknown.push(word.to_string()),
             }
         }
@@ -146,7 +157,17 @@ impl PathParams {
             Mis::Balance => words.push("MIS_BALANCE"),
             Mis::Power => words.push("MIS"),
         }
+        if self.one_light {
+            words.push("SampleOneLight");
+        }
         words.join(" ")
+    }
+
+    /// The probability with which next-event estimation samples a given one of `lights` lights
+    /// at a vertex.
+    #[inline]
+    fn light_choice(&self, lights: usize) -> f32 {
+        if self.one_light { 1.0 / lights as f32 } else { 1.0 }
     }
 
     fn mis_weight(&self, a: f32, b: f32) -> f32 {
@@ -313,7 +334,7 @@ fn escaped(scene: &Scene, st: &PathState, params: &PathParams) -> Vec3 {
     let mut l = Vec3::ZERO;
     for light in &scene.lights {
         if let Some(env) = light.environment() {
-            let light_pdf = light.pdf_li_surface(st.from, st.normal, d);
+            let light_pdf = light.pdf_li_surface(st.from, st.normal, d) * params.light_choice(scene.lights.len());
             l += env.le(d) * params.mis_weight(st.pdf, light_pdf);
         }
     }
@@ -333,7 +354,8 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
     if params.mis == Mis::Off {
         return Vec3::ZERO;
     }
-    let light_pdf = scene.lights[e.light as usize].pdf_hit(st.from, s.it.p, s.ng);
+    let light_pdf =
+        scene.lights[e.light as usize].pdf_hit(st.from, s.it.p, s.ng) * params.light_choice(scene.lights.len());
     e.radiance * params.mis_weight(st.pdf, light_pdf)
 }
 
@@ -354,8 +376,9 @@ fn model_pdf(bsdf: &Bsdf, wo: Vec3, wi: Vec3, params: &PathParams) -> f32 {
     if params.importance { bsdf.pdf(wo, wi) } else { warp::pdf_uniform_hemisphere(bsdf.n.dot(wi)) }
 }
 
-/// One sample of every light, seen from the surface; `p_model` is the probability that the path
-/// continues by the reflection model (for the MIS weights).
+/// One sample of every light, or of one chosen uniformly (`SampleOneLight`), seen from the
+/// surface; `p_model` is the probability that the path continues by the reflection model (for
+/// the MIS weights).
 #[allow(clippy::too_many_arguments)]
 fn next_event(
     scene: &Scene,
@@ -367,31 +390,63 @@ fn next_event(
     ctx: &SampleCtx,
     stats: &mut RayStats,
 ) -> Vec3 {
-    let mut l = Vec3::ZERO;
+    let n = scene.lights.len();
+    if n == 0 {
+        return Vec3::ZERO;
+    }
+    if !params.one_light {
+        let mut l = Vec3::ZERO;
+        for (i, light) in scene.lights.iter().enumerate() {
+            let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
+            l += light_sample(scene, light, 1.0, s, bsdf, st, params, p_model, u, stats);
+        }
+        return l;
+    }
+    // The light by the first coordinate, which is then rescaled to stay uniform for the light.
+    let u = ctx.get_random(st.depth, FIRST_LIGHT);
+    let x = u.x * n as f32;
+    let k = (x as usize).min(n - 1);
+    let u = Vec2::new((x - k as f32).clamp(0.0, 1.0 - f32::EPSILON), u.y);
+    let choice = params.light_choice(n);
+    light_sample(scene, &scene.lights[k], choice, s, bsdf, st, params, p_model, u, stats) / choice
+}
+
+/// What one sample `u` of `light`, which next-event estimation samples with probability
+/// `choice`, brings to the surface: `f L / pdf` and its MIS weight, before dividing by `choice`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn light_sample(
+    scene: &Scene,
+    light: &crate::light::Light,
+    choice: f32,
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_model: f32,
+    u: Vec2,
+    stats: &mut RayStats,
+) -> Vec3 {
     // Off the surface on the viewer's side, as far as its rounding needs (see Surface::offset).
     let origin = s.it.p + s.ng * s.offset;
-    for (i, light) in scene.lights.iter().enumerate() {
-        let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
-        let Some(ls) = light.sample_li_surface(s.it.p, origin, bsdf.n, u) else { continue };
-        if ls.wi.dot(s.ng) <= 0.0 {
-            continue;
-        }
-        let f = bsdf.eval(s.wo, ls.wi);
-        if f == Vec3::ZERO {
-            continue;
-        }
-        stats.shadow_rays += 1;
-        if scene.occluded(&st.ray.spawn(origin, ls.wi), ls.dist) {
-            continue;
-        }
-        let w = if ls.delta || params.mis == Mis::Off {
-            1.0
-        } else {
-            params.mis_weight(ls.pdf, p_model * model_pdf(bsdf, s.wo, ls.wi, params))
-        };
-        l += f * ls.weight * w;
+    let Some(ls) = light.sample_li_surface(s.it.p, origin, bsdf.n, u) else { return Vec3::ZERO };
+    if ls.wi.dot(s.ng) <= 0.0 {
+        return Vec3::ZERO;
     }
-    l
+    let f = bsdf.eval(s.wo, ls.wi);
+    if f == Vec3::ZERO {
+        return Vec3::ZERO;
+    }
+    stats.shadow_rays += 1;
+    if scene.occluded(&st.ray.spawn(origin, ls.wi), ls.dist) {
+        return Vec3::ZERO;
+    }
+    let w = if ls.delta || params.mis == Mis::Off {
+        1.0
+    } else {
+        params.mis_weight(ls.pdf * choice, p_model * model_pdf(bsdf, s.wo, ls.wi, params))
+    };
+    f * ls.weight * w
 }
 
 /// The path's next ray: by the specular part with probability `p_delta` (chosen by `choice`),

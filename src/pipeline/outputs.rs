@@ -8,6 +8,7 @@ use crate::camera::Camera;
 use crate::develop::{DevelopOptions, main_tonemap, tonemapped_outputs};
 use crate::film::Film;
 use crate::image::{ImageError, output_file_name, write_film};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Where an image goes: only the file name of `ImageName` inside `dir`, so no scene can write
@@ -25,7 +26,7 @@ pub struct Outputs {
     /// The camera's image (a PNG developed with `develop`, a float format as the film is).
     pub path: PathBuf,
     pub develop: DevelopOptions,
-    /// The PNGs of the camera's further `Tonemap` entries, written after `path`.
+    /// The PNGs of the camera's further `Tonemap` entries.
     pub tonemapped: Vec<(PathBuf, DevelopOptions)>,
 }
 
@@ -47,9 +48,15 @@ impl Outputs {
         std::iter::once(self.path.as_path()).chain(self.tonemapped.iter().map(|(p, _)| p.as_path()))
     }
 
-    /// Writes `film` to every file, each atomically (see [`write_film`]).
+    /// Writes `film` to every file, each atomically (see [`write_film`]). The files are encoded
+    /// side by side on the current rayon pool (an EXR's compression beside its PNG's tone
+    /// mapping); the first error in the files' order is returned.
     pub fn write(&self, film: &Film) -> Result<(), ImageError> {
-        write_film(&self.path, film, &self.develop)?;
-        self.tonemapped.iter().try_for_each(|(path, develop)| write_film(path, film, develop).map(|_| ()))
+        let write = |(path, develop): (&Path, &DevelopOptions)| write_film(path, film, develop).map(|_| ());
+        let files: Vec<(&Path, &DevelopOptions)> = std::iter::once((self.path.as_path(), &self.develop))
+            .chain(self.tonemapped.iter().map(|(p, d)| (p.as_path(), d)))
+            .collect();
+        let results: Vec<Result<(), ImageError>> = files.into_par_iter().map(write).collect();
+        results.into_iter().collect()
     }
 }

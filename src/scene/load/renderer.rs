@@ -7,7 +7,7 @@
 //! ```
 //! Without `Renderer` (or with `RayTracing`) the camera is ray traced ([`Integrator::Whitted`]).
 //! `RendererParams` is any subset of its words in any order (case ignored; `MIS` asks for
-//! glint's power heuristic); a missing or empty list is uniform sampling without NEE or Russian
+//! glint's power heuristic, `SampleOneLight` for one light sample per vertex); a missing or empty list is uniform sampling without NEE or Russian
 //! roulette (the course's default). `SplittingFactor` defaults to 1; `MinRecursionDepth` to the
 //! scene's (`Scene.MinRecursionDepth`, as 2024 files place it), else 0. Unknown renderers and
 //! words are warned about (the camera is ray traced, the word ignored); path-tracing options on a

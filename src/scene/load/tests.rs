@@ -499,7 +499,7 @@ fn renderers_and_their_options_per_camera() {
         cam(2, r#", "Renderer": "PathTracing""#),
         cam(
             3,
-            r#", "Renderer": "PathTracing", "RendererParams": "russianroulette MIS_BALANCE NextEventEstimation ImportanceSampling Fast", "SplittingFactor": "5""#,
+            r#", "Renderer": "PathTracing", "RendererParams": "russianroulette MIS_BALANCE NextEventEstimation sampleonelight ImportanceSampling Fast", "SplittingFactor": "5""#,
         ),
         cam(4, r#", "Renderer": "PathTracing", "MinRecursionDepth": "2""#),
         cam(5, r#", "Renderer": "Photon", "SplittingFactor": "5""#),
@@ -517,6 +517,7 @@ fn renderers_and_their_options_per_camera() {
         mis: Mis::Balance,
         splitting: 5,
         min_depth: 3,
+        one_light: true,
     };
     assert_eq!(all(2), Integrator::Path(full));
     assert_eq!(all(3), Integrator::Path(PathParams { min_depth: 2, ..Default::default() }), "the camera's own wins");
