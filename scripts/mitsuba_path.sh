@@ -17,9 +17,10 @@
 #   scripts/mitsuba_path.sh [RUNS] [CORNELL_SPP] [VEACH_SPP]      (defaults: 3, 64, 16)
 # Env: VARIANT (default: llvm_ad_rgb when it renders here, else scalar_rgb), REF_X (default 16),
 #      EQUAL_TIME=0 (stop after the equal-sample times), GLINT_PARAMS (glint's RendererParams,
-#      default "NextEventEstimation ImportanceSampling MIS SampleOneLight", Mitsuba's estimator:
-#      its path integrator always weighs light and BSDF samples by MIS, the power heuristic, and
-#      samples one emitter per vertex, chosen uniformly),
+#      default "NextEventEstimation ImportanceSampling MIS": Mitsuba's path integrator always
+#      weighs light and BSDF samples by MIS, the power heuristic; add SampleOneLight for
+#      Mitsuba's estimator exactly, one emitter sampled per vertex: glint's default samples every
+#      light, which gave the lower error at equal time in BENCH.md),
 #      WORKDIR (the venv's parent, default target/raybench), SCENES (default ../shared/scenes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,7 +28,7 @@ runs=${1:-3}
 spp_cb=${2:-64}
 spp_va=${3:-16}
 ref_x=${REF_X:-16}
-GLINT_PARAMS=${GLINT_PARAMS:-NextEventEstimation ImportanceSampling MIS SampleOneLight}
+GLINT_PARAMS=${GLINT_PARAMS:-NextEventEstimation ImportanceSampling MIS}
 W=${WORKDIR:-target/raybench}
 S=${SCENES:-../shared/scenes}
 OUT=${OUT:-target/mitsuba_path}

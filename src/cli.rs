@@ -368,8 +368,9 @@ pub struct RenderFlags {
     pub renderer: Option<RendererArg>,
     /// The path tracer's options for every path-traced camera, as the course's RendererParams:
     /// any of NextEventEstimation, ImportanceSampling, RussianRoulette, MIS_BALANCE, MIS (the power
-    /// heuristic), SampleOneLight (NEE samples one light per vertex, chosen uniformly, instead of
-    /// every light: faster samples, noisier ones where there are several lights), and
+    /// heuristic), SampleOneLight (NEE samples one light per vertex, chosen uniformly, as Mitsuba
+    /// 3 does, instead of every light: cheaper samples but noisier ones; sampling every light
+    /// gave the lower error at equal time on the course scenes measured, BENCH.md), and
     /// SplittingFactor=N, MinRecursionDepth=N; "" is the course's default (uniform sampling, no
     /// NEE, no Russian roulette).
     #[arg(long, value_name = "WORDS", value_parser = path_params)]

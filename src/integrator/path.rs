@@ -36,7 +36,9 @@
 //! With `SampleOneLight` (glint's own word) next-event estimation samples one light per vertex,
 //! chosen uniformly, and divides by the chance of choosing it, as Mitsuba 3's path tracer does:
 //! one shadow ray a vertex instead of one per light, for more noise per sample in scenes of
-//! several lights (the MIS weights count the choice in the light's density).
+//! several lights (the MIS weights count the choice in the light's density). It renders
+//! Mitsuba's estimator, for comparisons; on the course scenes measured (BENCH.md) sampling every
+//! light has the lower error at equal time.
 //!
 //! Format (per camera): `"Renderer": "PathTracing"`, `"RendererParams": "NextEventEstimation
 //! ImportanceSampling RussianRoulette MIS_BALANCE"` (any order and subset; `MIS` for the power
