@@ -134,6 +134,78 @@ fn sampling_one_light_per_vertex_converges_in_the_furnace() {
     assert_converges("recommended, one light", render_mean(&furnace_of_two_lights(0.6, 2), rr, 16), 1.0 / (1.0 - 0.6));
 }
 
+/// A diffuse floor (y = 0) under a small box of light (x, z in [-0.25, 0.25], y in [1, 1.5]) that
+/// emits from its six outer faces, seen from the side: most points see only some of its faces.
+fn floor_under_a_light_box() -> String {
+    let mut tris = Vec::new();
+    for axis in 0..3 {
+        for side in [0.0f32, 1.0] {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let (lo, hi) = (Vec3::new(-0.25, 1.0, -0.25), Vec3::new(0.25, 1.5, 0.25));
+            let at = |a: f32, b: f32| {
+                let mut p = lo;
+                p[axis] = if side == 1.0 { hi[axis] } else { lo[axis] };
+                p[u] = lo[u] + a * (hi[u] - lo[u]);
+                p[v] = lo[v] + b * (hi[v] - lo[v]);
+                p
+            };
+            let [p00, p10, p11, p01] = [at(0., 0.), at(1., 0.), at(1., 1.), at(0., 1.)];
+            for mut t in [[p00, p10, p11], [p00, p11, p01]] {
+                // Counter-clockwise seen from outside: the normal points out of the box.
+                if (t[1] - t[0]).cross(t[2] - t[0])[axis] * (side - 0.5) < 0.0 {
+                    t.swap(1, 2);
+                }
+                tris.extend(t);
+            }
+        }
+    }
+    let floor = [Vec3::new(-4., 0., -4.), Vec3::new(-4., 0., 4.), Vec3::new(4., 0., 4.), Vec3::new(4., 0., -4.)];
+    let data: Vec<String> = tris.iter().chain(&floor).map(|p| format!("{} {} {}", p.x, p.y, p.z)).collect();
+    let faces: Vec<String> = (1..=tris.len()).map(|i| i.to_string()).collect();
+    format!(
+        r#"{{"Scene": {{"MaxRecursionDepth": "2",
+        "Cameras": {{"Camera": {{"_id": "1", "Position": "0 1.2 3", "Gaze": "0 -0.45 -1", "Up": "0 1 0",
+            "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "24 24", "ImageName": "box.exr"}}}},
+        "Materials": {{"Material": [{{"_id": "1", "DiffuseReflectance": "0 0 0"}}, {{"_id": "2", "DiffuseReflectance": "0.2 0.2 0.2"}}]}},
+        "VertexData": {{"_data": "{data}"}},
+        "Objects": {{"Mesh": {{"_id": "1", "Material": "2", "Faces": {{"_data": "37 38 39 37 39 40"}}}},
+            "LightMesh": {{"_id": "1", "Material": "1", "Radiance": "5 5 5", "Faces": {{"_data": "{faces}"}}}}}}}}}}"#,
+        data = data.join("  "),
+        faces = faces.join(" "),
+    )
+}
+
+/// With MIS, small emitting meshes are sampled over their faces turned to the point (without, by
+/// area over the whole mesh): both estimate the same image. The pixels' differences between the
+/// two renders must average to zero within three standard errors.
+#[test]
+fn light_boxes_sampled_by_their_facing_sides_keep_the_mean() {
+    let scene = floor_under_a_light_box();
+    let render = |params: PathParams| {
+        let desc = load::load_bytes(scene.as_bytes(), Path::new("box.json")).expect("loads");
+        let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
+        let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(256), ..Default::default() };
+        render_with(&scene, 0, &opts, &|_| {}).0
+    };
+    let nee_is = PathParams { next_event: true, importance: true, ..Default::default() };
+    let area = render(nee_is);
+    for mis in [Mis::Power, Mis::Balance] {
+        let facing = render(PathParams { mis, ..nee_is });
+        let d: Vec<f64> = facing
+            .pixels
+            .iter()
+            .zip(&area.pixels)
+            .map(|(a, b)| f64::from(a.x + a.y + a.z - b.x - b.y - b.z) / 3.0)
+            .collect();
+        let n = d.len() as f64;
+        let mean = d.iter().sum::<f64>() / n;
+        let se = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        let level = area.pixels.iter().map(|p| f64::from(p.x)).sum::<f64>() / n;
+        assert!(level > 0.01, "the floor is lit: {level}");
+        assert!(mean.abs() <= 3.0 * se + 1e-4 * level, "{mis:?}: the renders differ by {mean} +- {se} (level {level})");
+    }
+}
+
 #[test]
 fn russian_roulette_converges_to_the_infinite_sum() {
     let a = 0.6f64;

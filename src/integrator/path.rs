@@ -17,6 +17,11 @@
 //! lobe stays: the references show it (continuing dielectrics by their specular part alone moves
 //! glass_next_importance from 0.991 of the reference's mean luminance to 0.983).
 //!
+//! With MIS a small emitting mesh (a light box) is sampled over its faces turned to the point
+//! only, which wastes no light samples on faces turned away ([`crate::light::mesh`]); without,
+//! by area over the whole mesh, as the course describes and its references were made (their
+//! noise then matches glint's, which the block PSNR of pixels clamped to [0, 1] depends on).
+//!
 //! Emission that a direction drawn for the reflection model reaches is what next-event
 //! estimation has already counted: with NEE it adds nothing (the course's rule), or, with
 //! multiple importance sampling, its share by the balance (`MIS_BALANCE`) or power (`MIS`,
@@ -51,6 +56,7 @@
 use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
+use crate::light::Light;
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::Scene;
@@ -202,8 +208,10 @@ struct PathState {
     /// Whether emission reached by this ray counts in full: a camera ray, a specular bounce, or
     /// a path without next-event estimation.
     full_emission: bool,
-    /// For MIS: where the ray left, the normal lights were sampled around there, and the
-    /// density of the direction it was drawn with.
+    /// For MIS: the point lights were sampled from at the vertex the ray left (next_event's
+    /// origin, off the surface: the densities of its light samples, and which faces of a light
+    /// mesh it sees, are those of this point), the normal they were sampled around, and the
+    /// density of the direction the ray was drawn with.
     from: Vec3,
     normal: Vec3,
     pdf: f32,
@@ -356,8 +364,13 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
     if params.mis == Mis::Off {
         return Vec3::ZERO;
     }
-    let light_pdf =
-        scene.lights[e.light as usize].pdf_hit(st.from, s.it.p, s.ng) * params.light_choice(scene.lights.len());
+    let light = &scene.lights[e.light as usize];
+    // The density light_sample drew this point with (MIS is on here).
+    let pdf = match light {
+        Light::Mesh(m) => m.pdf_hit_facing(st.from, s.it.p, s.ng),
+        _ => light.pdf_hit(st.from, s.it.p, s.ng),
+    };
+    let light_pdf = pdf * params.light_choice(scene.lights.len());
     e.radiance * params.mis_weight(st.pdf, light_pdf)
 }
 
@@ -419,7 +432,7 @@ fn next_event(
 #[inline(always)]
 fn light_sample(
     scene: &Scene,
-    light: &crate::light::Light,
+    light: &Light,
     choice: f32,
     s: &Surface,
     bsdf: &Bsdf,
@@ -429,9 +442,14 @@ fn light_sample(
     u: Vec2,
     stats: &mut RayStats,
 ) -> Vec3 {
-    // Off the surface on the viewer's side, as far as its rounding needs (see Surface::offset).
-    let origin = s.it.p + s.ng * s.offset;
-    let Some(ls) = light.sample_li_surface(s.it.p, origin, bsdf.n, u) else { return Vec3::ZERO };
+    let origin = light_origin(s);
+    // With MIS (glint's own estimators) a small emitting mesh is sampled over its faces turned to
+    // the point; the course's estimators sample it by area over the whole mesh (light::mesh).
+    let sampled = match light {
+        Light::Mesh(m) if params.mis != Mis::Off => m.sample_li_facing(origin, u),
+        _ => light.sample_li_surface(s.it.p, origin, bsdf.n, u),
+    };
+    let Some(ls) = sampled else { return Vec3::ZERO };
     if ls.wi.dot(s.ng) <= 0.0 {
         return Vec3::ZERO;
     }
@@ -449,6 +467,13 @@ fn light_sample(
         params.mis_weight(ls.pdf * choice, p_model * model_pdf(bsdf, s.wo, ls.wi, params))
     };
     f * ls.weight * w
+}
+
+/// Where next-event estimation samples the lights from: off the surface on the viewer's side,
+/// as far as its rounding needs (see Surface::offset).
+#[inline(always)]
+fn light_origin(s: &Surface) -> Vec3 {
+    s.it.p + s.ng * s.offset
 }
 
 /// The path's next ray: by the specular part with probability `p_delta` (chosen by `choice`),
@@ -483,7 +508,7 @@ fn scatter(
             beta,
             depth: depth + 1,
             full_emission: true,
-            from: s.it.p,
+            from: light_origin(s),
             normal: bsdf.n,
             pdf: 0.0,
             medium,
@@ -510,7 +535,7 @@ fn scatter(
         beta,
         depth: depth + 1,
         full_emission: !params.next_event,
-        from: s.it.p,
+        from: light_origin(s),
         normal: bsdf.n,
         pdf: pdf * p_model,
         medium: st.medium,

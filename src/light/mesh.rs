@@ -8,9 +8,24 @@
 //! a point uniform in it, so the density of a point is `1 / A` over the whole mesh and that of its
 //! direction `d^2 / (A |n_l . w_i|)`. One sample contributes `L cos_l A / d^2`, which on the
 //! course's cornellbox_jaroslav_diffuse_area agrees with the reference to 0.1% (FORMAT 3.3).
+//!
+//! The course's estimators sample so, as FORMAT-HW4-6 3.3 describes. glint's own, the path
+//! tracer with multiple importance sampling, sample a small mesh (at most [`FACING_LIMIT`]
+//! triangles, such as the course's light boxes) over the triangles that face the shading point
+//! ([`MeshLight::sample_li_facing`], [`MeshLight::pdf_hit_facing`]): `A` is then the area of those,
+//! which a plane test per triangle finds (every point of a flat triangle faces a point or none
+//! does). The course Cornell box's light is an open box of five faces (the bottom, 0.25, and four
+//! sides of 0.06): a point below it sees the bottom and at most two sides, a point of the ceiling
+//! beside it one side, so by area over the whole mesh a quarter to nine tenths of its samples
+//! came from faces turned away and brought nothing. Larger meshes keep the whole-mesh
+//! distribution, whose triangle is found by binary search instead of a pass over every triangle.
 
 use super::{LightSample, SHADOW_REACH, towards};
 use glam::{Vec2, Vec3};
+
+/// Meshes of up to this many triangles are sampled over the triangles facing the shading point
+/// (a pass over every triangle per sample); larger ones over all of their area.
+pub const FACING_LIMIT: usize = 32;
 
 /// A mesh that emits, in world space.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,6 +36,10 @@ pub struct MeshLight {
     normals: Vec<Vec3>,
     /// Cumulative areas: `cdf[i]` is the area of triangles `0..=i`.
     cdf: Vec<f32>,
+    /// Each triangle's area and `n . a` (a point `x` is in front of the triangle's plane when
+    /// `n . x > n . a`), for sampling the triangles that face a point.
+    areas: Vec<f32>,
+    planes: Vec<f32>,
     pub area: f32,
     pub radiance: Vec3,
 }
@@ -34,6 +53,8 @@ impl MeshLight {
             edges: Vec::new(),
             normals: Vec::new(),
             cdf: Vec::new(),
+            areas: Vec::new(),
+            planes: Vec::new(),
             area: 0.0,
             radiance,
         };
@@ -48,6 +69,8 @@ impl MeshLight {
             light.edges.push([b - a, c - a]);
             light.normals.push(n);
             light.cdf.push(total as f32);
+            light.areas.push(area);
+            light.planes.push(n.dot(a));
         }
         light.area = total as f32;
         (light.area > 0.0).then_some(light)
@@ -64,25 +87,98 @@ impl MeshLight {
         let target = u.x * self.area;
         let i = self.cdf.partition_point(|&c| c <= target).min(self.cdf.len() - 1);
         let lo = if i == 0 { 0.0 } else { self.cdf[i - 1] };
-        let width = self.cdf[i] - lo;
-        let ux = if width > 0.0 { ((target - lo) / width).clamp(0.0, 1.0 - f32::EPSILON) } else { 0.5 };
+        self.point_in(i, target - lo, self.cdf[i] - lo, u.y)
+    }
+
+    /// The point of triangle `i` at `x` of its area `width` (the first coordinate, rescaled by
+    /// the caller's choice of the triangle) and `uy`.
+    #[inline(always)]
+    fn point_in(&self, i: usize, x: f32, width: f32, uy: f32) -> (Vec3, Vec3) {
+        let ux = if width > 0.0 { (x / width).clamp(0.0, 1.0 - f32::EPSILON) } else { 0.5 };
         // Uniform in the triangle (the square-root warp).
         let r = ux.sqrt();
-        let (b1, b2) = (1.0 - r, u.y * r);
+        let (b1, b2) = (1.0 - r, uy * r);
         let [e1, e2] = self.edges[i];
         (self.corners[i] + e1 * b1 + e2 * b2, self.normals[i])
     }
 
-    /// A point of the mesh seen from `from`: `None` when it is the point itself or faces away.
+    /// Whether the mesh is sampled over the triangles facing each point (see the module doc).
+    #[inline(always)]
+    fn by_facing(&self) -> bool {
+        self.areas.len() <= FACING_LIMIT
+    }
+
+    /// Whether triangle `i` faces `from` (`from` strictly in front of its plane).
+    #[inline(always)]
+    fn faces(&self, i: usize, from: Vec3) -> bool {
+        self.normals[i].dot(from) > self.planes[i]
+    }
+
+    /// The area that [`MeshLight::sample_li_facing`] draws points from, seen from `from`: that of
+    /// the triangles facing it for a small mesh, else the whole mesh's.
+    #[inline]
+    fn sampled_area(&self, from: Vec3) -> f32 {
+        if !self.by_facing() {
+            return self.area;
+        }
+        (0..self.areas.len()).map(|i| if self.faces(i, from) { self.areas[i] } else { 0.0 }).sum()
+    }
+
+    /// A point of the triangles facing `from` drawn with `u` (a small mesh), as [`MeshLight::point`]
+    /// draws from all of them; with the area they have together. `None` when none faces `from`.
+    #[inline]
+    fn facing_point(&self, from: Vec3, u: Vec2) -> Option<(Vec3, Vec3, f32)> {
+        let total = self.sampled_area(from);
+        // (Areas are finite and not negative: zero is the only way to have none.)
+        if total <= 0.0 {
+            return None;
+        }
+        let target = u.x * total;
+        let (mut below, mut last) = (0.0, None);
+        for i in 0..self.areas.len() {
+            if !self.faces(i, from) {
+                continue;
+            }
+            let a = self.areas[i];
+            last = Some((i, below, a));
+            if target < below + a {
+                break;
+            }
+            below += a;
+        }
+        let (i, below, a) = last?;
+        let (p, n) = self.point_in(i, target - below, a, u.y);
+        Some((p, n, total))
+    }
+
+    /// A point of the mesh seen from `from`, by area over the whole mesh: `None` when it is the
+    /// point itself or faces away.
     #[inline]
     pub fn sample_li(&self, from: Vec3, u: Vec2) -> Option<LightSample> {
         let (p, n) = self.point(u);
+        self.sample_at(from, p, n, self.area)
+    }
+
+    /// A point of the mesh seen from `from`, by area over the triangles that face `from` for a
+    /// small mesh (see the module doc), else as [`MeshLight::sample_li`].
+    #[inline]
+    pub fn sample_li_facing(&self, from: Vec3, u: Vec2) -> Option<LightSample> {
+        if !self.by_facing() {
+            return self.sample_li(from, u);
+        }
+        let (p, n, area) = self.facing_point(from, u)?;
+        self.sample_at(from, p, n, area)
+    }
+
+    /// The sample of the point `p` (normal `n`) drawn uniformly from `area` of the mesh.
+    #[inline(always)]
+    fn sample_at(&self, from: Vec3, p: Vec3, n: Vec3, area: f32) -> Option<LightSample> {
         let (wi, dist, d2) = towards(from, p)?;
         let cos = -n.dot(wi);
         if cos <= 0.0 {
             return None;
         }
-        let pdf = d2 / (self.area * cos);
+        let pdf = d2 / (area * cos);
         Some(LightSample { wi, dist: dist * SHADOW_REACH, weight: self.radiance / pdf, pdf, delta: false })
     }
 
@@ -90,10 +186,24 @@ impl MeshLight {
     /// `p` of the mesh whose normal is `n` (as the caller found it, by hitting it).
     #[inline]
     pub fn pdf_hit(&self, from: Vec3, p: Vec3, n: Vec3) -> f32 {
+        Self::pdf_of_area(from, p, n, self.area)
+    }
+
+    /// [`MeshLight::pdf_hit`] for [`MeshLight::sample_li_facing`] (`p` found on the mesh's front,
+    /// so on a triangle that faces `from`).
+    #[inline]
+    pub fn pdf_hit_facing(&self, from: Vec3, p: Vec3, n: Vec3) -> f32 {
+        Self::pdf_of_area(from, p, n, self.sampled_area(from))
+    }
+
+    /// The density per unit solid angle at `from` of the point `p` (normal `n`) drawn uniformly
+    /// from `area`.
+    #[inline(always)]
+    fn pdf_of_area(from: Vec3, p: Vec3, n: Vec3, area: f32) -> f32 {
         let to = p - from;
         let d2 = to.length_squared();
         let cos = n.dot(to).abs() / d2.sqrt();
-        if cos > 0.0 { d2 / (self.area * cos) } else { 0.0 }
+        if cos > 0.0 && area > 0.0 { d2 / (area * cos) } else { 0.0 }
     }
 }
 
@@ -162,5 +272,64 @@ mod tests {
         assert!((est - quad).abs() / quad < 5e-3, "{est} vs {quad}");
         // From above, the light faces away: nothing.
         assert!(light.sample_li(Vec3::new(0.5, 2.0, 0.5), Vec2::splat(0.5)).is_none());
+    }
+
+    /// The unit cube [0, 1]^3 emitting outwards from its six faces (12 triangles), radiance 1.
+    fn cube() -> MeshLight {
+        let mut triangles = Vec::new();
+        for axis in 0..3 {
+            for side in [0.0f32, 1.0] {
+                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                let corner = |a: f32, b: f32| {
+                    let mut p = [0.0f32; 3];
+                    (p[axis], p[u], p[v]) = (side, a, b);
+                    Vec3::from(p)
+                };
+                let mut n = Vec3::ZERO;
+                n[axis] = if side == 1.0 { 1.0 } else { -1.0 };
+                let [p00, p10, p11, p01] = [corner(0., 0.), corner(1., 0.), corner(1., 1.), corner(0., 1.)];
+                triangles.push(([p00, p10, p11], n));
+                triangles.push(([p00, p11, p01], n));
+            }
+        }
+        MeshLight::new(triangles, Vec3::ONE).unwrap()
+    }
+
+    #[test]
+    fn small_meshes_are_sampled_over_the_faces_turned_to_the_point() {
+        let light = cube();
+        assert!(light.by_facing() && light.triangle_count() == 12);
+        let mut rng = Lcg(5);
+        // Seen from beside one face, from over an edge and from off a corner: one, two and three
+        // faces of 1 each.
+        for (from, faces) in
+            [(Vec3::new(0.5, 0.5, 3.0), 1.0), (Vec3::new(0.5, 2.0, 2.5), 2.0), (Vec3::splat(-2.0), 3.0)]
+        {
+            assert!((light.sampled_area(from) - faces).abs() < 1e-6, "{from}");
+            let m = 200_000;
+            let (mut facing, mut whole) = (0.0f64, 0.0f64);
+            for _ in 0..m {
+                // Every sample lands on a face that faces the point, with the density pdf_hit gives.
+                let s = light.sample_li_facing(from, rng.next_2d()).expect("a face turned to the point");
+                let p = from + s.wi * (s.dist / SHADOW_REACH);
+                // The face the point lies on: the plane nearest to it.
+                let off_plane = |n: &Vec3| (n.dot(p) - n.max_element().max(0.0)).abs();
+                let n = light.normals.iter().copied().min_by(|a, b| off_plane(a).total_cmp(&off_plane(b))).unwrap();
+                assert!((light.pdf_hit_facing(from, p, n) - s.pdf).abs() <= 1e-3 * s.pdf);
+                facing += (s.weight.x * s.wi.length()) as f64 / m as f64;
+                // The same estimate from the whole mesh, by area (the large meshes' way).
+                let (q, nq) = light.point(rng.next_2d());
+                let (wi, _, d2) = towards(from, q).unwrap();
+                let cos = -nq.dot(wi);
+                if cos > 0.0 {
+                    whole += (cos * light.area / d2) as f64 / m as f64;
+                }
+            }
+            // The radiance-weighted solid angle the cube covers, both ways.
+            assert!((facing - whole).abs() < 0.01 * whole, "from {from}: {facing} against {whole}");
+        }
+        // Inside the box no face is turned to the point.
+        assert!(light.sample_li_facing(Vec3::splat(0.5), Vec2::splat(0.3)).is_none());
+        assert_eq!(light.pdf_hit_facing(Vec3::splat(0.5), Vec3::new(0.5, 0.5, 1.0), Vec3::Z), 0.0);
     }
 }
