@@ -12,7 +12,11 @@
 #    then each image's error (relative RMSE, mean luminance ratio, block PSNR: `glint compare`)
 #    against its own renderer's converged render (REF_X times the samples), and the two
 #    converged renders against each other (how far the export is from glint's scene: see the
-#    export's warnings).
+#    export's warnings). One image's relative RMSE is decided by its few brightest outliers, so
+#    each renderer also renders SEEDS more images at its equal-time count (seeds 1..SEEDS; the
+#    converged renders are seed 0), and a second table gives their MSE of the RGB mean per pixel
+#    and the same without the largest 0.1% of squared errors (median and range over the seeds),
+#    each less the share its converged render's own noise adds (times REF / (REF + spp)).
 # Every image is kept (EXR) under OUT (default target/mitsuba_path).
 #   scripts/mitsuba_path.sh [RUNS] [CORNELL_SPP] [VEACH_SPP]      (defaults: 3, 64, 16)
 # Env: VARIANT (default: llvm_ad_rgb when it renders here, else scalar_rgb), REF_X (default 16),
@@ -21,6 +25,7 @@
 #      weighs light and BSDF samples by MIS, the power heuristic; add SampleOneLight for
 #      Mitsuba's estimator exactly, one emitter sampled per vertex: glint's default samples every
 #      light, which gave the lower error at equal time in BENCH.md),
+#      SEEDS (default 4; 0 skips the second table),
 #      WORKDIR (the venv's parent, default target/raybench), SCENES (default ../shared/scenes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,6 +33,7 @@ runs=${1:-3}
 spp_cb=${2:-64}
 spp_va=${3:-16}
 ref_x=${REF_X:-16}
+seeds=${SEEDS:-4}
 GLINT_PARAMS=${GLINT_PARAMS:-NextEventEstimation ImportanceSampling MIS}
 W=${WORKDIR:-target/raybench}
 S=${SCENES:-../shared/scenes}
@@ -86,6 +92,28 @@ mitsuba_render() { # xml spp out.exr
     /usr/bin/time -f "%e" -o "$d/t" "$MI" -m "$variant" -D spp="$2" -o "$3" "$1" >/dev/null 2>&1
     cat "$d/t"; rm -rf "$d"
 }
+# A row of the seeds' table: name renderer spp reference reference-spp images...
+mse_row() {
+    "$PY" - "$@" <<'PYEOF'
+import sys
+import numpy as np
+import mitsuba as mi
+mi.set_variant("scalar_rgb")
+name, who, spp, ref, ref_spp, *imgs = sys.argv[1:]
+load = lambda p: np.array(mi.Bitmap(p), dtype=np.float64)[..., :3].mean(axis=2)
+r = load(ref)
+# The reference's own noise adds spp / ref_spp of the image's to the measured error.
+keep = float(ref_spp) / (float(ref_spp) + float(spp))
+full, trimmed = [], []
+for p in imgs:
+    e = np.sort(((load(p) - r) ** 2).ravel())
+    full.append(e.mean() * keep)
+    trimmed.append(e[: int(len(e) * 0.999)].mean() * keep)
+fmt = lambda v: f"{np.median(v):.4f} ({min(v):.4f}-{max(v):.4f})"
+print(f"| {name} | {who} | {spp} | {fmt(full)} | {fmt(trimmed)} |")
+PYEOF
+}
+seedrows=()
 all=$OUT/times.txt
 : >"$all"
 for _ in $(seq "$runs"); do
@@ -140,6 +168,30 @@ for s in "${scenes[@]}"; do
         echo "$c" >"$img.compare.txt"
     done
     $G compare "$gref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
+    [ "$seeds" -gt 0 ] || continue
+    # The export with its sampler's seed as a parameter.
+    sx=${mxml%.xml}_seed.xml
+    sed -e 's|<default name="spp" value="[0-9]*"/>|&\n    <default name="seed" value="0"/>|' \
+        -e 's|<integer name="sample_count" value="$spp"/>|&\n            <integer name="seed" value="$seed"/>|' "$mxml" >"$sx"
+    grep -q 'name="seed" value="$seed"' "$sx" || { echo "cannot add a seed to $mxml" >&2; exit 1; }
+    gimgs=() mimgs=()
+    for k in $(seq "$seeds"); do
+        d=$(mktemp -d)
+        $G render --quiet --seed "$k" --renderer-params "$GLINT_PARAMS" --spp "$gspp" -o "$d" "$gscene" 2>/dev/null
+        mv "$d/$gimage" "$OUT/${name}_glint_${gspp}spp_seed$k.exr"; rm -rf "$d"
+        gimgs+=("$OUT/${name}_glint_${gspp}spp_seed$k.exr")
+        "$MI" -m "$variant" -D spp="$spp" -D seed="$k" -o "$OUT/${name}_mitsuba_${spp}spp_seed$k.exr" "$sx" >/dev/null 2>&1
+        mimgs+=("$OUT/${name}_mitsuba_${spp}spp_seed$k.exr")
+    done
+    seedrows+=("$(mse_row "$name" glint "$gspp" "$gref" "$ref" "${gimgs[@]}")")
+    seedrows+=("$(mse_row "$name" "mitsuba-$variant" "$spp" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" "$ref" "${mimgs[@]}")")
 done
+if [ "${#seedrows[@]}" -gt 0 ]; then
+    echo
+    echo "## equal time over $seeds seeds: MSE of the RGB mean per pixel against the renderer's own converged render, less that render's noise"
+    echo "| scene | renderer | spp | MSE median (range) | without the largest 0.1%: median (range) |"
+    echo "|---|---|---|---|---|"
+    printf '%s\n' "${seedrows[@]}"
+fi
 echo
 echo "converged glint against converged Mitsuba (the export's fidelity): $OUT/*_refs.compare.txt; all times: $all"
