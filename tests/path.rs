@@ -13,28 +13,39 @@ use glint::render::{RenderOptions, render_with};
 use glint::scene::{GeometryCache, build, load};
 use std::path::Path;
 
-/// The box [-1, 1]^3 as a LightMesh whose faces all face inwards, diffuse albedo `albedo` (the
-/// course's default model has no 1/pi: kd = albedo / pi), radiance 1.
-fn furnace(albedo: f32, depth: u32) -> String {
+/// The six faces of the box from `lo` to `hi`, two triangles each (three vertices apiece),
+/// counter-clockwise seen from inside when `inward` (their normals point into the box), else
+/// from outside.
+fn box_faces(lo: Vec3, hi: Vec3, inward: bool) -> Vec<Vec3> {
     let mut vertices = Vec::new();
     for axis in 0..3 {
         for sign in [-1.0f32, 1.0] {
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
             let corner = |a: f32, b: f32| {
-                let mut p = [0.0f32; 3];
-                (p[axis], p[u], p[v]) = (sign, a, b);
-                Vec3::from(p)
+                let mut p = lo;
+                p[axis] = if sign > 0.0 { hi[axis] } else { lo[axis] };
+                p[u] = lo[u] + a * (hi[u] - lo[u]);
+                p[v] = lo[v] + b * (hi[v] - lo[v]);
+                p
             };
-            let [p00, p10, p11, p01] = [corner(-1., -1.), corner(1., -1.), corner(1., 1.), corner(-1., 1.)];
+            let [p00, p10, p11, p01] = [corner(0., 0.), corner(1., 0.), corner(1., 1.), corner(0., 1.)];
             for mut t in [[p00, p10, p11], [p00, p11, p01]] {
-                // Counter-clockwise seen from inside: the normal points away from the face's side.
-                if (t[1] - t[0]).cross(t[2] - t[0])[axis] * sign > 0.0 {
+                // Positive when the normal points out of the box.
+                let outward = (t[1] - t[0]).cross(t[2] - t[0])[axis] * sign;
+                if (inward && outward > 0.0) || (!inward && outward < 0.0) {
                     t.swap(1, 2);
                 }
                 vertices.extend(t);
             }
         }
     }
+    vertices
+}
+
+/// The box [-1, 1]^3 as a LightMesh whose faces all face inwards, diffuse albedo `albedo` (the
+/// course's default model has no 1/pi: kd = albedo / pi), radiance 1.
+fn furnace(albedo: f32, depth: u32) -> String {
+    let vertices = box_faces(Vec3::splat(-1.0), Vec3::ONE, true);
     let data: Vec<String> = vertices.iter().map(|p| format!("{} {} {}", p.x, p.y, p.z)).collect();
     let faces: Vec<String> = (1..=vertices.len()).map(|i| i.to_string()).collect();
     format!(
@@ -137,28 +148,7 @@ fn sampling_one_light_per_vertex_converges_in_the_furnace() {
 /// A diffuse floor (y = 0) under a small box of light (x, z in [-0.25, 0.25], y in [1, 1.5]) that
 /// emits from its six outer faces, seen from the side: most points see only some of its faces.
 fn floor_under_a_light_box() -> String {
-    let mut tris = Vec::new();
-    for axis in 0..3 {
-        for side in [0.0f32, 1.0] {
-            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-            let (lo, hi) = (Vec3::new(-0.25, 1.0, -0.25), Vec3::new(0.25, 1.5, 0.25));
-            let at = |a: f32, b: f32| {
-                let mut p = lo;
-                p[axis] = if side == 1.0 { hi[axis] } else { lo[axis] };
-                p[u] = lo[u] + a * (hi[u] - lo[u]);
-                p[v] = lo[v] + b * (hi[v] - lo[v]);
-                p
-            };
-            let [p00, p10, p11, p01] = [at(0., 0.), at(1., 0.), at(1., 1.), at(0., 1.)];
-            for mut t in [[p00, p10, p11], [p00, p11, p01]] {
-                // Counter-clockwise seen from outside: the normal points out of the box.
-                if (t[1] - t[0]).cross(t[2] - t[0])[axis] * (side - 0.5) < 0.0 {
-                    t.swap(1, 2);
-                }
-                tris.extend(t);
-            }
-        }
-    }
+    let tris = box_faces(Vec3::new(-0.25, 1.0, -0.25), Vec3::new(0.25, 1.5, 0.25), false);
     let floor = [Vec3::new(-4., 0., -4.), Vec3::new(-4., 0., 4.), Vec3::new(4., 0., 4.), Vec3::new(4., 0., -4.)];
     let data: Vec<String> = tris.iter().chain(&floor).map(|p| format!("{} {} {}", p.x, p.y, p.z)).collect();
     let faces: Vec<String> = (1..=tris.len()).map(|i| i.to_string()).collect();

@@ -128,26 +128,25 @@ impl MeshLight {
     /// draws from all of them; with the area they have together. `None` when none faces `from`.
     #[inline]
     fn facing_point(&self, from: Vec3, u: Vec2) -> Option<(Vec3, Vec3, f32)> {
-        let total = self.sampled_area(from);
+        // One pass of plane tests: the facing triangles and the area below each, summed in the
+        // order `sampled_area` sums them (so `total` is the same number).
+        let (mut facing, mut count, mut total) = ([(0usize, 0.0f32); FACING_LIMIT], 0, 0.0f32);
+        for i in 0..self.areas.len() {
+            if self.faces(i, from) {
+                facing[count] = (i, total);
+                count += 1;
+                total += self.areas[i];
+            }
+        }
         // (Areas are finite and not negative: zero is the only way to have none.)
         if total <= 0.0 {
             return None;
         }
         let target = u.x * total;
-        let (mut below, mut last) = (0.0, None);
-        for i in 0..self.areas.len() {
-            if !self.faces(i, from) {
-                continue;
-            }
-            let a = self.areas[i];
-            last = Some((i, below, a));
-            if target < below + a {
-                break;
-            }
-            below += a;
-        }
-        let (i, below, a) = last?;
-        let (p, n) = self.point_in(i, target - below, a, u.y);
+        // The last facing triangle whose area starts at or below the target.
+        let k = facing[..count].partition_point(|&(_, below)| below <= target).max(1) - 1;
+        let (i, below) = facing[k];
+        let (p, n) = self.point_in(i, target - below, self.areas[i], u.y);
         Some((p, n, total))
     }
 

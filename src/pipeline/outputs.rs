@@ -45,18 +45,22 @@ impl Outputs {
 
     /// Every file, the camera's image first.
     pub fn paths(&self) -> impl Iterator<Item = &Path> {
-        std::iter::once(self.path.as_path()).chain(self.tonemapped.iter().map(|(p, _)| p.as_path()))
+        self.files().map(|(path, _)| path)
+    }
+
+    /// Every file with how it is developed, the camera's image first.
+    fn files(&self) -> impl Iterator<Item = (&Path, &DevelopOptions)> {
+        std::iter::once((self.path.as_path(), &self.develop))
+            .chain(self.tonemapped.iter().map(|(p, d)| (p.as_path(), d)))
     }
 
     /// Writes `film` to every file, each atomically (see [`write_film`]). The files are encoded
     /// side by side on the current rayon pool (an EXR's compression beside its PNG's tone
     /// mapping); the first error in the files' order is returned.
     pub fn write(&self, film: &Film) -> Result<(), ImageError> {
-        let write = |(path, develop): (&Path, &DevelopOptions)| write_film(path, film, develop).map(|_| ());
-        let files: Vec<(&Path, &DevelopOptions)> = std::iter::once((self.path.as_path(), &self.develop))
-            .chain(self.tonemapped.iter().map(|(p, d)| (p.as_path(), d)))
-            .collect();
-        let results: Vec<Result<(), ImageError>> = files.into_par_iter().map(write).collect();
+        let files: Vec<_> = self.files().collect();
+        let results: Vec<Result<(), ImageError>> =
+            files.into_par_iter().map(|(path, develop)| write_film(path, film, develop).map(|_| ())).collect();
         results.into_iter().collect()
     }
 }
