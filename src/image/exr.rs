@@ -8,10 +8,12 @@
 
 use super::{ImageError, MAX_DECODED_BYTES, check_film, io_err, write_atomically};
 use crate::film::Film;
-use ::exr::prelude::{
-    Encoding, Image, Layer, LayerAttributes, ReadChannels, ReadLayers, SpecificChannels, Vec2, WritableImage,
-};
+use ::exr::block::UncompressedBlock;
+use ::exr::block::writer::ChunksWriter;
+use ::exr::image::write::layers::{LayersWriter, WritableLayers};
+use ::exr::prelude::{Encoding, Image, Layer, LayerAttributes, ReadChannels, ReadLayers, SpecificChannels, Vec2};
 use glam::Vec3;
+use rayon::prelude::*;
 use std::io::Cursor;
 use std::path::Path;
 
@@ -32,8 +34,34 @@ pub fn write_exr(path: &Path, film: &Film) -> Result<(), ImageError> {
         channels,
     );
     let mut encoded = Cursor::new(Vec::new());
-    Image::from_layer(layer).write().to_buffered(&mut encoded).map_err(exr_err)?;
+    encode_on_pool(&Image::from_layer(layer), &mut encoded).map_err(exr_err)?;
     write_atomically(path, encoded.get_ref())
+}
+
+/// Encodes `image` into `out` as the `exr` crate's own writer does (the same blocks, compressed
+/// the same way, written in the same order: the same bytes), but compresses its blocks side by
+/// side on the current rayon pool, the render's: the crate's parallel writer starts a pool of
+/// its own, of every core, whatever `--threads` says. The ZIP compression of a 512 x 512 film's
+/// 32 blocks is the larger part of writing it.
+fn encode_on_pool<'i, L>(image: &'i Image<L>, out: &mut Cursor<Vec<u8>>) -> ::exr::error::UnitResult
+where
+    L: WritableLayers<'i>,
+{
+    let headers = image.layer_data.infer_headers(&image.attributes);
+    let layers = image.layer_data.create_writer(&headers);
+    ::exr::block::write(out, headers, true, |meta, chunks| {
+        let blocks: Vec<(usize, UncompressedBlock)> =
+            meta.collect_ordered_block_data(|index| layers.extract_uncompressed_block(&meta.headers, index)).collect();
+        let compressed: Vec<_> = blocks
+            .into_par_iter()
+            .map(|(i, block)| block.compress_to_chunk(&meta.headers).map(|chunk| (i, chunk)))
+            .collect();
+        for result in compressed {
+            let (i, chunk) = result?;
+            chunks.write_chunk(i, chunk)?;
+        }
+        Ok(())
+    })
 }
 
 /// Reads the R, G and B channels of the OpenEXR file at `path` into a film.
@@ -71,7 +99,7 @@ pub fn read_exr(path: &Path) -> Result<Film, ImageError> {
 mod tests {
     use super::super::testing::{TempDir, hdr_film};
     use super::*;
-    use ::exr::prelude::f16;
+    use ::exr::prelude::{WritableImage, f16};
 
     #[test]
     fn round_trip_is_bit_exact_and_leaves_no_temp_file() {

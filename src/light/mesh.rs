@@ -21,7 +21,7 @@
 //! distribution, whose triangle is found by binary search instead of a pass over every triangle.
 
 use super::{LightSample, SHADOW_REACH, towards};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 /// Meshes of up to this many triangles are sampled over the triangles facing the shading point
 /// (a pass over every triangle per sample); larger ones over all of their area.
@@ -40,8 +40,56 @@ pub struct MeshLight {
     /// `n . x > n . a`), for sampling the triangles that face a point.
     areas: Vec<f32>,
     planes: Vec<f32>,
+    /// The plane tests of a small mesh, four triangles at a time (`None` for a large one).
+    facing: Option<Box<FacingPlanes>>,
     pub area: f32,
     pub radiance: Vec3,
+}
+
+/// The normals and plane offsets of up to [`FACING_LIMIT`] triangles as four-wide columns, for
+/// finding the triangles that face a point four plane tests at a time; the columns past the
+/// last triangle test against an infinite offset, which nothing is in front of.
+#[derive(Debug, Clone, PartialEq)]
+struct FacingPlanes {
+    x: [Vec4; FACING_LIMIT / 4],
+    y: [Vec4; FACING_LIMIT / 4],
+    z: [Vec4; FACING_LIMIT / 4],
+    offset: [Vec4; FACING_LIMIT / 4],
+    /// The columns that hold triangles.
+    columns: usize,
+}
+
+impl FacingPlanes {
+    fn new(normals: &[Vec3], planes: &[f32]) -> Option<Box<FacingPlanes>> {
+        if normals.len() > FACING_LIMIT {
+            return None;
+        }
+        let mut f = Box::new(FacingPlanes {
+            x: [Vec4::ZERO; FACING_LIMIT / 4],
+            y: [Vec4::ZERO; FACING_LIMIT / 4],
+            z: [Vec4::ZERO; FACING_LIMIT / 4],
+            offset: [Vec4::INFINITY; FACING_LIMIT / 4],
+            columns: normals.len().div_ceil(4),
+        });
+        for (i, (n, &d)) in normals.iter().zip(planes).enumerate() {
+            let (c, k) = (i / 4, i % 4);
+            (f.x[c][k], f.y[c][k], f.z[c][k], f.offset[c][k]) = (n.x, n.y, n.z, d);
+        }
+        Some(f)
+    }
+
+    /// Bit `i` set where triangle `i` faces `from` (`from` strictly in front of its plane): the
+    /// test [`MeshLight::faces`] makes, with the same operations in the same order.
+    #[inline(always)]
+    fn mask(&self, from: Vec3) -> u32 {
+        let (fx, fy, fz) = (Vec4::splat(from.x), Vec4::splat(from.y), Vec4::splat(from.z));
+        let mut mask = 0;
+        for c in 0..self.columns {
+            let dot = self.x[c] * fx + self.y[c] * fy + self.z[c] * fz;
+            mask |= dot.cmpgt(self.offset[c]).bitmask() << (4 * c);
+        }
+        mask
+    }
 }
 
 impl MeshLight {
@@ -55,6 +103,7 @@ impl MeshLight {
             cdf: Vec::new(),
             areas: Vec::new(),
             planes: Vec::new(),
+            facing: None,
             area: 0.0,
             radiance,
         };
@@ -73,6 +122,7 @@ impl MeshLight {
             light.planes.push(n.dot(a));
         }
         light.area = total as f32;
+        light.facing = FacingPlanes::new(&light.normals, &light.planes);
         (light.area > 0.0).then_some(light)
     }
 
@@ -102,14 +152,8 @@ impl MeshLight {
         (self.corners[i] + e1 * b1 + e2 * b2, self.normals[i])
     }
 
-    /// Whether the mesh is sampled over the triangles facing each point (see the module doc).
-    #[inline(always)]
-    fn by_facing(&self) -> bool {
-        self.areas.len() <= FACING_LIMIT
-    }
-
     /// Whether triangle `i` faces `from` (`from` strictly in front of its plane).
-    #[inline(always)]
+    #[cfg(test)]
     fn faces(&self, i: usize, from: Vec3) -> bool {
         self.normals[i].dot(from) > self.planes[i]
     }
@@ -118,34 +162,50 @@ impl MeshLight {
     /// the triangles facing it for a small mesh, else the whole mesh's.
     #[inline]
     fn sampled_area(&self, from: Vec3) -> f32 {
-        if !self.by_facing() {
-            return self.area;
+        match &self.facing {
+            Some(f) => self.area_of(f.mask(from)),
+            None => self.area,
         }
-        (0..self.areas.len()).map(|i| if self.faces(i, from) { self.areas[i] } else { 0.0 }).sum()
     }
 
-    /// A point of the triangles facing `from` drawn with `u` (a small mesh), as [`MeshLight::point`]
-    /// draws from all of them; with the area they have together. `None` when none faces `from`.
-    #[inline]
-    fn facing_point(&self, from: Vec3, u: Vec2) -> Option<(Vec3, Vec3, f32)> {
-        // One pass of plane tests: the facing triangles and the area below each, summed in the
-        // order `sampled_area` sums them (so `total` is the same number).
-        let (mut facing, mut count, mut total) = ([(0usize, 0.0f32); FACING_LIMIT], 0, 0.0f32);
-        for i in 0..self.areas.len() {
-            if self.faces(i, from) {
-                facing[count] = (i, total);
-                count += 1;
-                total += self.areas[i];
-            }
+    /// The area of the triangles whose bits `mask` sets, summed in the order of the triangles.
+    #[inline(always)]
+    fn area_of(&self, mut mask: u32) -> f32 {
+        let mut total = 0.0f32;
+        while mask != 0 {
+            total += self.areas[mask.trailing_zeros() as usize];
+            mask &= mask - 1;
         }
+        total
+    }
+
+    /// A point of the triangles facing `from` drawn with `u` (a small mesh, whose plane tests
+    /// are `f`), as [`MeshLight::point`] draws from all of them; with the area they have
+    /// together. `None` when none faces `from`.
+    #[inline]
+    fn facing_point(&self, f: &FacingPlanes, from: Vec3, u: Vec2) -> Option<(Vec3, Vec3, f32)> {
+        let mask = f.mask(from);
+        let total = self.area_of(mask);
         // (Areas are finite and not negative: zero is the only way to have none.)
         if total <= 0.0 {
             return None;
         }
         let target = u.x * total;
-        // The last facing triangle whose area starts at or below the target.
-        let k = facing[..count].partition_point(|&(_, below)| below <= target).max(1) - 1;
-        let (i, below) = facing[k];
+        // The last facing triangle whose area starts at or below the target (the first one
+        // starts at 0), the areas below each summed in the order `area_of` sums them.
+        let (mut rest, mut below) = (mask, 0.0f32);
+        let mut chosen = (mask.trailing_zeros() as usize, 0.0f32);
+        while rest != 0 {
+            let i = rest.trailing_zeros() as usize;
+            if below <= target {
+                chosen = (i, below);
+            } else {
+                break;
+            }
+            below += self.areas[i];
+            rest &= rest - 1;
+        }
+        let (i, below) = chosen;
         let (p, n) = self.point_in(i, target - below, self.areas[i], u.y);
         Some((p, n, total))
     }
@@ -162,10 +222,8 @@ impl MeshLight {
     /// small mesh (see the module doc), else as [`MeshLight::sample_li`].
     #[inline]
     pub fn sample_li_facing(&self, from: Vec3, u: Vec2) -> Option<LightSample> {
-        if !self.by_facing() {
-            return self.sample_li(from, u);
-        }
-        let (p, n, area) = self.facing_point(from, u)?;
+        let Some(f) = &self.facing else { return self.sample_li(from, u) };
+        let (p, n, area) = self.facing_point(f, from, u)?;
         self.sample_at(from, p, n, area)
     }
 
@@ -297,7 +355,7 @@ mod tests {
     #[test]
     fn small_meshes_are_sampled_over_the_faces_turned_to_the_point() {
         let light = cube();
-        assert!(light.by_facing() && light.triangle_count() == 12);
+        assert!(light.facing.is_some() && light.triangle_count() == 12);
         let mut rng = Lcg(5);
         // Seen from beside one face, from over an edge and from off a corner: one, two and three
         // faces of 1 each.
@@ -326,6 +384,18 @@ mod tests {
             }
             // The radiance-weighted solid angle the cube covers, both ways.
             assert!((facing - whole).abs() < 0.01 * whole, "from {from}: {facing} against {whole}");
+        }
+        // The plane tests four at a time are the one-at-a-time test, bit for bit, near the planes too.
+        let f = light.facing.as_deref().unwrap();
+        for k in 0..20_000 {
+            let u = rng.next_2d();
+            let scale = if k % 2 == 0 { 3.0 } else { 1e-6 };
+            let from =
+                Vec3::new(u.x * 1.5, u.y * 1.5, rng.next_2d().x * 1.5) * scale - scale * 0.25 + (k % 4 / 2) as f32;
+            let mask = f.mask(from);
+            for i in 0..light.triangle_count() {
+                assert_eq!(mask >> i & 1 == 1, light.faces(i, from), "triangle {i} from {from}");
+            }
         }
         // Inside the box no face is turned to the point.
         assert!(light.sample_li_facing(Vec3::splat(0.5), Vec2::splat(0.3)).is_none());
