@@ -20,7 +20,7 @@ pub mod whitted;
 pub use ctx::{LaneCtx, SampleCtx};
 pub use path::PathParams;
 
-use crate::geometry::packet::{LANES, RayPacket, lanes};
+use crate::geometry::packet::{LANES, RayPacket};
 use crate::scene::Scene;
 use crate::texture::RayCone;
 use glam::Vec3;
@@ -133,13 +133,7 @@ impl Integrator {
             Integrator::Uv => debug::uv_packet(scene, p, opts, stats),
             Integrator::Objects => debug::objects_packet(scene, p, opts, stats),
             Integrator::AmbientOcclusion => debug::ao_packet(scene, p, opts, ctx, stats),
-            Integrator::Path(params) => {
-                let mut out = [Vec3::ZERO; LANES];
-                for i in lanes(p.active) {
-                    out[i] = path::camera_ray(scene, &p.rays[i], &params, opts, &ctx.lane(i), stats);
-                }
-                out
-            }
+            Integrator::Path(params) => path::camera_packet(scene, p, &params, opts, ctx, stats),
         };
         if opts.clamp.is_some() {
             for l in &mut out {

@@ -51,7 +51,10 @@
 //! at scene level).
 //!
 //! Every random decision draws from the camera sample's own dimensions ([`SampleCtx`]), so a
-//! render is deterministic and a pixel's value does not depend on tiling or threads.
+//! render is deterministic and a pixel's value does not depend on tiling or threads. The
+//! renderer's packets of eight camera samples go on in lockstep ([`camera_packet`], `packet.rs`):
+//! their hits and shadow rays are traced as packets, each lane gathering what its path alone
+//! would, bit for bit.
 
 use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
@@ -62,6 +65,9 @@ use crate::sampling::warp::{self, Frame};
 use crate::scene::Scene;
 use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
+
+mod packet;
+pub use packet::camera_packet;
 
 /// How emission found by directions drawn for the reflection model is weighed against light
 /// samples when next-event estimation is on.
@@ -230,7 +236,20 @@ pub fn camera_ray(
     ctx: &SampleCtx,
     stats: &mut RayStats,
 ) -> Vec3 {
-    let state = PathState {
+    let state = start(ray, opts);
+    walk(scene, state, Vec3::ZERO, params, opts, ctx, stats)
+}
+
+/// The most bounces a path may have (its rays sent on from surfaces).
+#[inline]
+fn max_depth(scene: &Scene, params: &PathParams) -> u32 {
+    if params.russian_roulette { MAX_BOUNCES } else { scene.settings.max_recursion_depth }
+}
+
+/// The state of a path whose camera ray is `ray`.
+#[inline(always)]
+fn start(ray: &Ray, opts: &Options) -> PathState {
+    PathState {
         ray: *ray,
         beta: Vec3::ONE,
         depth: 0,
@@ -240,21 +259,22 @@ pub fn camera_ray(
         pdf: 0.0,
         medium: None,
         cone: opts.camera_cone(),
-    };
-    walk(scene, state, params, opts, ctx, stats)
+    }
 }
 
-/// Follows a path from `state` to its end; splits at the first hit.
+/// Follows a path from `state` to its end, adding what it gathers to `l` (what the path has
+/// gathered so far) in the order it meets it; splits at the first hit.
+#[allow(clippy::too_many_arguments)]
 fn walk(
     scene: &Scene,
     mut st: PathState,
+    mut l: Vec3,
     params: &PathParams,
     opts: &Options,
     ctx: &SampleCtx,
     stats: &mut RayStats,
 ) -> Vec3 {
-    let mut l = Vec3::ZERO;
-    let max_depth = if params.russian_roulette { MAX_BOUNCES } else { scene.settings.max_recursion_depth };
+    let max_depth = max_depth(scene, params);
     loop {
         stats.rays += 1;
         let cull = opts.cull_backfaces && st.depth == 0 && st.medium.is_none();
@@ -319,7 +339,7 @@ fn walk(
                 let u = branch.get_random(0, CHOICE);
                 if let Some(next) = scatter(&s, &bsdf, &st, params, p_delta, u.x, &branch) {
                     let next = PathState { beta: next.beta / splits as f32, ..next };
-                    l += walk(scene, next, params, opts, &branch, stats);
+                    l += walk(scene, next, Vec3::ZERO, params, opts, &branch, stats);
                 }
             }
             return l;
@@ -417,13 +437,18 @@ fn next_event(
         }
         return l;
     }
-    // The light by the first coordinate, which is then rescaled to stay uniform for the light.
-    let u = ctx.get_random(st.depth, FIRST_LIGHT);
-    let x = u.x * n as f32;
-    let k = (x as usize).min(n - 1);
-    let u = Vec2::new((x - k as f32).clamp(0.0, 1.0 - f32::EPSILON), u.y);
+    let (k, u) = pick_light(ctx.get_random(st.depth, FIRST_LIGHT), n);
     let choice = params.light_choice(n);
     light_sample(scene, &scene.lights[k], choice, s, bsdf, st, params, p_model, u, stats) / choice
+}
+
+/// The light of `n` (at least one) that `SampleOneLight` samples by `u`: by its first coordinate,
+/// which is then rescaled to stay uniform for the light.
+#[inline(always)]
+fn pick_light(u: Vec2, n: usize) -> (usize, Vec2) {
+    let x = u.x * n as f32;
+    let k = (x as usize).min(n - 1);
+    (k, Vec2::new((x - k as f32).clamp(0.0, 1.0 - f32::EPSILON), u.y))
 }
 
 /// What one sample `u` of `light`, which next-event estimation samples with probability
@@ -442,31 +467,56 @@ fn light_sample(
     u: Vec2,
     stats: &mut RayStats,
 ) -> Vec3 {
+    match unshadowed(light, choice, s, bsdf, st, params, p_model, u, stats) {
+        Some(ls) if !scene.occluded(&ls.ray, ls.dist) => ls.value,
+        _ => Vec3::ZERO,
+    }
+}
+
+/// A light sample that brings `value` unless something blocks `ray` before `dist`.
+#[derive(Debug, Clone, Copy)]
+struct Unshadowed {
+    ray: Ray,
+    dist: f32,
+    value: Vec3,
+}
+
+/// [`light_sample`] up to its shadow ray: `None` where the sample brings nothing whatever the
+/// shadow ray finds (it is then not traced, nor counted).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn unshadowed(
+    light: &Light,
+    choice: f32,
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_model: f32,
+    u: Vec2,
+    stats: &mut RayStats,
+) -> Option<Unshadowed> {
     let origin = light_origin(s);
     // With MIS (glint's own estimators) a small emitting mesh is sampled over its faces turned to
     // the point; the course's estimators sample it by area over the whole mesh (light::mesh).
-    let sampled = match light {
+    let ls = match light {
         Light::Mesh(m) if params.mis != Mis::Off => m.sample_li_facing(origin, u),
         _ => light.sample_li_surface(s.it.p, origin, bsdf.n, u),
-    };
-    let Some(ls) = sampled else { return Vec3::ZERO };
+    }?;
     if ls.wi.dot(s.ng) <= 0.0 {
-        return Vec3::ZERO;
+        return None;
     }
     let f = bsdf.eval(s.wo, ls.wi);
     if f == Vec3::ZERO {
-        return Vec3::ZERO;
+        return None;
     }
     stats.shadow_rays += 1;
-    if scene.occluded(&st.ray.spawn(origin, ls.wi), ls.dist) {
-        return Vec3::ZERO;
-    }
     let w = if ls.delta || params.mis == Mis::Off {
         1.0
     } else {
         params.mis_weight(ls.pdf * choice, p_model * model_pdf(bsdf, s.wo, ls.wi, params))
     };
-    f * ls.weight * w
+    Some(Unshadowed { ray: st.ray.spawn(origin, ls.wi), dist: ls.dist, value: f * ls.weight * w })
 }
 
 /// Where next-event estimation samples the lights from: off the surface on the viewer's side,

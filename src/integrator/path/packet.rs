@@ -1,0 +1,296 @@
+//! The path tracer for a packet of camera samples (a pixel's samples, or eight neighbouring
+//! pixels at one sample each: [`crate::render`]): the eight paths go on in lockstep, bounce by
+//! bounce, so that each bounce's closest hits are found as one packet and each light's shadow
+//! rays as another ([`Scene::intersect_packet`], [`Scene::occluded_packet`]), while everything
+//! else happens lane by lane exactly as [`super::walk`] does it: the same draws, the same
+//! arithmetic in the same order, so each lane gathers what its path traced alone gathers, bit
+//! for bit (but where a packet and a lone ray find two surfaces at exactly the same distance, on
+//! an edge, see [`crate::render`]).
+//!
+//! Lockstep pays where a packet's rays meet the same nodes: camera rays and their light
+//! samples always, the later bounces only in small scenes, whose few nodes every ray meets. In a
+//! scene of more than one object (a top-level BVH) the lanes go on alone after the first hit
+//! (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane alone from the start.
+
+use super::{
+    CHOICE, FIRST_LIGHT, PathParams, PathState, Unshadowed, delta_share, emission, escaped, max_depth, pick_light,
+    scatter, start, unshadowed, walk,
+};
+use crate::geometry::Ray;
+use crate::geometry::packet::{LANES, RayPacket, lanes};
+use crate::integrator::surface::Surface;
+use crate::integrator::{LaneCtx, Options, RayStats};
+use crate::material::Bsdf;
+use crate::scene::Scene;
+use glam::{Vec2, Vec3};
+
+/// Radiance arriving along each active camera ray of `p`: [`super::camera_ray`] for each lane.
+#[inline(always)]
+pub fn camera_packet(
+    scene: &Scene,
+    p: &RayPacket,
+    params: &PathParams,
+    opts: &Options,
+    ctx: &LaneCtx,
+    stats: &mut RayStats,
+) -> [Vec3; LANES] {
+    let mut out = [Vec3::ZERO; LANES];
+    if params.splitting > 1 {
+        for i in lanes(p.active) {
+            out[i] = super::camera_ray(scene, &p.rays[i], params, opts, &ctx.lane(i), stats);
+        }
+        return out;
+    }
+    let max_depth = max_depth(scene, params);
+    // Bounces traced in lockstep (see the module doc).
+    let lockstep = if scene.objects.len() <= 1 { u32::MAX } else { 1 };
+    let mut st: [PathState; LANES] = std::array::from_fn(|i| start(&p.rays[i], opts));
+    let mut live = p.active;
+    let mut depth = 0;
+    while live != 0 && depth < lockstep {
+        bounce(scene, &mut st, &mut live, &mut out, depth, max_depth, params, opts, ctx, stats);
+        depth += 1;
+    }
+    for i in lanes(live) {
+        out[i] = walk(scene, st[i], out[i], params, opts, &ctx.lane(i), stats);
+    }
+    out
+}
+
+/// One bounce of the paths `live` (all at `depth`): what [`walk`]'s loop does once for each,
+/// the closest hits and each light's shadow rays traced as packets. Paths that end leave `live`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn bounce(
+    scene: &Scene,
+    st: &mut [PathState; LANES],
+    live: &mut u32,
+    out: &mut [Vec3; LANES],
+    depth: u32,
+    max_depth: u32,
+    params: &PathParams,
+    opts: &Options,
+    ctx: &LaneCtx,
+    stats: &mut RayStats,
+) {
+    stats.rays += live.count_ones() as u64;
+    // Camera rays start outside every dielectric: walk's culling condition for the packet.
+    let cull = opts.cull_backfaces && depth == 0;
+    let hits = scene.intersect_packet(&RayPacket::new(&st.map(|s| s.ray), *live), cull);
+    // Each hit lane's surface and the model its path uses there.
+    let mut surfaces: [Option<(Surface, Bsdf)>; LANES] = [const { None }; LANES];
+    let (mut p_delta, mut p_model) = ([0.0f32; LANES], [0.0f32; LANES]);
+    let (mut nee, mut ends) = (0u32, 0u32);
+    let at_end = depth >= max_depth;
+    for i in lanes(*live) {
+        let st = &mut st[i];
+        let Some(hit) = &hits[i] else {
+            out[i] += st.beta * escaped(scene, st, params);
+            *live &= !(1 << i);
+            continue;
+        };
+        if let Some(c) = st.medium {
+            st.beta *= (-c * hit.t).exp();
+        }
+        let s = Surface::new(scene, &st.ray, hit, st.cone);
+        st.cone = st.cone.at(hit.t);
+        out[i] += st.beta * emission(scene, &s, st, params);
+        if at_end && !params.next_event {
+            *live &= !(1 << i);
+            continue;
+        }
+        let mut bsdf = s.bsdf;
+        bsdf.n = s.ns;
+        let lit = !bsdf.is_black();
+        p_delta[i] = if !s.m.has_delta() {
+            0.0
+        } else if !lit || (!s.front && s.dielectric) {
+            1.0
+        } else {
+            delta_share(s.m, &bsdf)
+        };
+        if params.next_event && lit {
+            nee |= 1 << i;
+            p_model[i] = if at_end { 0.0 } else { (1.0 - p_delta[i]).max(0.0) };
+        }
+        if at_end {
+            ends |= 1 << i;
+        }
+        surfaces[i] = Some((s, bsdf));
+    }
+    if nee != 0 {
+        let mut direct = [Vec3::ZERO; LANES];
+        let n = scene.lights.len();
+        let sample = |i: usize, light, choice, u, stats: &mut RayStats| {
+            let (s, bsdf) = surfaces[i].as_ref().expect("a lane that samples the lights has a surface");
+            unshadowed(light, choice, s, bsdf, &st[i], params, p_model[i], u, stats)
+        };
+        if !params.one_light {
+            for (k, light) in scene.lights.iter().enumerate() {
+                let mut pending = [None; LANES];
+                for i in lanes(nee) {
+                    let u = if light.needs_sample() {
+                        ctx.lane(i).get_random(depth, FIRST_LIGHT + k as u32)
+                    } else {
+                        Vec2::ZERO
+                    };
+                    pending[i] = sample(i, light, 1.0, u, stats);
+                }
+                let unblocked = unblocked(scene, &pending);
+                for i in lanes(nee) {
+                    direct[i] += lit_by(&pending, unblocked, i);
+                }
+            }
+        } else if n > 0 {
+            let choice = params.light_choice(n);
+            let mut pending = [None; LANES];
+            for i in lanes(nee) {
+                let (k, u) = pick_light(ctx.lane(i).get_random(depth, FIRST_LIGHT), n);
+                pending[i] = sample(i, &scene.lights[k], choice, u, stats);
+            }
+            let unblocked = unblocked(scene, &pending);
+            for i in lanes(nee) {
+                direct[i] = lit_by(&pending, unblocked, i) / choice;
+            }
+        }
+        for i in lanes(nee) {
+            out[i] += st[i].beta * direct[i];
+        }
+    }
+    *live &= !ends;
+    for i in lanes(*live) {
+        let (s, bsdf) = surfaces[i].as_ref().expect("a lane that goes on has a surface");
+        let ctx = ctx.lane(i);
+        let roulette = params.russian_roulette && depth >= params.min_depth;
+        let u = if p_delta[i] > 0.0 || roulette { ctx.get_random(depth, CHOICE) } else { Vec2::ONE };
+        if roulette {
+            let q = st[i].beta.max_element().min(1.0);
+            if u.y >= q || q.is_nan() {
+                *live &= !(1 << i);
+                continue;
+            }
+            st[i].beta /= q;
+        }
+        match scatter(s, bsdf, &st[i], params, p_delta[i], u.x, &ctx) {
+            Some(next) => st[i] = next,
+            None => *live &= !(1 << i),
+        }
+    }
+}
+
+/// The lanes of `pending` whose shadow rays nothing blocks, traced as one packet.
+#[inline(always)]
+fn unblocked(scene: &Scene, pending: &[Option<Unshadowed>; LANES]) -> u32 {
+    let mask = (0..LANES).filter(|&i| pending[i].is_some()).fold(0u32, |m, i| m | 1 << i);
+    if mask == 0 {
+        return 0;
+    }
+    let idle = Ray::new(Vec3::ZERO, Vec3::Z);
+    let rays = pending.map(|p| p.map_or(idle, |p| p.ray));
+    let dist = pending.map(|p| p.map_or(0.0, |p| p.dist));
+    mask & !scene.occluded_packet(&RayPacket::new(&rays, mask), &dist)
+}
+
+/// What lane `i`'s light sample brings: its value where its shadow ray is unblocked.
+#[inline(always)]
+fn lit_by(pending: &[Option<Unshadowed>; LANES], unblocked: u32, i: usize) -> Vec3 {
+    match pending[i] {
+        Some(p) if unblocked >> i & 1 == 1 => p.value,
+        _ => Vec3::ZERO,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrator::path::Mis;
+    use crate::sampling::{Sampler, SamplerKind};
+    use crate::scene::{GeometryCache, build, load};
+    use std::path::Path;
+
+    /// A floor and a wall lit by a point light and a light quad, with a glass sphere (its lobe
+    /// and absorption too) and a mirror sphere; `moving` blurs the mirror sphere's motion, which
+    /// keeps it out of the merged mesh (a scene of several objects).
+    fn scene(moving: bool) -> Scene {
+        let blur = if moving { r#", "MotionBlur": "0 0.2 0""# } else { "" };
+        let vertices = "-3 0 -3  -3 0 3  3 0 3  3 0 -3  -3 0 -3  3 0 -3  3 4 -3  -3 4 -3  \
+            -2 3 -2  2 3 -2  2 3 2  -2 3 2  -0.8 0.7 0  0.9 0.6 -0.5";
+        let json = format!(
+            r#"{{"Scene": {{"MaxRecursionDepth": "4",
+            "Cameras": {{"Camera": {{"_id": "1", "Position": "0 1.5 4", "Gaze": "0 -0.2 -1", "Up": "0 1 0",
+                "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "p.exr"}}}},
+            "Lights": {{"PointLight": {{"_id": "1", "Position": "1 2.5 1", "Intensity": "8 8 8"}}}},
+            "Materials": {{"Material": [
+                {{"_id": "1", "DiffuseReflectance": "0.5 0.4 0.3", "SpecularReflectance": "0.2 0.2 0.2", "PhongExponent": "20"}},
+                {{"_id": "2", "_type": "dielectric", "DiffuseReflectance": "0 0 0", "SpecularReflectance": "0.3 0.3 0.3",
+                  "PhongExponent": "50", "RefractionIndex": "1.5", "AbsorptionCoefficient": "0.1 0.2 0.3"}},
+                {{"_id": "3", "_type": "mirror", "DiffuseReflectance": "0.1 0.1 0.1", "MirrorReflectance": "0.8 0.8 0.8"}},
+                {{"_id": "4", "DiffuseReflectance": "0 0 0"}}]}},
+            "VertexData": {{"_data": "{vertices}"}},
+            "Objects": {{
+                "Mesh": [{{"_id": "1", "Material": "1", "Faces": {{"_data": "1 2 3 1 3 4"}}}},
+                         {{"_id": "2", "Material": "1", "Faces": {{"_data": "5 6 7 5 7 8"}}}}],
+                "LightMesh": {{"_id": "3", "Material": "4", "Radiance": "2 2 2", "Faces": {{"_data": "9 10 11 9 11 12"}}}},
+                "Sphere": [{{"_id": "1", "Material": "2", "Center": "13", "Radius": "0.7"}},
+                           {{"_id": "2", "Material": "3", "Center": "14", "Radius": "0.6"{blur}}}]}}}}}}"#
+        );
+        let desc = load::load_bytes(json.as_bytes(), Path::new("packet.json")).expect("loads");
+        build(&desc, &GeometryCache::new()).expect("builds").0
+    }
+
+    #[test]
+    fn packets_of_paths_gather_what_each_path_gathers_alone_bit_for_bit() {
+        let opts = Options { cull_backfaces: false, clamp: None, cone_spread: 0.0 };
+        let p = PathParams::default();
+        let nee = PathParams { next_event: true, importance: true, ..p };
+        let params = [
+            p,
+            PathParams { importance: true, ..p },
+            nee,
+            PathParams { mis: Mis::Power, ..nee },
+            PathParams { mis: Mis::Balance, russian_roulette: true, min_depth: 1, ..nee },
+            PathParams { mis: Mis::Power, one_light: true, russian_roulette: true, ..nee },
+            PathParams { splitting: 3, ..nee },
+        ];
+        for moving in [false, true] {
+            let scene = scene(moving);
+            // Both ways of going on after the first bounce are tested: in lockstep (one object)
+            // and lane by lane (several).
+            assert_eq!(scene.objects.len() > 1, moving);
+            let sampler = Sampler::new(SamplerKind::Sobol, 64, 3);
+            let o = Vec3::new(0.0, 1.5, 4.0);
+            for params in params {
+                let mut stats = (RayStats::default(), RayStats::default());
+                let mut lit = 0;
+                for pixel in 0..48u32 {
+                    // A pixel's eight samples: directions spread over the view, not all lanes live.
+                    let rays: [Ray; LANES] = std::array::from_fn(|i| {
+                        let (x, y) = ((pixel % 8) as f32 / 4.0 - 1.0, (pixel / 8) as f32 / 4.0 - 1.0);
+                        Ray::new(o, Vec3::new(x + 0.03 * i as f32, y - 0.2 - 0.02 * i as f32, -1.0))
+                    });
+                    let active = if pixel % 5 == 0 { 0b1011_0110 } else { 0xff };
+                    let ctx = LaneCtx::pixel(&sampler, pixel * 7919, 16 * (pixel % 4));
+                    let packet =
+                        camera_packet(&scene, &RayPacket::new(&rays, active), &params, &opts, &ctx, &mut stats.0);
+                    for i in 0..LANES {
+                        let alone = if active >> i & 1 == 1 {
+                            super::super::camera_ray(&scene, &rays[i], &params, &opts, &ctx.lane(i), &mut stats.1)
+                        } else {
+                            Vec3::ZERO
+                        };
+                        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                        assert_eq!(
+                            bits(packet[i]),
+                            bits(alone),
+                            "{params:?}, moving {moving}, pixel {pixel}, lane {i}"
+                        );
+                        lit += (alone != Vec3::ZERO) as u32;
+                    }
+                }
+                // The same rays traced and counted; samples gather light (a tenth of them without NEE).
+                assert_eq!(stats.0, stats.1, "{params:?}");
+                assert!(lit > 20, "{params:?}: {lit} samples lit");
+            }
+        }
+    }
+}
