@@ -298,20 +298,7 @@ fn walk(
         if at_end && !params.next_event {
             return l;
         }
-        // The model around the normal on the viewer's side (a path never leaks through a wall).
-        let mut bsdf = s.bsdf;
-        bsdf.n = s.ns;
-        let lit = !bsdf.is_black();
-        // Which part of the material continues the path, and with what probability.
-        // Inside a dielectric the path goes on by reflection and refraction alone: its model is
-        // a lobe on the outside (see the module doc).
-        let p_delta = if !s.m.has_delta() {
-            0.0
-        } else if !lit || (!s.front && s.dielectric) {
-            1.0
-        } else {
-            delta_share(s.m, &bsdf)
-        };
+        let (bsdf, lit, p_delta) = model_and_delta(&s);
         if params.next_event && lit {
             // At the last vertex no direction follows: light samples take all the weight.
             let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
@@ -392,6 +379,25 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
     };
     let light_pdf = pdf * params.light_choice(scene.lights.len());
     e.radiance * params.mis_weight(st.pdf, light_pdf)
+}
+
+/// The reflection model a path uses at `s`, around the normal on the viewer's side (a path
+/// never leaks through a wall); whether it reflects anything; and the probability that the path
+/// continues by the material's specular part. Inside a dielectric the path goes on by
+/// reflection and refraction alone: its model is a lobe on the outside (see the module doc).
+#[inline(always)]
+fn model_and_delta(s: &Surface) -> (Bsdf, bool, f32) {
+    let mut bsdf = s.bsdf;
+    bsdf.n = s.ns;
+    let lit = !bsdf.is_black();
+    let p_delta = if !s.m.has_delta() {
+        0.0
+    } else if !lit || (!s.front && s.dielectric) {
+        1.0
+    } else {
+        delta_share(s.m, &bsdf)
+    };
+    (bsdf, lit, p_delta)
 }
 
 /// The probability of continuing by the specular part of a material that also reflects light by

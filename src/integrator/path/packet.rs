@@ -13,7 +13,7 @@
 //! (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane alone from the start.
 
 use super::{
-    CHOICE, FIRST_LIGHT, PathParams, PathState, Unshadowed, delta_share, emission, escaped, max_depth, pick_light,
+    CHOICE, FIRST_LIGHT, PathParams, PathState, Unshadowed, emission, escaped, max_depth, model_and_delta, pick_light,
     scatter, start, unshadowed, walk,
 };
 use crate::geometry::Ray;
@@ -99,16 +99,8 @@ fn bounce(
             *live &= !(1 << i);
             continue;
         }
-        let mut bsdf = s.bsdf;
-        bsdf.n = s.ns;
-        let lit = !bsdf.is_black();
-        p_delta[i] = if !s.m.has_delta() {
-            0.0
-        } else if !lit || (!s.front && s.dielectric) {
-            1.0
-        } else {
-            delta_share(s.m, &bsdf)
-        };
+        let (bsdf, lit, delta) = model_and_delta(&s);
+        p_delta[i] = delta;
         if params.next_event && lit {
             nee |= 1 << i;
             p_model[i] = if at_end { 0.0 } else { (1.0 - p_delta[i]).max(0.0) };
