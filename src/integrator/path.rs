@@ -544,6 +544,23 @@ fn scatter(
     choice: f32,
     ctx: &SampleCtx,
 ) -> Option<PathState> {
+    scatter_drawn(s, bsdf, st, params, p_delta, choice, ctx, || ctx.get_random(st.depth, DIRECTION))
+}
+
+/// [`scatter`] with the reflection model's sample, dimension `DIRECTION` of the bounce, from
+/// `direction` (drawn only when the model continues the path).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn scatter_drawn(
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_delta: f32,
+    choice: f32,
+    ctx: &SampleCtx,
+    direction: impl FnOnce() -> Vec2,
+) -> Option<PathState> {
     let depth = st.depth;
     let glossy = |event: u32| ctx.get_random(depth, event);
     if choice < p_delta {
@@ -572,7 +589,7 @@ fn scatter(
         });
     }
     let p_model = 1.0 - p_delta;
-    let u = ctx.get_random(depth, DIRECTION);
+    let u = direction();
     let (wi, f, pdf) = if params.importance {
         let b = bsdf.sample(s.wo, u)?;
         (b.wi, b.f, b.pdf)

@@ -1,10 +1,10 @@
 //! The path tracer for a packet of camera samples (a pixel's samples, or eight neighbouring
 //! pixels at one sample each: [`crate::render`]): the eight paths go on in lockstep, bounce by
 //! bounce, so that each bounce's closest hits are found as one packet and each light's shadow
-//! rays as another ([`Scene::intersect_packet`], [`Scene::occluded_packet`]), while everything
-//! else happens lane by lane exactly as [`super::walk`] does it: the same draws, the same
-//! arithmetic in the same order, so each lane gathers what its path traced alone gathers, bit
-//! for bit (but where a packet and a lone ray find two surfaces at exactly the same distance, on
+//! rays as another ([`Scene::intersect_packet`], [`Scene::occluded_packet`]), and each event's
+//! samples are drawn for all lanes at once ([`LaneCtx::draw`]), while everything else happens
+//! lane by lane exactly as [`super::walk`] does it: the same draws, the same arithmetic in the
+//! same order, so each lane gathers what its path traced alone gathers, bit for bit (but where a packet and a lone ray find two surfaces at exactly the same distance, on
 //! an edge, see [`crate::render`]).
 //!
 //! Lockstep pays where a packet's rays meet the same nodes: camera rays and their light
@@ -13,14 +13,15 @@
 //! (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane alone from the start.
 
 use super::{
-    CHOICE, FIRST_LIGHT, PathParams, PathState, Unshadowed, emission, escaped, max_depth, model_and_delta, pick_light,
-    scatter, start, unshadowed, walk,
+    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, emission, escaped, max_depth, model_and_delta,
+    pick_light, scatter_drawn, start, unshadowed, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::integrator::surface::Surface;
 use crate::integrator::{LaneCtx, Options, RayStats};
 use crate::material::Bsdf;
+use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 
@@ -110,6 +111,8 @@ fn bounce(
         }
         surfaces[i] = Some((s, bsdf));
     }
+    // A bounce's samples of one event for every lane at once: each lane's own draw, bit for bit.
+    let draw = |event: u32| ctx.draw(Dim::bounce(depth, event));
     if nee != 0 {
         let mut direct = [Vec3::ZERO; LANES];
         let n = scene.lights.len();
@@ -120,13 +123,9 @@ fn bounce(
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
                 let mut pending = [None; LANES];
+                let u = if light.needs_sample() { draw(FIRST_LIGHT + k as u32) } else { [Vec2::ZERO; LANES] };
                 for i in lanes(nee) {
-                    let u = if light.needs_sample() {
-                        ctx.lane(i).get_random(depth, FIRST_LIGHT + k as u32)
-                    } else {
-                        Vec2::ZERO
-                    };
-                    pending[i] = sample(i, light, 1.0, u, stats);
+                    pending[i] = sample(i, light, 1.0, u[i], stats);
                 }
                 let unblocked = unblocked(scene, &pending);
                 for i in lanes(nee) {
@@ -136,8 +135,9 @@ fn bounce(
         } else if n > 0 {
             let choice = params.light_choice(n);
             let mut pending = [None; LANES];
+            let u = draw(FIRST_LIGHT);
             for i in lanes(nee) {
-                let (k, u) = pick_light(ctx.lane(i).get_random(depth, FIRST_LIGHT), n);
+                let (k, u) = pick_light(u[i], n);
                 pending[i] = sample(i, &scene.lights[k], choice, u, stats);
             }
             let unblocked = unblocked(scene, &pending);
@@ -150,11 +150,15 @@ fn bounce(
         }
     }
     *live &= !ends;
+    let roulette = params.russian_roulette && depth >= params.min_depth;
+    // The choice's numbers, drawn only where they decide something (as walk does).
+    let choices = lanes(*live).any(|i| p_delta[i] > 0.0) || roulette;
+    let choice = if choices { draw(CHOICE) } else { [Vec2::ONE; LANES] };
+    let directions = if *live != 0 { draw(DIRECTION) } else { [Vec2::ZERO; LANES] };
     for i in lanes(*live) {
         let (s, bsdf) = surfaces[i].as_ref().expect("a lane that goes on has a surface");
         let ctx = ctx.lane(i);
-        let roulette = params.russian_roulette && depth >= params.min_depth;
-        let u = if p_delta[i] > 0.0 || roulette { ctx.get_random(depth, CHOICE) } else { Vec2::ONE };
+        let u = if p_delta[i] > 0.0 || roulette { choice[i] } else { Vec2::ONE };
         if roulette {
             let q = st[i].beta.max_element().min(1.0);
             if u.y >= q || q.is_nan() {
@@ -163,7 +167,7 @@ fn bounce(
             }
             st[i].beta /= q;
         }
-        match scatter(s, bsdf, &st[i], params, p_delta[i], u.x, &ctx) {
+        match scatter_drawn(s, bsdf, &st[i], params, p_delta[i], u.x, &ctx, || directions[i]) {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
         }
