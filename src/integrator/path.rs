@@ -324,14 +324,15 @@ fn walk(
             for j in 0..splits {
                 let branch = SampleCtx { index: ctx.index * splits + j, ..*ctx };
                 let u = branch.get_random(0, CHOICE);
-                if let Some(next) = scatter(&s, &bsdf, &st, params, p_delta, u.x, &branch) {
+                let direction = || branch.get_random(0, DIRECTION);
+                if let Some(next) = scatter(&s, &bsdf, &st, params, p_delta, u.x, &branch, direction) {
                     let next = PathState { beta: next.beta / splits as f32, ..next };
                     l += walk(scene, next, Vec3::ZERO, params, opts, &branch, stats);
                 }
             }
             return l;
         }
-        match scatter(&s, &bsdf, &st, params, p_delta, u.x, ctx) {
+        match scatter(&s, &bsdf, &st, params, p_delta, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
             Some(next) => st = next,
             None => return l,
         }
@@ -533,25 +534,11 @@ fn light_origin(s: &Surface) -> Vec3 {
 }
 
 /// The path's next ray: by the specular part with probability `p_delta` (chosen by `choice`),
-/// else by the reflection model. `None` when the path ends here.
+/// else by the reflection model, whose sample (dimension `DIRECTION` of the bounce) comes from
+/// `direction`, called only then. `None` when the path ends here.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 fn scatter(
-    s: &Surface,
-    bsdf: &Bsdf,
-    st: &PathState,
-    params: &PathParams,
-    p_delta: f32,
-    choice: f32,
-    ctx: &SampleCtx,
-) -> Option<PathState> {
-    scatter_drawn(s, bsdf, st, params, p_delta, choice, ctx, || ctx.get_random(st.depth, DIRECTION))
-}
-
-/// [`scatter`] with the reflection model's sample, dimension `DIRECTION` of the bounce, from
-/// `direction` (drawn only when the model continues the path).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn scatter_drawn(
     s: &Surface,
     bsdf: &Bsdf,
     st: &PathState,

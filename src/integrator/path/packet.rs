@@ -14,7 +14,7 @@
 
 use super::{
     CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, emission, escaped, max_depth, model_and_delta,
-    pick_light, scatter_drawn, start, unshadowed, walk,
+    pick_light, scatter, start, unshadowed, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
@@ -167,7 +167,7 @@ fn bounce(
             }
             st[i].beta /= q;
         }
-        match scatter_drawn(s, bsdf, &st[i], params, p_delta[i], u.x, &ctx, || directions[i]) {
+        match scatter(s, bsdf, &st[i], params, p_delta[i], u.x, &ctx, || directions[i]) {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
         }
