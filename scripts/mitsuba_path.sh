@@ -8,7 +8,9 @@
 # 2. Equal time: glint at the sample count that fits Mitsuba's best time: glint's time is fitted
 #    as a fixed part plus a part per sample from its runs at the full and at half the samples
 #    (best of RUNS each), since scaling the equal-sample time alone counts glint's fixed cost
-#    (reading, building) once per sample and so gives glint less time than Mitsuba;
+#    (reading, building) once per sample and so gives glint less time than Mitsuba; the fit is
+#    then checked, best of RUNS, one sample more or less at a time, to the most samples whose
+#    best time is within Mitsuba's;
 #    then each image's error (relative RMSE, mean luminance ratio, block PSNR: `glint compare`)
 #    against its own renderer's converged render (REF_X times the samples), and the two
 #    converged renders against each other (how far the export is from glint's scene: see the
@@ -135,7 +137,7 @@ for s in "${scenes[@]}"; do
 done
 [ "${EQUAL_TIME:-1}" = 0 ] && exit 0
 echo
-echo "## equal time (glint's spp fitted to Mitsuba's best time); error against each renderer's own converged render ($ref_x x spp)"
+echo "## equal time (glint at the most spp whose best time fits Mitsuba's best); error against each renderer's own converged render ($ref_x x spp)"
 echo "| scene | renderer | spp | wall s | rel. RMSE | mean lum. ratio | 16x16 block PSNR dB |"
 echo "|---|---|---|---|---|---|---|"
 for s in "${scenes[@]}"; do
@@ -156,7 +158,18 @@ for s in "${scenes[@]}"; do
     else
         gspp=$(awk -v n="$spp" -v a="${tg[$name]}" -v b="${tm[$name]}" 'BEGIN{v = int(n * b / a); print (v < 1 ? 1 : v)}')
     fi
-    t=$(glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr")
+    # The fit is a guess (one slow run of either count moves it): check it, best of RUNS at each
+    # count as Mitsuba's time is, and step to the most samples whose best time fits Mitsuba's.
+    best_at() { for _ in $(seq "$runs"); do glint_render "$gscene" "$gimage" "$1" "$OUT/${name}_glint_${1}spp_eqtime.exr"; done | sort -n | head -1; }
+    le() { awk -v a="$1" -v b="$2" 'BEGIN{exit !(a <= b)}'; }
+    t=$(best_at "$gspp")
+    if le "$t" "${tm[$name]}"; then
+        while next=$(best_at $((gspp + 1))) && le "$next" "${tm[$name]}"; do gspp=$((gspp + 1)); t=$next; done
+    else
+        while [ "$gspp" -gt 1 ] && ! le "$t" "${tm[$name]}"; do gspp=$((gspp - 1)); t=$(best_at "$gspp"); done
+    fi
+    echo "($name: checked, best of $runs: glint ${gspp} spp ${t} s against Mitsuba's ${tm[$name]} s)" >&2
+    glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr" >/dev/null
     for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $gref" \
              "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $OUT/${name}_mitsuba_ref_${ref}spp.exr"; do
         read -r who n wall img refimg <<<"$r"
