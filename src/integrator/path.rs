@@ -62,7 +62,7 @@ use crate::geometry::Ray;
 use crate::light::Light;
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
-use crate::scene::Scene;
+use crate::scene::{Hit, Scene};
 use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
@@ -282,41 +282,19 @@ fn walk(
             l += st.beta * escaped(scene, &st, params);
             return l;
         };
-        if let Some(c) = st.medium {
-            st.beta *= (-c * hit.t).exp();
+        let Some(v) = arrive(scene, &mut st, &hit, max_depth, params, &mut l) else { return l };
+        if v.nee {
+            l += st.beta * next_event(scene, &v.s, &v.bsdf, &st, params, v.p_model, ctx, stats);
         }
-        let s = Surface::new(scene, &st.ray, &hit, st.cone);
-        // From here on the cone is the one the rays leaving this hit start with.
-        st.cone = st.cone.at(hit.t);
-        l += st.beta * emission(scene, &s, &st, params);
-        // MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last
-        // vertex still samples the lights, as Whitted shading does at its recursion limit. The
-        // course's NEE references measurably include it (diffuse_next_importance: mean luminance
-        // 0.953 of the reference without it, 0.995 with it, at the file's depth 3; the variants
-        // without NEE match at depth 3, 0.999).
-        let at_end = st.depth >= max_depth;
-        if at_end && !params.next_event {
-            return l;
-        }
-        let (bsdf, lit, p_delta) = model_and_delta(&s);
-        if params.next_event && lit {
-            // At the last vertex no direction follows: light samples take all the weight.
-            let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
-            l += st.beta * next_event(scene, &s, &bsdf, &st, params, p_model, ctx, stats);
-        }
-        if at_end {
+        if v.at_end {
             return l;
         }
         // The choice's two numbers, drawn only where they decide something (a plain surface
         // without roulette, the most common hit, needs neither).
-        let roulette = params.russian_roulette && st.depth >= params.min_depth;
-        let u = if p_delta > 0.0 || roulette { ctx.get_random(st.depth, CHOICE) } else { Vec2::ONE };
-        if roulette {
-            let q = st.beta.max_element().min(1.0);
-            if u.y >= q || q.is_nan() {
-                return l;
-            }
-            st.beta /= q;
+        let roulette = roulette_at(st.depth, params);
+        let u = if v.p_delta > 0.0 || roulette { ctx.get_random(st.depth, CHOICE) } else { Vec2::ONE };
+        if roulette && !survives(&mut st, u) {
+            return l;
         }
         let splits = if st.depth == 0 { params.splitting.max(1) } else { 1 };
         if splits > 1 {
@@ -325,18 +303,86 @@ fn walk(
                 let branch = SampleCtx { index: ctx.index * splits + j, ..*ctx };
                 let u = branch.get_random(0, CHOICE);
                 let direction = || branch.get_random(0, DIRECTION);
-                if let Some(next) = scatter(&s, &bsdf, &st, params, p_delta, u.x, &branch, direction) {
+                if let Some(next) = scatter(&v.s, &v.bsdf, &st, params, v.p_delta, u.x, &branch, direction) {
                     let next = PathState { beta: next.beta / splits as f32, ..next };
                     l += walk(scene, next, Vec3::ZERO, params, opts, &branch, stats);
                 }
             }
             return l;
         }
-        match scatter(&s, &bsdf, &st, params, p_delta, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
+        match scatter(&v.s, &v.bsdf, &st, params, v.p_delta, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
             Some(next) => st = next,
             None => return l,
         }
     }
+}
+
+/// A path at a surface its ray has reached, before next-event estimation and its next
+/// direction.
+struct Vertex<'a> {
+    s: Surface<'a>,
+    /// The model the path uses here, and the probability that it continues by the material's
+    /// specular part ([`model_and_delta`]).
+    bsdf: Bsdf,
+    p_delta: f32,
+    /// Whether the lights are sampled here, and the probability that the path continues by the
+    /// model (for the MIS weights: 0 at the last vertex, where no direction follows).
+    nee: bool,
+    p_model: f32,
+    /// Whether this is the path's last vertex: it still samples the lights, and sends no ray on.
+    at_end: bool,
+}
+
+/// What a path does where its ray meets `hit`: Beer's law through the medium it crossed, the
+/// surface, the cone its next rays start with, and the emission it sees there (added to `l`).
+/// `None` where the path ends at the hit (at its depth limit without next-event estimation).
+///
+/// MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last vertex
+/// still samples the lights, as Whitted shading does at its recursion limit. The course's NEE
+/// references measurably include it (diffuse_next_importance: mean luminance 0.953 of the
+/// reference without it, 0.995 with it, at the file's depth 3; the variants without NEE match
+/// at depth 3, 0.999).
+#[inline(always)]
+fn arrive<'a>(
+    scene: &'a Scene,
+    st: &mut PathState,
+    hit: &Hit,
+    max_depth: u32,
+    params: &PathParams,
+    l: &mut Vec3,
+) -> Option<Vertex<'a>> {
+    if let Some(c) = st.medium {
+        st.beta *= (-c * hit.t).exp();
+    }
+    let s = Surface::new(scene, &st.ray, hit, st.cone);
+    // From here on the cone is the one the rays leaving this hit start with.
+    st.cone = st.cone.at(hit.t);
+    *l += st.beta * emission(scene, &s, st, params);
+    let at_end = st.depth >= max_depth;
+    if at_end && !params.next_event {
+        return None;
+    }
+    let (bsdf, lit, p_delta) = model_and_delta(&s);
+    let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
+    Some(Vertex { s, bsdf, p_delta, nee: params.next_event && lit, p_model, at_end })
+}
+
+/// Whether Russian roulette may stop a path at bounce `depth`.
+#[inline(always)]
+fn roulette_at(depth: u32, params: &PathParams) -> bool {
+    params.russian_roulette && depth >= params.min_depth
+}
+
+/// Russian roulette by `u.y`: the path goes on with probability `q = min(1, max channel of its
+/// throughput)`, divided by it; `false` where it stops.
+#[inline(always)]
+fn survives(st: &mut PathState, u: Vec2) -> bool {
+    let q = st.beta.max_element().min(1.0);
+    if u.y >= q || q.is_nan() {
+        return false;
+    }
+    st.beta /= q;
+    true
 }
 
 /// What a ray that leaves the scene brings back: the background for camera rays, the

@@ -2,10 +2,11 @@
 //! pixels at one sample each: [`crate::render`]): the eight paths go on in lockstep, bounce by
 //! bounce, so that each bounce's closest hits are found as one packet and each light's shadow
 //! rays as another ([`Scene::intersect_packet`], [`Scene::occluded_packet`]), and each event's
-//! samples are drawn for all lanes at once ([`LaneCtx::draw`]), while everything else happens
-//! lane by lane exactly as [`super::walk`] does it: the same draws, the same arithmetic in the
-//! same order, so each lane gathers what its path traced alone gathers, bit for bit (but where a packet and a lone ray find two surfaces at exactly the same distance, on
-//! an edge, see [`crate::render`]).
+//! samples are drawn for all lanes at once ([`LaneCtx::draw`]), while everything else runs lane
+//! by lane through the code [`super::walk`] runs (`arrive`, `unshadowed`, `survives`,
+//! `scatter`), so each lane gathers what its path traced alone gathers, bit for bit (but where
+//! a packet and a lone ray find two surfaces at exactly the same distance, on an edge, see
+//! [`crate::render`]).
 //!
 //! Lockstep pays where a packet's rays meet the same nodes: camera rays and their light
 //! samples always, the later bounces only in small scenes, whose few nodes every ray meets. In a
@@ -13,14 +14,12 @@
 //! (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane alone from the start.
 
 use super::{
-    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, emission, escaped, max_depth, model_and_delta,
-    pick_light, scatter, start, unshadowed, walk,
+    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, escaped, max_depth, pick_light,
+    roulette_at, scatter, start, survives, unshadowed, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
-use crate::integrator::surface::Surface;
 use crate::integrator::{LaneCtx, Options, RayStats};
-use crate::material::Bsdf;
 use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
@@ -78,11 +77,9 @@ fn bounce(
     // Camera rays start outside every dielectric: walk's culling condition for the packet.
     let cull = opts.cull_backfaces && depth == 0;
     let hits = scene.intersect_packet(&RayPacket::new(&st.map(|s| s.ray), *live), cull);
-    // Each hit lane's surface and the model its path uses there.
-    let mut surfaces: [Option<(Surface, Bsdf)>; LANES] = [const { None }; LANES];
-    let (mut p_delta, mut p_model) = ([0.0f32; LANES], [0.0f32; LANES]);
-    let (mut nee, mut ends) = (0u32, 0u32);
-    let at_end = depth >= max_depth;
+    // Each hit lane's vertex.
+    let mut vertices: [Option<Vertex>; LANES] = [const { None }; LANES];
+    let mut nee = 0u32;
     for i in lanes(*live) {
         let st = &mut st[i];
         let Some(hit) = &hits[i] else {
@@ -90,35 +87,23 @@ fn bounce(
             *live &= !(1 << i);
             continue;
         };
-        if let Some(c) = st.medium {
-            st.beta *= (-c * hit.t).exp();
+        match arrive(scene, st, hit, max_depth, params, &mut out[i]) {
+            Some(v) => {
+                nee |= (v.nee as u32) << i;
+                vertices[i] = Some(v);
+            }
+            None => *live &= !(1 << i),
         }
-        let s = Surface::new(scene, &st.ray, hit, st.cone);
-        st.cone = st.cone.at(hit.t);
-        out[i] += st.beta * emission(scene, &s, st, params);
-        if at_end && !params.next_event {
-            *live &= !(1 << i);
-            continue;
-        }
-        let (bsdf, lit, delta) = model_and_delta(&s);
-        p_delta[i] = delta;
-        if params.next_event && lit {
-            nee |= 1 << i;
-            p_model[i] = if at_end { 0.0 } else { (1.0 - p_delta[i]).max(0.0) };
-        }
-        if at_end {
-            ends |= 1 << i;
-        }
-        surfaces[i] = Some((s, bsdf));
     }
+    let vertex = |i: usize| vertices[i].as_ref().expect("a live lane has a vertex");
     // A bounce's samples of one event for every lane at once: each lane's own draw, bit for bit.
     let draw = |event: u32| ctx.draw(Dim::bounce(depth, event));
     if nee != 0 {
         let mut direct = [Vec3::ZERO; LANES];
         let n = scene.lights.len();
         let sample = |i: usize, light, choice, u, stats: &mut RayStats| {
-            let (s, bsdf) = surfaces[i].as_ref().expect("a lane that samples the lights has a surface");
-            unshadowed(light, choice, s, bsdf, &st[i], params, p_model[i], u, stats)
+            let v = vertex(i);
+            unshadowed(light, choice, &v.s, &v.bsdf, &st[i], params, v.p_model, u, stats)
         };
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
@@ -149,25 +134,23 @@ fn bounce(
             out[i] += st[i].beta * direct[i];
         }
     }
-    *live &= !ends;
-    let roulette = params.russian_roulette && depth >= params.min_depth;
+    // The last vertices send no ray on.
+    if depth >= max_depth {
+        *live = 0;
+    }
+    let roulette = roulette_at(depth, params);
     // The choice's numbers, drawn only where they decide something (as walk does).
-    let choices = lanes(*live).any(|i| p_delta[i] > 0.0) || roulette;
+    let choices = lanes(*live).any(|i| vertex(i).p_delta > 0.0) || roulette;
     let choice = if choices { draw(CHOICE) } else { [Vec2::ONE; LANES] };
     let directions = if *live != 0 { draw(DIRECTION) } else { [Vec2::ZERO; LANES] };
     for i in lanes(*live) {
-        let (s, bsdf) = surfaces[i].as_ref().expect("a lane that goes on has a surface");
-        let ctx = ctx.lane(i);
-        let u = if p_delta[i] > 0.0 || roulette { choice[i] } else { Vec2::ONE };
-        if roulette {
-            let q = st[i].beta.max_element().min(1.0);
-            if u.y >= q || q.is_nan() {
-                *live &= !(1 << i);
-                continue;
-            }
-            st[i].beta /= q;
+        let v = vertex(i);
+        let u = if v.p_delta > 0.0 || roulette { choice[i] } else { Vec2::ONE };
+        if roulette && !survives(&mut st[i], u) {
+            *live &= !(1 << i);
+            continue;
         }
-        match scatter(s, bsdf, &st[i], params, p_delta[i], u.x, &ctx, || directions[i]) {
+        match scatter(&v.s, &v.bsdf, &st[i], params, v.p_delta, u.x, &ctx.lane(i), || directions[i]) {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
         }
