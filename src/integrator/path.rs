@@ -419,7 +419,7 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
         return Vec3::ZERO;
     }
     let light = &scene.lights[e.light as usize];
-    // The density light_sample drew this point with (MIS is on here).
+    // The density `unshadowed` drew this point with (MIS is on here).
     let pdf = match light {
         Light::Mesh(m) => m.pdf_hit_facing(st.from, s.it.p, s.ng),
         _ => light.pdf_hit(st.from, s.it.p, s.ng),
@@ -486,13 +486,13 @@ fn next_event(
         let mut l = Vec3::ZERO;
         for (i, light) in scene.lights.iter().enumerate() {
             let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
-            l += light_sample(scene, light, 1.0, s, bsdf, st, params, p_model, u, stats);
+            l += traced(scene, unshadowed(light, 1.0, s, bsdf, st, params, p_model, u, stats));
         }
         return l;
     }
     let (k, u) = pick_light(ctx.get_random(st.depth, FIRST_LIGHT), n);
     let choice = params.light_choice(n);
-    light_sample(scene, &scene.lights[k], choice, s, bsdf, st, params, p_model, u, stats) / choice
+    traced(scene, unshadowed(&scene.lights[k], choice, s, bsdf, st, params, p_model, u, stats)) / choice
 }
 
 /// The light of `n` (at least one) that `SampleOneLight` samples by `u`: by its first coordinate,
@@ -504,23 +504,10 @@ fn pick_light(u: Vec2, n: usize) -> (usize, Vec2) {
     (k, Vec2::new((x - k as f32).clamp(0.0, 1.0 - f32::EPSILON), u.y))
 }
 
-/// What one sample `u` of `light`, which next-event estimation samples with probability
-/// `choice`, brings to the surface: `f L / pdf` and its MIS weight, before dividing by `choice`.
-#[allow(clippy::too_many_arguments)]
+/// What a light sample brings: its value where nothing blocks its shadow ray.
 #[inline(always)]
-fn light_sample(
-    scene: &Scene,
-    light: &Light,
-    choice: f32,
-    s: &Surface,
-    bsdf: &Bsdf,
-    st: &PathState,
-    params: &PathParams,
-    p_model: f32,
-    u: Vec2,
-    stats: &mut RayStats,
-) -> Vec3 {
-    match unshadowed(light, choice, s, bsdf, st, params, p_model, u, stats) {
+fn traced(scene: &Scene, sample: Option<Unshadowed>) -> Vec3 {
+    match sample {
         Some(ls) if !scene.occluded(&ls.ray, ls.dist) => ls.value,
         _ => Vec3::ZERO,
     }
@@ -534,7 +521,9 @@ struct Unshadowed {
     value: Vec3,
 }
 
-/// [`light_sample`] up to its shadow ray: `None` where the sample brings nothing whatever the
+/// What one sample `u` of `light`, which next-event estimation samples with probability
+/// `choice`, brings to the surface unless its shadow ray is blocked: `f L / pdf` and its MIS
+/// weight, before dividing by `choice`. `None` where the sample brings nothing whatever the
 /// shadow ray finds (it is then not traced, nor counted).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
