@@ -59,7 +59,7 @@
 use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
-use crate::light::Light;
+use crate::light::{Light, MeshSampling};
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::{Hit, Scene};
@@ -182,6 +182,14 @@ impl PathParams {
     #[inline]
     fn light_choice(&self, lights: usize) -> f32 {
         if self.one_light { 1.0 / lights as f32 } else { 1.0 }
+    }
+
+    /// How an emissive mesh is sampled: with MIS (glint's own estimators) a small one over its
+    /// faces turned to the point, else as the course's estimators sample it, by area over the
+    /// whole mesh (`light::mesh`). Light samples and the densities of hits agree through it.
+    #[inline(always)]
+    fn mesh_sampling(&self) -> MeshSampling {
+        if self.mis == Mis::Off { MeshSampling::Area } else { MeshSampling::Facing }
     }
 
     fn mis_weight(&self, a: f32, b: f32) -> f32 {
@@ -419,11 +427,8 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
         return Vec3::ZERO;
     }
     let light = &scene.lights[e.light as usize];
-    // The density `unshadowed` drew this point with (MIS is on here).
-    let pdf = match light {
-        Light::Mesh(m) => m.pdf_hit_facing(st.from, s.it.p, s.ng),
-        _ => light.pdf_hit(st.from, s.it.p, s.ng),
-    };
+    // The density `unshadowed` drew this point with.
+    let pdf = light.pdf_hit_with(st.from, s.it.p, s.ng, params.mesh_sampling());
     let light_pdf = pdf * params.light_choice(scene.lights.len());
     e.radiance * params.mis_weight(st.pdf, light_pdf)
 }
@@ -539,12 +544,7 @@ fn unshadowed(
     stats: &mut RayStats,
 ) -> Option<Unshadowed> {
     let origin = light_origin(s);
-    // With MIS (glint's own estimators) a small emitting mesh is sampled over its faces turned to
-    // the point; the course's estimators sample it by area over the whole mesh (light::mesh).
-    let ls = match light {
-        Light::Mesh(m) if params.mis != Mis::Off => m.sample_li_facing(origin, u),
-        _ => light.sample_li_surface(s.it.p, origin, bsdf.n, u),
-    }?;
+    let ls = light.sample_li_surface_with(s.it.p, origin, bsdf.n, u, params.mesh_sampling())?;
     if ls.wi.dot(s.ng) <= 0.0 {
         return None;
     }

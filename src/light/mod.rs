@@ -20,6 +20,12 @@
 //! its directions to be drawn over the normal's hemisphere (`uniform`, `cosine`); without a
 //! normal ([`Light::sample_li`], [`Light::pdf_li`]) an environment is importance sampled.
 //!
+//! An emissive mesh is drawn from in one of two ways ([`MeshSampling`]): by area over the whole
+//! mesh, as the course's estimators do, or over the faces turned towards the point, glint's own
+//! with multiple importance sampling. [`Light::sample_li_surface_with`] and
+//! [`Light::pdf_hit_with`] take the way, so that an integrator's samples and densities agree
+//! by passing the same one to both.
+//!
 //! Format: `Lights.AmbientLight` "r g b" (the scene's ambient term, not a [`Light`]);
 //! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]); `Lights.DirectionalLight`
 //! ([`directional`]); `Lights.SpotLight` ([`spot`]); `Lights.SphericalDirectionalLight`
@@ -47,6 +53,17 @@ pub use spot::SpotLight;
 use crate::geometry::Ray;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
+
+/// How an emissive mesh's samples are drawn ([`mesh`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshSampling {
+    /// A triangle by its share of the whole mesh's area (the course's estimators, FORMAT-HW4-6
+    /// 3.3).
+    Area,
+    /// By area over the triangles that face the point, for a small mesh (glint's estimators
+    /// with multiple importance sampling; a large mesh as `Area`).
+    Facing,
+}
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Light {
@@ -122,6 +139,20 @@ impl Light {
     /// whose scene asks for hemisphere sampling draws around it.
     #[inline(always)]
     pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, n: Vec3, u: Vec2) -> Option<LightSample> {
+        self.sample_li_surface_with(p, origin, n, u, MeshSampling::Area)
+    }
+
+    /// [`Light::sample_li_surface`] with an emissive mesh drawn from as `mesh` says (the density
+    /// of a point it hits is then [`Light::pdf_hit_with`] with the same `mesh`).
+    #[inline(always)]
+    pub fn sample_li_surface_with(
+        &self,
+        p: Vec3,
+        origin: Vec3,
+        n: Vec3,
+        u: Vec2,
+        mesh: MeshSampling,
+    ) -> Option<LightSample> {
         // One flat match (a nested one through sample_li costs the Whitted light loop more).
         match self {
             Light::Point(l) => l.sample_li(origin),
@@ -129,7 +160,10 @@ impl Light {
             Light::Directional(l) => l.sample_li(),
             Light::Spot(l) => l.sample_li(p),
             Light::Environment(l) => l.sample_surface(n, u),
-            Light::Mesh(l) => l.sample_li(origin, u),
+            Light::Mesh(l) => match mesh {
+                MeshSampling::Area => l.sample_li(origin, u),
+                MeshSampling::Facing => l.sample_li_facing(origin, u),
+            },
             Light::Sphere(l) => l.sample_li(origin, u),
         }
     }
@@ -157,8 +191,17 @@ impl Light {
     /// `from` drawing the point `p` (unit normal `n`) that a ray found on the object; zero for
     /// lights that are not geometry.
     pub fn pdf_hit(&self, from: Vec3, p: Vec3, n: Vec3) -> f32 {
+        self.pdf_hit_with(from, p, n, MeshSampling::Area)
+    }
+
+    /// [`Light::pdf_hit`] for the samples of [`Light::sample_li_surface_with`] with `mesh`.
+    #[inline]
+    pub fn pdf_hit_with(&self, from: Vec3, p: Vec3, n: Vec3, mesh: MeshSampling) -> f32 {
         match self {
-            Light::Mesh(l) => l.pdf_hit(from, p, n),
+            Light::Mesh(l) => match mesh {
+                MeshSampling::Area => l.pdf_hit(from, p, n),
+                MeshSampling::Facing => l.pdf_hit_facing(from, p, n),
+            },
             Light::Sphere(l) => l.pdf_hit(from, p, n),
             Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) | Light::Environment(_) => 0.0,
         }
