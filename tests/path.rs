@@ -7,6 +7,7 @@
 //! heuristic, splitting, Russian roulette) must converge to it within three standard errors.
 
 use glam::Vec3;
+use glint::film::Film;
 use glint::integrator::Integrator;
 use glint::integrator::path::{Mis, PathParams};
 use glint::render::{RenderOptions, render_with};
@@ -165,34 +166,63 @@ fn floor_under_a_light_box() -> String {
     )
 }
 
+/// The scene `json` rendered by the path tracer with `params` at 256 samples per pixel.
+fn render_film(json: &str, params: PathParams) -> Film {
+    let desc = load::load_bytes(json.as_bytes(), Path::new("test.json")).expect("loads");
+    let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
+    let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(256), ..Default::default() };
+    render_with(&scene, 0, &opts, &|_| {}).0
+}
+
+/// That two renders of one scene estimate the same image: their pixels' differences average to
+/// zero within three standard errors (and the scene is lit).
+fn assert_same_mean(what: &str, a: &Film, b: &Film) {
+    let d: Vec<f64> =
+        a.pixels.iter().zip(&b.pixels).map(|(a, b)| f64::from(a.x + a.y + a.z - b.x - b.y - b.z) / 3.0).collect();
+    let n = d.len() as f64;
+    let mean = d.iter().sum::<f64>() / n;
+    let se = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+    let level = b.pixels.iter().map(|p| f64::from(p.x)).sum::<f64>() / n;
+    assert!(level > 0.01, "the floor is lit: {level}");
+    assert!(mean.abs() <= 3.0 * se + 1e-4 * level, "{what}: the renders differ by {mean} +- {se} (level {level})");
+}
+
 /// With MIS, small emitting meshes are sampled over their faces turned to the point (without, by
 /// area over the whole mesh): both estimate the same image. The pixels' differences between the
 /// two renders must average to zero within three standard errors.
 #[test]
 fn light_boxes_sampled_by_their_facing_sides_keep_the_mean() {
     let scene = floor_under_a_light_box();
-    let render = |params: PathParams| {
-        let desc = load::load_bytes(scene.as_bytes(), Path::new("box.json")).expect("loads");
-        let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
-        let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(256), ..Default::default() };
-        render_with(&scene, 0, &opts, &|_| {}).0
-    };
     let nee_is = PathParams { next_event: true, importance: true, ..Default::default() };
-    let area = render(nee_is);
+    let area = render_film(&scene, nee_is);
     for mis in [Mis::Power, Mis::Balance] {
-        let facing = render(PathParams { mis, ..nee_is });
-        let d: Vec<f64> = facing
-            .pixels
-            .iter()
-            .zip(&area.pixels)
-            .map(|(a, b)| f64::from(a.x + a.y + a.z - b.x - b.y - b.z) / 3.0)
-            .collect();
-        let n = d.len() as f64;
-        let mean = d.iter().sum::<f64>() / n;
-        let se = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
-        let level = area.pixels.iter().map(|p| f64::from(p.x)).sum::<f64>() / n;
-        assert!(level > 0.01, "the floor is lit: {level}");
-        assert!(mean.abs() <= 3.0 * se + 1e-4 * level, "{mis:?}: the renders differ by {mean} +- {se} (level {level})");
+        assert_same_mean(&format!("{mis:?}"), &render_film(&scene, PathParams { mis, ..nee_is }), &area);
+    }
+}
+
+/// A diffuse floor (y = 0) and a diffuse back wall (z = -1) under the course's square area light
+/// (edge 1, 0.4 above the floor, tilted): with MIS its light samples take only their share, and
+/// the directions drawn for the floor's and the wall's reflection model that cross the square
+/// bring the rest. Both must estimate what next-event estimation alone does: the pixels'
+/// differences between the renders must average to zero within three standard errors. (Without
+/// the second share the power heuristic's render is 14% darker, four standard errors.)
+#[test]
+fn square_area_lights_keep_the_mean_with_mis() {
+    let scene = r#"{"Scene": {"MaxRecursionDepth": "2",
+        "Cameras": {"Camera": {"_id": "1", "Position": "0 1.2 3", "Gaze": "0 -0.45 -1", "Up": "0 1 0",
+            "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "24 24", "ImageName": "square.exr"}},
+        "Lights": {"AreaLight": {"_id": "1", "Position": "0 0.4 0", "Normal": "0.3 -1 0.2", "Size": "1", "Radiance": "5 5 5"}},
+        "Materials": {"Material": {"_id": "1", "DiffuseReflectance": "0.2 0.2 0.2"}},
+        "VertexData": {"_data": "-4 0 -4  -4 0 4  4 0 4  4 0 -4  -4 0 -1  4 0 -1  4 4 -1  -4 4 -1"},
+        "Objects": {"Mesh": {"_id": "1", "Material": "1", "Faces": {"_data": "1 2 3 1 3 4 5 6 7 5 7 8"}}}}}"#;
+    let nee_is = PathParams { next_event: true, importance: true, ..Default::default() };
+    let alone = render_film(scene, nee_is);
+    for params in [
+        PathParams { mis: Mis::Power, ..nee_is },
+        PathParams { mis: Mis::Balance, ..nee_is },
+        PathParams { mis: Mis::Power, importance: false, ..nee_is },
+    ] {
+        assert_same_mean(&format!("{params:?}"), &render_film(scene, params), &alone);
     }
 }
 

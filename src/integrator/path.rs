@@ -28,8 +28,11 @@
 //! glint's own) heuristic, the light samples taking the complementary share. Camera rays and
 //! specular bounces always see emission in full. Point, spot, directional and the course's square
 //! area lights are not geometry: only next-event estimation finds them (without NEE a path tracer
-//! ignores them, as the course's references do). Environment lights are both: sampled by NEE
-//! (as their `Sampler` asks) and seen by rays that escape, weighed like emission.
+//! ignores them, as the course's references do). With MIS a square's light samples take only
+//! their share, and the rest comes from the directions drawn for the reflection model that cross
+//! the square before the surface they reach ([`squares_crossed`]): the square stops no ray, and
+//! camera rays and specular bounces do not see it, as without MIS. Environment lights are both:
+//! sampled by NEE (as their `Sampler` asks) and seen by rays that escape, weighed like emission.
 //!
 //! Paths send at most `MaxRecursionDepth` rays on from their surfaces (the last surface still
 //! samples the lights, as the references show); with `RussianRoulette` there is no limit (the
@@ -59,7 +62,7 @@
 use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
-use crate::light::{Light, MeshSampling};
+use crate::light::Light;
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::{Hit, Scene};
@@ -67,139 +70,9 @@ use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
 mod packet;
+mod params;
 pub use packet::camera_packet;
-
-/// How emission found by directions drawn for the reflection model is weighed against light
-/// samples when next-event estimation is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Mis {
-    /// Not at all: next-event estimation alone counts direct light (the course's rule).
-    #[default]
-    Off,
-    /// The balance heuristic (`MIS_BALANCE`).
-    Balance,
-    /// The power heuristic with exponent 2 (`MIS`; Veach's recommendation).
-    Power,
-}
-
-/// The path tracer's options (the course's `RendererParams`, `SplittingFactor`,
-/// `MinRecursionDepth`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct PathParams {
-    pub next_event: bool,
-    /// Draw directions by the reflection model's own sampling instead of uniformly.
-    pub importance: bool,
-    pub russian_roulette: bool,
-    pub mis: Mis,
-    /// Directions traced from a camera ray's first hit (at least 1).
-    pub splitting: u32,
-    /// Bounces before Russian roulette may stop a path.
-    pub min_depth: u32,
-    /// Next-event estimation samples one light per vertex, chosen uniformly, instead of every
-    /// light (`SampleOneLight`, glint's own word; what Mitsuba 3's path tracer does).
-    pub one_light: bool,
-}
-
-impl Default for PathParams {
-    /// The course's default: uniform sampling, no NEE, no Russian roulette.
-    fn default() -> Self {
-        PathParams {
-            next_event: false,
-            importance: false,
-            russian_roulette: false,
-            mis: Mis::Off,
-            splitting: 1,
-            min_depth: 0,
-            one_light: false,
-        }
-    }
-}
-
-/// The largest `SplittingFactor` accepted (each is a path per first hit), in files and on the
-/// command line.
-pub const MAX_SPLITTING: u32 = 4096;
-
-/// The `RendererParams` words glint knows.
-pub const PARAM_WORDS: [&str; 6] =
-    ["NextEventEstimation", "ImportanceSampling", "RussianRoulette", "MIS_BALANCE", "MIS", "SampleOneLight"];
-
-impl PathParams {
-    /// What glint recommends when nothing is asked: NEE, importance sampling, Russian roulette
-    /// and the power heuristic.
-    pub const RECOMMENDED: PathParams = PathParams {
-        next_event: true,
-        importance: true,
-        russian_roulette: true,
-        mis: Mis::Power,
-        splitting: 1,
-        min_depth: 0,
-        one_light: false,
-    };
-
-    /// Sets the flags of a `RendererParams` list (whitespace-separated, any order; case is
-    /// ignored); the words it does not know are returned.
-    pub fn parse_flags(&mut self, text: &str) -> Vec<String> {
-        let mut unknown = Vec::new();
-        for word in text.split_ascii_whitespace() {
-            match word.to_ascii_lowercase().as_str() {
-                "nexteventestimation" => self.next_event = true,
-                "importancesampling" => self.importance = true,
-                "russianroulette" => self.russian_roulette = true,
-                "mis_balance" => self.mis = Mis::Balance,
-                "mis" | "mis_power" => self.mis = Mis::Power,
-                "sampleonelight" => self.one_light = true,
-                _ => unknown.push(word.to_string()),
-            }
-        }
-        unknown
-    }
-
-    /// The flags as a `RendererParams` list.
-    pub fn flags(&self) -> String {
-        let mut words = Vec::new();
-        if self.next_event {
-            words.push("NextEventEstimation");
-        }
-        if self.importance {
-            words.push("ImportanceSampling");
-        }
-        if self.russian_roulette {
-            words.push("RussianRoulette");
-        }
-        match self.mis {
-            Mis::Off => {}
-            Mis::Balance => words.push("MIS_BALANCE"),
-            Mis::Power => words.push("MIS"),
-        }
-        if self.one_light {
-            words.push("SampleOneLight");
-        }
-        words.join(" ")
-    }
-
-    /// The probability with which next-event estimation samples a given one of `lights` lights
-    /// at a vertex.
-    #[inline]
-    fn light_choice(&self, lights: usize) -> f32 {
-        if self.one_light { 1.0 / lights as f32 } else { 1.0 }
-    }
-
-    /// How an emissive mesh is sampled: with MIS (glint's own estimators) a small one over its
-    /// faces turned to the point, else as the course's estimators sample it, by area over the
-    /// whole mesh (`light::mesh`). Light samples and the densities of hits agree through it.
-    #[inline(always)]
-    fn mesh_sampling(&self) -> MeshSampling {
-        if self.mis == Mis::Off { MeshSampling::Area } else { MeshSampling::Facing }
-    }
-
-    fn mis_weight(&self, a: f32, b: f32) -> f32 {
-        match self.mis {
-            Mis::Off => 1.0,
-            Mis::Balance => a / (a + b),
-            Mis::Power => a * a / (a * a + b * b),
-        }
-    }
-}
+pub use params::{MAX_SPLITTING, Mis, PARAM_WORDS, PathParams};
 
 /// A safety stop for paths under Russian roulette, which has no depth limit of its own.
 const MAX_BOUNCES: u32 = 1024;
@@ -287,9 +160,10 @@ fn walk(
         stats.rays += 1;
         let cull = opts.cull_backfaces && st.depth == 0 && st.medium.is_none();
         let Some(hit) = scene.intersect(&st.ray, f32::INFINITY, cull) else {
-            l += st.beta * escaped(scene, &st, params);
+            l += st.beta * (escaped(scene, &st, params) + squares_crossed(scene, &st, f32::INFINITY, params));
             return l;
         };
+        l += st.beta * squares_crossed(scene, &st, hit.t, params);
         let Some(v) = arrive(scene, &mut st, &hit, max_depth, params, &mut l) else { return l };
         if v.nee {
             l += st.beta * next_event(scene, &v.s, &v.bsdf, &st, params, v.p_model, ctx, stats);
@@ -409,6 +283,43 @@ fn escaped(scene: &Scene, st: &PathState, params: &PathParams) -> Vec3 {
             let light_pdf = light.pdf_li_surface(st.from, st.normal, d) * params.light_choice(scene.lights.len());
             l += env.le(d) * params.mis_weight(st.pdf, light_pdf);
         }
+    }
+    l
+}
+
+/// The light of the course's square area lights that the path's ray crosses before `t_hit` (in
+/// the ray's units; infinity for a ray that escapes), for a ray drawn by the reflection model
+/// with MIS on: the share of the squares' light that their light samples leave to such
+/// directions (see the module doc), weighed as emission is, with Beer's law up to the square
+/// inside a dielectric. The squares emit `Radiance` from both sides (`light::area`).
+#[inline]
+fn squares_crossed(scene: &Scene, st: &PathState, t_hit: f32, params: &PathParams) -> Vec3 {
+    if scene.squares.is_empty() || st.full_emission || params.mis == Mis::Off {
+        return Vec3::ZERO;
+    }
+    squares_crossed_by(scene, st, t_hit, params)
+}
+
+/// [`squares_crossed`] for a scene with squares (out of the way of the scenes without).
+#[cold]
+#[inline(never)]
+fn squares_crossed_by(scene: &Scene, st: &PathState, t_hit: f32, params: &PathParams) -> Vec3 {
+    let d = st.ray.d.normalize();
+    let choice = params.light_choice(scene.lights.len());
+    let mut l = Vec3::ZERO;
+    for square in &scene.squares {
+        let Some(t) = square.crossing(st.ray.o, st.ray.d) else { continue };
+        if t >= t_hit {
+            continue;
+        }
+        // The density its light sample would have drawn this direction with, from where it
+        // sampled the lights.
+        let light_pdf = square.pdf_li(st.from, d) * choice;
+        let seen = square.radiance * params.mis_weight(st.pdf, light_pdf);
+        l += match st.medium {
+            Some(c) => seen * (-c * t).exp(),
+            None => seen,
+        };
     }
     l
 }

@@ -50,20 +50,30 @@ impl AreaLight {
     /// The density of [`AreaLight::sample_li`] drawing the unit direction `wi` from `from`: zero
     /// for directions that miss the square.
     pub fn pdf_li(&self, from: Vec3, wi: Vec3) -> f32 {
-        let cos = self.normal.dot(wi);
+        match self.crossing(from, wi) {
+            Some(t) => t * t / (self.area() * self.normal.dot(wi).abs()),
+            None => 0.0,
+        }
+    }
+
+    /// Where the ray from `o` along `d` (of any length: `t` is in its units) crosses the square,
+    /// from either side; `None` where it misses it or runs in its plane.
+    #[inline]
+    pub fn crossing(&self, o: Vec3, d: Vec3) -> Option<f32> {
+        let cos = self.normal.dot(d);
         if cos == 0.0 {
-            return 0.0;
+            return None;
         }
-        let t = (self.position - from).dot(self.normal) / cos;
+        let t = (self.position - o).dot(self.normal) / cos;
         if !(t > 0.0 && t.is_finite()) {
-            return 0.0;
+            return None;
         }
-        let q = from + wi * t - self.position;
+        let q = o + d * t - self.position;
         let half = 0.5 * self.size;
         if q.dot(self.u).abs() > half || q.dot(self.v).abs() > half {
-            return 0.0;
+            return None;
         }
-        t * t / (self.area() * cos.abs())
+        Some(t)
     }
 
     /// The irradiance-like factor the course uses for one sample at `light_point` seen from

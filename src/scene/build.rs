@@ -17,7 +17,7 @@ use crate::geometry::object::{Object, ObjectHit, Shape};
 use crate::geometry::plane::Plane;
 use crate::geometry::transform::Transform;
 use crate::geometry::{Ray, Tolerance};
-use crate::light::{EnvMap, EnvironmentLight, Light};
+use crate::light::{AreaLight, EnvMap, EnvironmentLight, Light};
 use crate::material::Material;
 use crate::texture::{Image, ImageTexture, Interpolation, MipPyramid, Texture, TextureMap};
 use glam::{DMat4, Vec2, Vec3};
@@ -51,6 +51,9 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The environment lights among `lights` (what rays that escape see).
     pub environments: Vec<EnvironmentLight>,
+    /// The course's square area lights among `lights`: not geometry, but the path tracer's
+    /// multiple importance sampling finds them along its rays ([`crate::integrator::path`]).
+    pub squares: Vec<AreaLight>,
     pub materials: Vec<Material>,
     /// Finite objects, in top-level BVH slot order.
     pub objects: Vec<Object>,
@@ -197,6 +200,7 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         tolerance: Tolerance::new(desc.settings.intersection_epsilon),
         cameras: desc.cameras.clone(),
         ambient: desc.ambient,
+        squares: lights.iter().filter_map(|l| if let Light::Area(a) = l { Some(*a) } else { None }).collect(),
         lights,
         environments,
         materials: desc.materials.clone(),
