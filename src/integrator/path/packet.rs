@@ -188,9 +188,9 @@ mod tests {
     use crate::scene::{GeometryCache, build, load};
     use std::path::Path;
 
-    /// A floor and a wall lit by a point light and a light quad, with a glass sphere (its lobe
-    /// and absorption too) and a mirror sphere; `moving` blurs the mirror sphere's motion, which
-    /// keeps it out of the merged mesh (a scene of several objects).
+    /// A floor and a wall lit by a point light, a square area light and a light quad, with a glass
+    /// sphere (its lobe and absorption too) and a mirror sphere; `moving` blurs the mirror
+    /// sphere's motion, which keeps it out of the merged mesh (a scene of several objects).
     fn scene(moving: bool) -> Scene {
         let blur = if moving { r#", "MotionBlur": "0 0.2 0""# } else { "" };
         let vertices = "-3 0 -3  -3 0 3  3 0 3  3 0 -3  -3 0 -3  3 0 -3  3 4 -3  -3 4 -3  \
@@ -199,7 +199,8 @@ mod tests {
             r#"{{"Scene": {{"MaxRecursionDepth": "4",
             "Cameras": {{"Camera": {{"_id": "1", "Position": "0 1.5 4", "Gaze": "0 -0.2 -1", "Up": "0 1 0",
                 "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "p.exr"}}}},
-            "Lights": {{"PointLight": {{"_id": "1", "Position": "1 2.5 1", "Intensity": "8 8 8"}}}},
+            "Lights": {{"PointLight": {{"_id": "1", "Position": "1 2.5 1", "Intensity": "8 8 8"}},
+                "AreaLight": {{"_id": "2", "Position": "-1.5 2 0.5", "Normal": "0.5 -1 0", "Size": "0.8", "Radiance": "3 3 3"}}}},
             "Materials": {{"Material": [
                 {{"_id": "1", "DiffuseReflectance": "0.5 0.4 0.3", "SpecularReflectance": "0.2 0.2 0.2", "PhongExponent": "20"}},
                 {{"_id": "2", "_type": "dielectric", "DiffuseReflectance": "0 0 0", "SpecularReflectance": "0.3 0.3 0.3",
