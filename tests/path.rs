@@ -64,10 +64,7 @@ fn furnace(albedo: f32, depth: u32) -> String {
 
 /// Mean and standard error of the pixels (each an independent estimate of the same radiance).
 fn render_mean(scene_json: &str, params: PathParams, spp: u32) -> (f64, f64) {
-    let desc = load::load_bytes(scene_json.as_bytes(), Path::new("furnace.json")).expect("loads");
-    let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
-    let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(spp), ..Default::default() };
-    let (film, _) = render_with(&scene, 0, &opts, &|_| {});
+    let film = render_film(scene_json, params, spp);
     let values: Vec<f64> = film.pixels.iter().map(|p| f64::from(p.x + p.y + p.z) / 3.0).collect();
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
@@ -166,11 +163,11 @@ fn floor_under_a_light_box() -> String {
     )
 }
 
-/// The scene `json` rendered by the path tracer with `params` at 256 samples per pixel.
-fn render_film(json: &str, params: PathParams) -> Film {
+/// The scene `json` rendered by the path tracer with `params` at `spp` samples per pixel.
+fn render_film(json: &str, params: PathParams, spp: u32) -> Film {
     let desc = load::load_bytes(json.as_bytes(), Path::new("test.json")).expect("loads");
     let (scene, _) = build(&desc, &GeometryCache::new()).expect("builds");
-    let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(256), ..Default::default() };
+    let opts = RenderOptions { integrator: Some(Integrator::Path(params)), spp: Some(spp), ..Default::default() };
     render_with(&scene, 0, &opts, &|_| {}).0
 }
 
@@ -194,9 +191,9 @@ fn assert_same_mean(what: &str, a: &Film, b: &Film) {
 fn light_boxes_sampled_by_their_facing_sides_keep_the_mean() {
     let scene = floor_under_a_light_box();
     let nee_is = PathParams { next_event: true, importance: true, ..Default::default() };
-    let area = render_film(&scene, nee_is);
+    let area = render_film(&scene, nee_is, 256);
     for mis in [Mis::Power, Mis::Balance] {
-        assert_same_mean(&format!("{mis:?}"), &render_film(&scene, PathParams { mis, ..nee_is }), &area);
+        assert_same_mean(&format!("{mis:?}"), &render_film(&scene, PathParams { mis, ..nee_is }, 256), &area);
     }
 }
 
@@ -216,13 +213,13 @@ fn square_area_lights_keep_the_mean_with_mis() {
         "VertexData": {"_data": "-4 0 -4  -4 0 4  4 0 4  4 0 -4  -4 0 -1  4 0 -1  4 4 -1  -4 4 -1"},
         "Objects": {"Mesh": {"_id": "1", "Material": "1", "Faces": {"_data": "1 2 3 1 3 4 5 6 7 5 7 8"}}}}}"#;
     let nee_is = PathParams { next_event: true, importance: true, ..Default::default() };
-    let alone = render_film(scene, nee_is);
+    let alone = render_film(scene, nee_is, 256);
     for params in [
         PathParams { mis: Mis::Power, ..nee_is },
         PathParams { mis: Mis::Balance, ..nee_is },
         PathParams { mis: Mis::Power, importance: false, ..nee_is },
     ] {
-        assert_same_mean(&format!("{params:?}"), &render_film(scene, params), &alone);
+        assert_same_mean(&format!("{params:?}"), &render_film(scene, params, 256), &alone);
     }
 }
 

@@ -160,10 +160,9 @@ fn walk(
         stats.rays += 1;
         let cull = opts.cull_backfaces && st.depth == 0 && st.medium.is_none();
         let Some(hit) = scene.intersect(&st.ray, f32::INFINITY, cull) else {
-            l += st.beta * (escaped(scene, &st, params) + squares_crossed(scene, &st, f32::INFINITY, params));
+            l += st.beta * escaped(scene, &st, params);
             return l;
         };
-        l += st.beta * squares_crossed(scene, &st, hit.t, params);
         let Some(v) = arrive(scene, &mut st, &hit, max_depth, params, &mut l) else { return l };
         if v.nee {
             l += st.beta * next_event(scene, &v.s, &v.bsdf, &st, params, v.p_model, ctx, stats);
@@ -215,8 +214,9 @@ struct Vertex<'a> {
     at_end: bool,
 }
 
-/// What a path does where its ray meets `hit`: Beer's law through the medium it crossed, the
-/// surface, the cone its next rays start with, and the emission it sees there (added to `l`).
+/// What a path does where its ray meets `hit`: the square lights it crossed on the way
+/// ([`squares_crossed`]), Beer's law through the medium it crossed, the surface, the cone its
+/// next rays start with, and the emission it sees there (what it sees added to `l`).
 /// `None` where the path ends at the hit (at its depth limit without next-event estimation).
 ///
 /// MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last vertex
@@ -233,6 +233,7 @@ fn arrive<'a>(
     params: &PathParams,
     l: &mut Vec3,
 ) -> Option<Vertex<'a>> {
+    *l += st.beta * squares_crossed(scene, st, hit.t, params);
     if let Some(c) = st.medium {
         st.beta *= (-c * hit.t).exp();
     }
@@ -267,17 +268,18 @@ fn survives(st: &mut PathState, u: Vec2) -> bool {
     true
 }
 
-/// What a ray that leaves the scene brings back: the background for camera rays, the
-/// environment lights (weighed as emission is) for the others.
+/// What a ray that leaves the scene brings back: the background for camera rays, for the others
+/// the square lights it crossed on its way out ([`squares_crossed`]) and the environment lights
+/// (weighed as emission is).
 fn escaped(scene: &Scene, st: &PathState, params: &PathParams) -> Vec3 {
     if st.full_emission {
         return scene.escaped(&st.ray, st.depth);
     }
+    let mut l = squares_crossed(scene, st, f32::INFINITY, params);
     if params.mis == Mis::Off || scene.environments.is_empty() {
-        return Vec3::ZERO;
+        return l;
     }
     let d = st.ray.d.normalize();
-    let mut l = Vec3::ZERO;
     for light in &scene.lights {
         if let Some(env) = light.environment() {
             let light_pdf = light.pdf_li_surface(st.from, st.normal, d) * params.light_choice(scene.lights.len());
@@ -300,8 +302,7 @@ fn squares_crossed(scene: &Scene, st: &PathState, t_hit: f32, params: &PathParam
     squares_crossed_by(scene, st, t_hit, params)
 }
 
-/// [`squares_crossed`] for a scene with squares (out of the way of the scenes without).
-#[cold]
+/// [`squares_crossed`] for a scene with squares (out of line: most scenes have none).
 #[inline(never)]
 fn squares_crossed_by(scene: &Scene, st: &PathState, t_hit: f32, params: &PathParams) -> Vec3 {
     let d = st.ray.d.normalize();

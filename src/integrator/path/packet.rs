@@ -15,7 +15,7 @@
 
 use super::{
     CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, escaped, max_depth, pick_light,
-    roulette_at, scatter, squares_crossed, start, survives, unshadowed, walk,
+    roulette_at, scatter, start, survives, unshadowed, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
@@ -83,11 +83,10 @@ fn bounce(
     for i in lanes(*live) {
         let st = &mut st[i];
         let Some(hit) = &hits[i] else {
-            out[i] += st.beta * (escaped(scene, st, params) + squares_crossed(scene, st, f32::INFINITY, params));
+            out[i] += st.beta * escaped(scene, st, params);
             *live &= !(1 << i);
             continue;
         };
-        out[i] += st.beta * squares_crossed(scene, st, hit.t, params);
         match arrive(scene, st, hit, max_depth, params, &mut out[i]) {
             Some(v) => {
                 nee |= (v.nee as u32) << i;
