@@ -34,9 +34,9 @@ pub(super) fn modified(b: &Bsdf, wo: Vec3, wi: Vec3, normalized: bool) -> Vec3 {
     if cos <= 0.0 {
         return Vec3::ZERO;
     }
-    let (cd, cs) = if normalized { (FRAC_1_PI, (b.exponent + 8.0) / (8.0 * PI)) } else { (1.0, 1.0) };
-    let mut f = b.kd * cd;
+    let mut f = b.kd * if normalized { FRAC_1_PI } else { 1.0 };
     if b.ks != Vec3::ZERO {
+        let cs = if normalized { (b.exponent + 8.0) / (8.0 * PI) } else { 1.0 };
         let h = (wi + wo).normalize_or_zero();
         let nh = b.n.dot(h).max(0.0);
         f += b.ks * (cs * phong_lobe(nh, b.exponent));

@@ -63,10 +63,15 @@ fn specular_scale(model: Brdf, p: f32) -> f32 {
     }
 }
 
-/// The share of samples drawn from the diffuse lobe.
-fn diffuse_share(b: &Bsdf) -> f32 {
+/// The share of samples drawn from the diffuse lobe: 1 for a model without a specular part
+/// (`d / (d + 0)`, which needs no division), else in proportion to the two reflectances.
+#[inline]
+pub(super) fn diffuse_share(b: &Bsdf) -> f32 {
     let d = average(b.kd) * diffuse_scale(b.model);
-    let s = if b.ks == Vec3::ZERO { 0.0 } else { average(b.ks) * specular_scale(b.model, b.exponent) };
+    if b.ks == Vec3::ZERO {
+        return if d > 0.0 { 1.0 } else { 0.0 };
+    }
+    let s = average(b.ks) * specular_scale(b.model, b.exponent);
     if d + s > 0.0 { d / (d + s) } else { 0.0 }
 }
 
@@ -76,9 +81,10 @@ fn mirror(n: Vec3, wo: Vec3) -> Vec3 {
     2.0 * n.dot(wo) * n - wo
 }
 
-/// A direction drawn from the mixture (possibly below the surface).
-pub(super) fn sample(b: &Bsdf, wo: Vec3, u: Vec2) -> Vec3 {
-    let share = diffuse_share(b);
+/// A direction drawn from the mixture (possibly below the surface), whose diffuse share is
+/// `share` ([`diffuse_share`]).
+#[inline]
+pub(super) fn sample(b: &Bsdf, wo: Vec3, u: Vec2, share: f32) -> Vec3 {
     if u.x < share {
         let u = Vec2::new(u.x / share, u.y);
         return Frame::new(b.n).to_world(warp::cosine_hemisphere(u));
@@ -94,9 +100,10 @@ pub(super) fn sample(b: &Bsdf, wo: Vec3, u: Vec2) -> Vec3 {
     }
 }
 
-/// The density of [`sample`] drawing `wi` (above the surface, of a model that is not black).
-pub(super) fn pdf(b: &Bsdf, wo: Vec3, wi: Vec3) -> f32 {
-    let share = diffuse_share(b);
+/// The density of [`sample`] drawing `wi` (above the surface, of a model that is not black,
+/// whose diffuse share is `share`).
+#[inline]
+pub(super) fn pdf(b: &Bsdf, wo: Vec3, wi: Vec3, share: f32) -> f32 {
     let mut pdf = share * warp::pdf_cosine_hemisphere(b.n.dot(wi));
     if share < 1.0 {
         let specular = match lobe(b.model) {

@@ -149,9 +149,14 @@ impl Bsdf {
         if self.is_black() {
             return None;
         }
-        let wi = lobes::sample(self, wo, u);
-        let pdf = self.pdf(wo, wi);
-        if self.n.dot(wi) <= 0.0 || pdf <= 0.0 || !wi.is_finite() {
+        // The share of the diffuse lobe, worked out once for the direction and its density.
+        let share = lobes::diffuse_share(self);
+        let wi = lobes::sample(self, wo, u, share);
+        if self.n.dot(wi) <= 0.0 {
+            return None;
+        }
+        let pdf = lobes::pdf(self, wo, wi, share);
+        if pdf <= 0.0 || !wi.is_finite() {
             return None;
         }
         Some(BsdfSample { wi, f: self.eval(wo, wi), pdf, delta: false })
@@ -162,7 +167,7 @@ impl Bsdf {
         if self.n.dot(wi) <= 0.0 || self.is_black() {
             return 0.0;
         }
-        lobes::pdf(self, wo, wi)
+        lobes::pdf(self, wo, wi, lobes::diffuse_share(self))
     }
 }
 
