@@ -24,6 +24,7 @@
 //! `hits` counts rays that hit (closest hit) or are occluded (any hit), for checking against
 //! another implementation on the same dump.
 
+use crate::accel::lanes::{Lanes, Ray8};
 use crate::geometry::mesh::{Mesh, Shading};
 use crate::geometry::packet::{F8, LANES, RayPacket};
 use crate::geometry::{Ray, Tolerance};
@@ -271,18 +272,37 @@ pub fn trace_once(mesh: &Mesh, set: &RaySet, pool: &rayon::ThreadPool, mode: Mod
                             *r = Ray::new(o, d);
                         }
                         let p = RayPacket::new(&rays[..o8.len()], u32::MAX);
-                        let far = F8::splat(f32::INFINITY);
-                        let hit = if occluded {
-                            mesh.occluded_packet(&p, p.active, far, tol)
-                        } else {
-                            mesh.intersect_packet(&p, p.active, far, tol).mask
-                        };
-                        u64::from(hit.count_ones())
+                        u64::from(packet_hits(mesh, &p, occluded, tol).count_ones())
                     })
                     .sum(),
             })
             .sum()
     })
+}
+
+/// The lanes of `p` that hit `mesh` (or that it blocks), in the lanes the renderer's packets use
+/// on this CPU (as `Scene::intersect_packet` chooses them).
+fn packet_hits(mesh: &Mesh, p: &RayPacket, occluded: bool, tol: Tolerance) -> u32 {
+    #[inline(always)]
+    fn hits<L: Lanes>(mesh: &Mesh, p: &RayPacket, occluded: bool, tol: Tolerance) -> u32 {
+        let (r, far) = (Ray8::<L>::of_packet(p), L::splat(f32::INFINITY));
+        if occluded {
+            mesh.occluded_packet(p, &r, p.active, far, tol)
+        } else {
+            mesh.intersect_packet(p, &r, p.active, far, tol).mask
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn hits_avx2(mesh: &Mesh, p: &RayPacket, occluded: bool, tol: Tolerance) -> u32 {
+        hits::<crate::accel::lanes::Avx8>(mesh, p, occluded, tol)
+    }
+    #[cfg(target_arch = "x86_64")]
+    if crate::accel::bvh::has_avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA.
+        return unsafe { hits_avx2(mesh, p, occluded, tol) };
+    }
+    hits::<F8>(mesh, p, occluded, tol)
 }
 
 /// Traces `set` `reps` times (at least once) in `mode` and keeps the best time.

@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
 mod packet;
+pub use packet::PacketLeaf;
 #[cfg(test)]
 mod tests;
 
@@ -381,10 +382,10 @@ impl<'a, T: Copy> Stack<'a, T> {
     }
 }
 
-/// Whether the CPU runs [`Bvh::walk_avx2`].
+/// Whether the CPU runs [`Bvh::walk_avx2`] (and the AVX2 packet queries of `Scene`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn has_avx2_fma() -> bool {
+pub(crate) fn has_avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 

@@ -5,7 +5,7 @@
 //! FMA). Both run the same IEEE operations in the same order, so both give the same bits, except
 //! [`Lanes::mul_sub`]: fused in `Avx8`, rounded twice in `F8`.
 
-use crate::geometry::packet::{F8, M8};
+use crate::geometry::packet::{F8, M8, RayPacket};
 use glam::{Vec3, Vec4};
 use std::ops::BitAnd;
 
@@ -48,10 +48,38 @@ pub trait Lanes: Copy {
     /// Bit `i` set where lane `i` of `m` is.
     fn bits(m: Self::Mask) -> u32;
     fn to_array(self) -> [f32; 8];
+    fn from_array(a: [f32; 8]) -> Self;
+    /// `a` in the lanes whose bit is set in `bits`, else `b`.
+    fn blend(bits: u32, a: Self, b: Self) -> Self;
 }
 
-/// A ray broadcast to eight lanes: what a single ray's walk computes with, handed to the leaves
-/// it visits (so that they need no broadcasts of their own).
+/// `a . b` lane by lane, as glam's scalar `Vec3::dot` (the same operations in the same order).
+#[inline(always)]
+pub fn dot3<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> L {
+    a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
+}
+
+/// `a x b` lane by lane, as glam's scalar `Vec3::cross`.
+#[inline(always)]
+pub fn cross3<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> [L; 3] {
+    [a[1].mul(b[2]).sub(b[1].mul(a[2])), a[2].mul(b[0]).sub(b[2].mul(a[0])), a[0].mul(b[1]).sub(b[0].mul(a[1]))]
+}
+
+/// `v` in every lane.
+#[inline(always)]
+pub fn splat3<L: Lanes>(v: Vec3) -> [L; 3] {
+    [L::splat(v.x), L::splat(v.y), L::splat(v.z)]
+}
+
+/// `a - b` lane by lane.
+#[inline(always)]
+pub fn sub3<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> [L; 3] {
+    [a[0].sub(b[0]), a[1].sub(b[1]), a[2].sub(b[2])]
+}
+
+/// Origins and directions in eight lanes: a ray broadcast to all of them, what a single ray's
+/// walk computes with, handed to the leaves it visits (so that they need no broadcasts of their
+/// own); or a packet's eight rays, one per lane, what a packet's walk computes with.
 #[derive(Clone, Copy)]
 pub struct Ray8<L> {
     pub o: [L; 3],
@@ -62,6 +90,18 @@ impl<L: Lanes> Ray8<L> {
     #[inline(always)]
     pub fn new(o: Vec3, d: Vec3) -> Self {
         Ray8 { o: [L::splat(o.x), L::splat(o.y), L::splat(o.z)], d: [L::splat(d.x), L::splat(d.y), L::splat(d.z)] }
+    }
+
+    /// The rays of packet `p`, lane by lane.
+    #[inline(always)]
+    pub fn of_packet(p: &RayPacket) -> Self {
+        // (No closures: in the AVX2 build they would be functions compiled without AVX.)
+        let [ox, oy, oz] = p.o.0;
+        let [dx, dy, dz] = p.d.0;
+        Ray8 {
+            o: [L::join(ox.0, ox.1), L::join(oy.0, oy.1), L::join(oz.0, oz.1)],
+            d: [L::join(dx.0, dx.1), L::join(dy.0, dy.1), L::join(dz.0, dz.1)],
+        }
     }
 }
 
@@ -159,6 +199,14 @@ impl Lanes for F8 {
     #[inline(always)]
     fn to_array(self) -> [f32; 8] {
         F8::to_array(self)
+    }
+    #[inline(always)]
+    fn from_array(a: [f32; 8]) -> Self {
+        F8::from_array(a)
+    }
+    #[inline(always)]
+    fn blend(bits: u32, a: Self, b: Self) -> Self {
+        F8::select(M8::from_bits(bits), a, b)
     }
 }
 
@@ -273,6 +321,21 @@ mod avx {
             unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) };
             a
         }
+        #[inline(always)]
+        fn from_array(a: [f32; 8]) -> Self {
+            // SAFETY: as above; `a` holds the eight floats read.
+            Avx8(unsafe { _mm256_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn blend(bits: u32, a: Self, b: Self) -> Self {
+            Avx8(unsafe {
+                // Lane `i` all ones where bit `i` is set: the bits against each lane's own one.
+                let lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+                let set = _mm256_and_si256(_mm256_set1_epi32(bits as i32), lane_bit);
+                let mask = _mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bit));
+                _mm256_blendv_ps(b.0, a.0, mask)
+            })
+        }
     }
 }
 
@@ -344,6 +407,12 @@ mod tests {
                 assert_eq!(bits(fa.min_bits(fb).to_array()), bits(va.min_bits(vb).to_array()));
                 assert_eq!(F8::bits(fa.gt_bits(fb)), Avx8::bits(va.gt_bits(vb)));
                 assert_eq!(fa.low().to_array().map(f32::to_bits), va.low().to_array().map(f32::to_bits));
+                assert_eq!(bits(Avx8::from_array(a).to_array()), bits(a));
+                for m in [0u32, 0b1010_0110, 0b0101_1001, 0xff] {
+                    let blend: [f32; 8] = std::array::from_fn(|i| if m >> i & 1 == 1 { a[i] } else { b[i] });
+                    assert_eq!(bits(F8::blend(m, fa, fb).to_array()), bits(blend));
+                    assert_eq!(bits(Avx8::blend(m, va, vb).to_array()), bits(blend));
+                }
             }
         }
         // SAFETY: the CPU has AVX2 and FMA.

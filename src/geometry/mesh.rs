@@ -11,14 +11,15 @@
 
 use super::Tolerance;
 use super::interaction::{LocalGeometry, triangle_tangents};
-use super::packet::{F8, M8, PacketHits, RayPacket, lanes};
-use super::sphere::{intersect_sphere, sphere_candidates, sphere_geometry, sphere_normal};
+use super::sphere::{intersect_sphere, sphere_geometry, sphere_normal};
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::{Bvh, Leaf};
 use crate::accel::lanes::{Lanes, Ray8};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
+
+mod packet;
 
 /// How a mesh's shading normal is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -357,93 +358,6 @@ impl Mesh {
     #[inline]
     pub fn occluded(&self, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> bool {
         self.bvh.traverse_any(o, d, tmax, &mut Blocked { items: &self.items, o, d, tol })
-    }
-
-    /// [`Mesh::intersect`] for the lanes `active` of a packet, each before its `tmax`: every
-    /// lane gets the hit its own ray gets (on an exact tie in distance between two primitives,
-    /// possibly the other one).
-    #[inline(always)]
-    pub fn intersect_packet(&self, r: &RayPacket, active: u32, tmax: F8, tol: Tolerance) -> PacketHits {
-        let mut best = PacketHits::NONE;
-        let mut tmax = tmax;
-        self.bvh.traverse_packet::<true, _>(r, active, &mut tmax, |first, count, live, tmax| {
-            for item in &self.items[first..first + count] {
-                match item {
-                    Item::Triangles(p) => {
-                        for k in 0..p.used() {
-                            let (m, t, u, v) = p.triangle(k).hits_packet(r, live, *tmax, tol);
-                            if m != 0 {
-                                *tmax = F8::select(M8::from_bits(m), t, *tmax);
-                                let (u, v) = (u.to_array(), v.to_array());
-                                for i in lanes(m) {
-                                    (best.slot[i], best.u[i], best.v[i]) = (p.slot[k], u[i], v[i]);
-                                }
-                                best.mask |= m;
-                            }
-                        }
-                    }
-                    Item::Sphere { center, radius, slot } => {
-                        let cand = sphere_candidates(*center, *radius, r, live);
-                        if cand == 0 {
-                            continue;
-                        }
-                        let mut tm = tmax.to_array();
-                        for i in lanes(cand) {
-                            let ray = &r.rays[i];
-                            if let Some(t) = intersect_sphere(*center, *radius, ray.o, ray.d, tm[i], tol) {
-                                tm[i] = t;
-                                (best.slot[i], best.u[i], best.v[i]) = (*slot, 0.0, 0.0);
-                                best.mask |= 1 << i;
-                            }
-                        }
-                        *tmax = F8::from_array(tm);
-                    }
-                }
-            }
-            0
-        });
-        best.t = tmax.to_array();
-        best
-    }
-
-    /// [`Mesh::occluded`] for the lanes `active` of a packet, each up to its `tmax`: the mask of
-    /// the lanes something blocks.
-    #[inline(always)]
-    pub fn occluded_packet(&self, r: &RayPacket, active: u32, tmax: F8, tol: Tolerance) -> u32 {
-        let mut blocked = 0u32;
-        let mut tmax = tmax;
-        self.bvh.traverse_packet::<false, _>(r, active, &mut tmax, |first, count, live, tmax| {
-            let mut live = live;
-            let mut done = 0u32;
-            for item in &self.items[first..first + count] {
-                match item {
-                    Item::Triangles(p) => {
-                        for k in 0..p.used() {
-                            if live & !done == 0 {
-                                break;
-                            }
-                            done |= p.triangle(k).hits_packet(r, live & !done, *tmax, tol).0;
-                        }
-                    }
-                    Item::Sphere { center, radius, .. } => {
-                        let tm = tmax.to_array();
-                        for i in lanes(sphere_candidates(*center, *radius, r, live & !done)) {
-                            let ray = &r.rays[i];
-                            if intersect_sphere(*center, *radius, ray.o, ray.d, tm[i], tol).is_some() {
-                                done |= 1 << i;
-                            }
-                        }
-                    }
-                }
-                live &= !done;
-                if live == 0 {
-                    break;
-                }
-            }
-            blocked |= done;
-            done
-        });
-        blocked
     }
 
     /// The mesh with per-vertex texture coordinates (ignored unless there is one per vertex).

@@ -3,11 +3,12 @@
 
 use super::interaction::LocalGeometry;
 use super::mesh::Mesh;
-use super::packet::{F8, PacketHits, RayPacket, lanes};
+use super::packet::{PacketHits, RayPacket, lanes};
 use super::sphere::{intersect_sphere, sphere_geometry, sphere_normal};
 use super::transform::Transform;
 use super::{Ray, Tolerance};
 use crate::accel::aabb::Aabb;
+use crate::accel::lanes::{Lanes, Ray8};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -118,26 +119,38 @@ impl Object {
         Some(RayPacket::new(&rays, live))
     }
 
-    /// [`Object::intersect`] for the lanes `live` of a packet, each before its `tmax`.
+    /// [`Object::intersect`] for the lanes `live` of a packet `p`, each before its `tmax`; `r`
+    /// is `p`'s rays in the lanes `L` ([`Ray8::of_packet`]).
     #[inline(always)]
-    pub fn intersect_packet(&self, p: &RayPacket, live: u32, tmax: F8, tol: Tolerance) -> PacketHits {
+    pub fn intersect_packet<L: Lanes>(
+        &self,
+        p: &RayPacket,
+        r: &Ray8<L>,
+        live: u32,
+        tmax: L,
+        tol: Tolerance,
+    ) -> PacketHits {
         let local = self.local_packet(p, live);
-        let q = local.as_ref().unwrap_or(p);
-        match &self.shape {
-            Shape::Mesh(m) => m.intersect_packet(q, live, tmax, tol),
-            Shape::Sphere { center, radius } => sphere_packet(*center, *radius, q, live, tmax, tol),
+        match (&self.shape, &local) {
+            (Shape::Mesh(m), None) => m.intersect_packet(p, r, live, tmax, tol),
+            (Shape::Mesh(m), Some(q)) => m.intersect_packet(q, &Ray8::of_packet(q), live, tmax, tol),
+            (Shape::Sphere { center, radius }, _) => {
+                sphere_packet(*center, *radius, local.as_ref().unwrap_or(p), live, tmax, tol)
+            }
         }
     }
 
     /// The mask of the lanes `live` of a packet that [`Object::occluded`] finds blocked before
     /// their `tmax`.
     #[inline(always)]
-    pub fn occluded_packet(&self, p: &RayPacket, live: u32, tmax: F8, tol: Tolerance) -> u32 {
+    pub fn occluded_packet<L: Lanes>(&self, p: &RayPacket, r: &Ray8<L>, live: u32, tmax: L, tol: Tolerance) -> u32 {
         let local = self.local_packet(p, live);
-        let q = local.as_ref().unwrap_or(p);
-        match &self.shape {
-            Shape::Mesh(m) => m.occluded_packet(q, live, tmax, tol),
-            Shape::Sphere { center, radius } => sphere_packet(*center, *radius, q, live, tmax, tol).mask,
+        match (&self.shape, &local) {
+            (Shape::Mesh(m), None) => m.occluded_packet(p, r, live, tmax, tol),
+            (Shape::Mesh(m), Some(q)) => m.occluded_packet(q, &Ray8::of_packet(q), live, tmax, tol),
+            (Shape::Sphere { center, radius }, _) => {
+                sphere_packet(*center, *radius, local.as_ref().unwrap_or(p), live, tmax, tol).mask
+            }
         }
     }
 
@@ -187,7 +200,7 @@ impl Object {
 
 /// The hits of the lanes `live` of `q` on a sphere, lane by lane.
 #[inline(always)]
-fn sphere_packet(center: Vec3, radius: f32, q: &RayPacket, live: u32, tmax: F8, tol: Tolerance) -> PacketHits {
+fn sphere_packet<L: Lanes>(center: Vec3, radius: f32, q: &RayPacket, live: u32, tmax: L, tol: Tolerance) -> PacketHits {
     let (mut h, tmax) = (PacketHits::NONE, tmax.to_array());
     for i in lanes(live) {
         if let Some(t) = intersect_sphere(center, radius, q.rays[i].o, q.rays[i].d, tmax[i], tol) {

@@ -1,8 +1,7 @@
 //! Ray-triangle intersection (Möller-Trumbore on a precomputed vertex and two edges).
 
 use super::Tolerance;
-use super::packet::{F8, M8, RayPacket, V8};
-use crate::accel::lanes::{Lanes, Ray8};
+use crate::accel::lanes::{Lanes, Ray8, cross3, dot3, splat3, sub3};
 use glam::{Vec3, Vec4};
 
 /// A triangle laid out for intersection: one vertex and the two edges from it.
@@ -238,37 +237,39 @@ impl Tri4 {
 }
 
 impl TriAccel {
-    /// [`TriAccel::intersect`] for every lane of a packet at once: the mask of `lanes` that hit
-    /// with `tol.t_min < t < tmax`, and t, u, v per lane, each lane's arithmetic exactly the
-    /// single-ray test's.
+    /// [`TriAccel::intersect`] for every lane of a packet at once (`r`: its rays, lane by lane):
+    /// the mask of `lanes` that hit with `tol.t_min < t < tmax`, and t, u, v per lane, each
+    /// lane's arithmetic exactly the single-ray test's (in either build of the lanes).
     #[inline(always)]
-    pub fn hits_packet(&self, r: &RayPacket, lanes: u32, tmax: F8, tol: Tolerance) -> (u32, F8, F8, F8) {
-        let (e1, e2) = (V8::splat(self.e1), V8::splat(self.e2));
-        let p = r.d.cross(&e2);
-        let det = e1.dot(&p);
-        let inv = F8::splat(1.0) / det;
-        let s = r.o.sub(&V8::splat(self.v0));
-        let u = s.dot(&p) * inv;
-        let lo = F8::splat(-tol.edge);
-        let hi = F8::splat(1.0 + tol.edge);
-        let mut ok: M8 = det.ne(F8::ZERO) & det.abs().lt(F8::splat(f32::INFINITY)) & u.ge(lo) & u.le(hi);
+    pub fn hits_packet<L: Lanes>(&self, r: &Ray8<L>, lanes: u32, tmax: L, tol: Tolerance) -> (u32, L, L, L) {
+        let (e1, e2) = (splat3(self.e1), splat3(self.e2));
+        let p = cross3(&r.d, &e2);
+        let det = dot3(&e1, &p);
+        let inv = L::splat(1.0).div(det);
+        let s = sub3(&r.o, &splat3(self.v0));
+        let u = dot3(&s, &p).mul(inv);
+        let lo = L::splat(-tol.edge);
+        let hi = L::splat(1.0 + tol.edge);
+        let mut ok = det.ne(L::splat(0.0)) & det.abs().lt(L::splat(f32::INFINITY)) & u.ge(lo) & u.le(hi);
         if tol.cull_backfaces {
-            ok = ok & det.ge(F8::ZERO);
+            ok = ok & det.ge(L::splat(0.0));
         }
-        if ok.bits() & lanes == 0 {
-            return (0, F8::ZERO, F8::ZERO, F8::ZERO);
+        if L::bits(ok) & lanes == 0 {
+            let zero = L::splat(0.0);
+            return (0, zero, zero, zero);
         }
-        let q = s.cross(&e1);
-        let v = r.d.dot(&q) * inv;
-        let t = e2.dot(&q) * inv;
-        ok = ok & v.ge(lo) & (u + v).le(hi) & t.gt(F8::splat(tol.t_min)) & t.lt(tmax);
-        (ok.bits() & lanes, t, u, v)
+        let q = cross3(&s, &e1);
+        let v = dot3(&r.d, &q).mul(inv);
+        let t = dot3(&e2, &q).mul(inv);
+        ok = ok & v.ge(lo) & u.add(v).le(hi) & t.gt(L::splat(tol.t_min)) & t.lt(tmax);
+        (L::bits(ok) & lanes, t, u, v)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::packet::F8;
 
     const TOL: Tolerance = Tolerance { t_min: 1e-6, edge: 1e-6, cull_backfaces: false };
 

@@ -677,7 +677,7 @@ mod tests {
 
     #[test]
     fn packets_get_what_single_rays_get() {
-        use crate::geometry::packet::{LANES, RayPacket};
+        use crate::geometry::packet::{F8, LANES, RayPacket};
         use crate::geometry::plane::Plane;
         let mut r = Lcg(99);
         for round in 0..6 {
@@ -716,6 +716,8 @@ mod tests {
                 let p = RayPacket::new(&rays, active);
                 for cull in [false, true] {
                     let got = scene.intersect_packet(&p, cull);
+                    // The baseline build of the lanes, which this CPU may not use by itself.
+                    assert_eq!(scene.intersect_packet_in::<F8>(&p, cull), got, "round {round}, packet {k}");
                     for (i, ray) in rays.iter().enumerate() {
                         let want =
                             if active & (1 << i) != 0 { scene.intersect(ray, f32::INFINITY, cull) } else { None };
@@ -725,6 +727,7 @@ mod tests {
                 }
                 let tmax: [f32; LANES] = std::array::from_fn(|_| r.f() * 60.0);
                 let blocked = scene.occluded_packet(&p, &tmax);
+                assert_eq!(scene.occluded_packet_in::<F8>(&p, &tmax), blocked, "round {round}, packet {k}");
                 for (i, ray) in rays.iter().enumerate() {
                     let want = active & (1 << i) != 0 && scene.occluded(ray, tmax[i]);
                     assert_eq!(blocked & (1 << i) != 0, want, "round {round}, packet {k}, lane {i}");
