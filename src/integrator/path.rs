@@ -65,7 +65,7 @@ use crate::geometry::Ray;
 use crate::light::Light;
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
-use crate::scene::{Hit, Scene};
+use crate::scene::Scene;
 use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
@@ -163,9 +163,10 @@ fn walk(
             l += st.beta * escaped(scene, &st, params);
             return l;
         };
-        let Some(v) = arrive(scene, &mut st, &hit, max_depth, params, &mut l) else { return l };
+        let s = Surface::new(scene, &st.ray, &hit, st.cone);
+        let Some(v) = arrive(scene, &mut st, &s, hit.t, max_depth, params, &mut l) else { return l };
         if v.nee {
-            l += st.beta * next_event(scene, &v.s, &v.bsdf, &st, params, v.p_model, ctx, stats);
+            l += st.beta * next_event(scene, &s, &v.bsdf, &st, params, v.p_model, ctx, stats);
         }
         if v.at_end {
             return l;
@@ -184,24 +185,24 @@ fn walk(
                 let branch = SampleCtx { index: ctx.index * splits + j, ..*ctx };
                 let u = branch.get_random(0, CHOICE);
                 let direction = || branch.get_random(0, DIRECTION);
-                if let Some(next) = scatter(&v.s, &v.bsdf, &st, params, v.p_delta, u.x, &branch, direction) {
+                if let Some(next) = scatter(&s, &v.bsdf, &st, params, v.p_delta, u.x, &branch, direction) {
                     let next = PathState { beta: next.beta / splits as f32, ..next };
                     l += walk(scene, next, Vec3::ZERO, params, opts, &branch, stats);
                 }
             }
             return l;
         }
-        match scatter(&v.s, &v.bsdf, &st, params, v.p_delta, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
+        match scatter(&s, &v.bsdf, &st, params, v.p_delta, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
             Some(next) => st = next,
             None => return l,
         }
     }
 }
 
-/// A path at a surface its ray has reached, before next-event estimation and its next
-/// direction.
-struct Vertex<'a> {
-    s: Surface<'a>,
+/// What a path does at a surface its ray has reached ([`Surface`]), before next-event
+/// estimation and its next direction. (The surface is not part of it: moving one, 184 bytes,
+/// into it at every hit was a call to `memcpy`, 2-5% of veach-ajar's render.)
+struct Vertex {
     /// The model the path uses here, and the probability that it continues by the material's
     /// specular part ([`model_and_delta`]).
     bsdf: Bsdf,
@@ -214,10 +215,12 @@ struct Vertex<'a> {
     at_end: bool,
 }
 
-/// What a path does where its ray meets `hit`: the square lights it crossed on the way
-/// ([`squares_crossed`]), Beer's law through the medium it crossed, the surface, the cone its
-/// next rays start with, and the emission it sees there (what it sees added to `l`).
-/// `None` where the path ends at the hit (at its depth limit without next-event estimation).
+/// What a path does where its ray meets the surface `s` at distance `t_hit`: the square
+/// lights it crossed on the way ([`squares_crossed`]), Beer's law through the medium it
+/// crossed, the cone its next rays start with, and the emission it sees there (what it sees
+/// added to `l`). `s` is [`Surface::new`] of the ray's hit, made with the ray's cone where it
+/// starts. `None` where the path ends at the hit (at its depth limit without next-event
+/// estimation).
 ///
 /// MaxRecursionDepth bounds the rays a path sends on, not its direct light: the last vertex
 /// still samples the lights, as Whitted shading does at its recursion limit. The course's NEE
@@ -225,29 +228,29 @@ struct Vertex<'a> {
 /// reference without it, 0.995 with it, at the file's depth 3; the variants without NEE match
 /// at depth 3, 0.999).
 #[inline(always)]
-fn arrive<'a>(
-    scene: &'a Scene,
+fn arrive(
+    scene: &Scene,
     st: &mut PathState,
-    hit: &Hit,
+    s: &Surface,
+    t_hit: f32,
     max_depth: u32,
     params: &PathParams,
     l: &mut Vec3,
-) -> Option<Vertex<'a>> {
-    *l += st.beta * squares_crossed(scene, st, hit.t, params);
+) -> Option<Vertex> {
+    *l += st.beta * squares_crossed(scene, st, t_hit, params);
     if let Some(c) = st.medium {
-        st.beta *= (-c * hit.t).exp();
+        st.beta *= (-c * t_hit).exp();
     }
-    let s = Surface::new(scene, &st.ray, hit, st.cone);
     // From here on the cone is the one the rays leaving this hit start with.
-    st.cone = st.cone.at(hit.t);
-    *l += st.beta * emission(scene, &s, st, params);
+    st.cone = st.cone.at(t_hit);
+    *l += st.beta * emission(scene, s, st, params);
     let at_end = st.depth >= max_depth;
     if at_end && !params.next_event {
         return None;
     }
-    let (bsdf, lit, p_delta) = model_and_delta(&s);
+    let (bsdf, lit, p_delta) = model_and_delta(s);
     let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
-    Some(Vertex { s, bsdf, p_delta, nee: params.next_event && lit, p_model, at_end })
+    Some(Vertex { bsdf, p_delta, nee: params.next_event && lit, p_model, at_end })
 }
 
 /// Whether Russian roulette may stop a path at bounce `depth`.

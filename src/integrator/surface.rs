@@ -92,11 +92,14 @@ impl<'a> Surface<'a> {
         let ambient = m.ambient * scene.ambient;
         let (eps, err) = (scene.settings.shadow_epsilon, origin_error(ray.o, it.p));
         let offset = if err > eps { err } else { eps };
-        let mut s = Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient, offset };
-        if let Some(set) = m.textures {
-            s.textured(scene, ray, hit, set, cone);
+        // (Written out in each arm, the untextured surface is built where the caller keeps it:
+        // built once for both, and handed to `textured`, it was built aside and copied out, a
+        // call to `memcpy` at every hit.)
+        match m.textures {
+            None => Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient, offset },
+            Some(set) => Surface { it, m, wo, front, ng, ns, dielectric, bsdf, ambient, offset }
+                .textured(scene, ray, hit, set, cone),
         }
-        s
     }
 
     /// [`Surface::new`] for a material with textures (kept out of the untextured path): the
@@ -104,13 +107,15 @@ impl<'a> Surface<'a> {
     /// `replace_all` map paints the surface.
     #[cold]
     #[inline(never)]
-    fn textured(&mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32, cone: RayCone) {
+    fn textured(mut self, scene: &'a Scene, ray: &Ray, hit: &Hit, set: u32, cone: RayCone) -> Self {
         #[cfg(target_arch = "x86_64")]
         if crate::render::has_avx2() {
             // SAFETY: the CPU has every feature `textured_avx2` is compiled for.
-            return unsafe { self.textured_avx2(scene, ray, hit, set, cone) };
+            unsafe { self.textured_avx2(scene, ray, hit, set, cone) };
+            return self;
         }
-        self.textured_body(scene, ray, hit, set, cone)
+        self.textured_body(scene, ray, hit, set, cone);
+        self
     }
 
     /// [`Surface::textured`] compiled for AVX2, like the tile loop that calls it (see

@@ -19,6 +19,7 @@ use super::{
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
+use crate::integrator::surface::Surface;
 use crate::integrator::{LaneCtx, Options, RayStats};
 use crate::sampling::Dim;
 use crate::scene::Scene;
@@ -77,7 +78,8 @@ fn bounce(
     // Camera rays start outside every dielectric: walk's culling condition for the packet.
     let cull = opts.cull_backfaces && depth == 0;
     let hits = scene.intersect_packet(&RayPacket::new(&st.map(|s| s.ray), *live), cull);
-    // Each hit lane's vertex.
+    // Each hit lane's surface and vertex.
+    let mut surfaces: [Option<Surface>; LANES] = [const { None }; LANES];
     let mut vertices: [Option<Vertex>; LANES] = [const { None }; LANES];
     let mut nee = 0u32;
     for i in lanes(*live) {
@@ -87,7 +89,8 @@ fn bounce(
             *live &= !(1 << i);
             continue;
         };
-        match arrive(scene, st, hit, max_depth, params, &mut out[i]) {
+        let s = surfaces[i].insert(Surface::new(scene, &st.ray, hit, st.cone));
+        match arrive(scene, st, s, hit.t, max_depth, params, &mut out[i]) {
             Some(v) => {
                 nee |= (v.nee as u32) << i;
                 vertices[i] = Some(v);
@@ -96,6 +99,7 @@ fn bounce(
         }
     }
     let vertex = |i: usize| vertices[i].as_ref().expect("a live lane has a vertex");
+    let surface = |i: usize| surfaces[i].as_ref().expect("a live lane has a surface");
     // A bounce's samples of one event for every lane at once: each lane's own draw, bit for bit.
     let draw = |event: u32| ctx.draw(Dim::bounce(depth, event));
     if nee != 0 {
@@ -103,7 +107,7 @@ fn bounce(
         let n = scene.lights.len();
         let sample = |i: usize, light, choice, u, stats: &mut RayStats| {
             let v = vertex(i);
-            unshadowed(light, choice, &v.s, &v.bsdf, &st[i], params, v.p_model, u, stats)
+            unshadowed(light, choice, surface(i), &v.bsdf, &st[i], params, v.p_model, u, stats)
         };
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
@@ -150,7 +154,7 @@ fn bounce(
             *live &= !(1 << i);
             continue;
         }
-        match scatter(&v.s, &v.bsdf, &st[i], params, v.p_delta, u.x, &ctx.lane(i), || directions[i]) {
+        match scatter(surface(i), &v.bsdf, &st[i], params, v.p_delta, u.x, &ctx.lane(i), || directions[i]) {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
         }
