@@ -1,9 +1,10 @@
-//! Eight `f32` lanes for a single ray's work on eight things at once (a node's child boxes, two
-//! packets of four triangles), in two builds: [`F8`] (two SSE registers, the baseline of every
-//! x86_64 and what other targets get) and `Avx8` (one AVX register, for the AVX2 build of the
-//! traversal; private to the crate, since its methods are sound only where the CPU has AVX2 and
-//! FMA). Both run the same IEEE operations in the same order, so both give the same bits, except
-//! [`Lanes::mul_sub`]: fused in `Avx8`, rounded twice in `F8`.
+//! Eight `f32` lanes: a single ray's work on eight things at once (a node's child boxes, two
+//! packets of four triangles), or a packet's eight rays' work on one thing (`Ray8::of_packet`),
+//! in two builds: [`F8`] (two SSE registers, the baseline of every x86_64 and what other targets
+//! get) and `Avx8` (one AVX register, for the AVX2 builds of the single-ray walk and of the
+//! scene's packet queries; private to the crate, since its methods are sound only where the CPU
+//! has AVX2 and FMA). Both run the same IEEE operations in the same order, so both give the same
+//! bits, except [`Lanes::mul_sub`]: fused in `Avx8`, rounded twice in `F8`.
 
 use crate::geometry::packet::{F8, M8, RayPacket};
 use glam::{Vec3, Vec4};
@@ -221,7 +222,8 @@ mod avx {
     use std::ops::BitAnd;
 
     /// Eight lanes in one AVX register. Only the AVX2 traversal of [`crate::accel::bvh::Bvh`]
-    /// makes these (inside a function compiled for AVX2 and FMA and called only where the CPU
+    /// and the AVX2 packet queries of [`crate::scene::Scene`] (and bench-rays' packets) make
+    /// these (inside a function compiled for AVX2 and FMA and called only where the CPU
     /// has both),
     /// and the type is not visible outside the crate: every method below is inlined there,
     /// which is what makes its intrinsics sound to call.
@@ -236,8 +238,8 @@ mod avx {
         type Output = Avx8Mask;
         #[inline(always)]
         fn bitand(self, o: Avx8Mask) -> Avx8Mask {
-            // SAFETY (here and below): an `Avx8` or `Avx8Mask` exists only inside the AVX2
-            // traversal (see the type), so the CPU has AVX2 and FMA.
+            // SAFETY (here and below): an `Avx8` or `Avx8Mask` exists only inside the AVX2 builds
+            // (see the type), so the CPU has AVX2 and FMA.
             Avx8Mask(unsafe { _mm256_and_ps(self.0, o.0) })
         }
     }

@@ -25,11 +25,10 @@ pub trait PacketLeaf<L: Lanes> {
 
 impl Bvh {
     /// Visits every leaf that some lane of `active` enters (before its `tmax`), calling
-    /// `leaf(first_slot, count, lanes, &mut tmax)` with the lanes that enter it. `leaf` may
-    /// shrink lanes' `tmax` (closest hit) and returns the lanes it has finished with (any hit:
-    /// the ones found occluded), which take no further part. Leaves are visited nearest first
-    /// (by the distance of the lowest lane that enters them) when `NEAREST_FIRST`. `r` is `p`'s
-    /// rays in the lanes `L` ([`Ray8::of_packet`]).
+    /// `leaf.visit(first_slot, count, lanes, &mut tmax)` with the lanes that enter it
+    /// ([`PacketLeaf`]); the lanes it returns take no further part. Leaves are visited nearest
+    /// first (by the distance of the lowest lane that enters them) when `NEAREST_FIRST`. `r` is
+    /// `p`'s rays in the lanes `L` ([`Ray8::of_packet`]).
     #[inline(always)]
     pub fn traverse_packet<const NEAREST_FIRST: bool, L: Lanes, F: PacketLeaf<L>>(
         &self,
