@@ -90,7 +90,7 @@ pub struct Ray8<L> {
 impl<L: Lanes> Ray8<L> {
     #[inline(always)]
     pub fn new(o: Vec3, d: Vec3) -> Self {
-        Ray8 { o: [L::splat(o.x), L::splat(o.y), L::splat(o.z)], d: [L::splat(d.x), L::splat(d.y), L::splat(d.z)] }
+        Ray8 { o: splat3(o), d: splat3(d) }
     }
 
     /// The rays of packet `p`, lane by lane.

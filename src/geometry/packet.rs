@@ -7,6 +7,7 @@
 //! operation, so that a packet's hits are bit-for-bit those of the single rays.
 
 use super::Ray;
+use crate::accel::lanes::{dot3, splat3, sub3};
 use glam::{BVec4A, Vec3, Vec4};
 use std::ops::{Add, BitAnd, Div, Mul, Not, Sub};
 
@@ -146,27 +147,18 @@ pub struct V8(pub [F8; 3]);
 impl V8 {
     #[inline(always)]
     pub fn splat(v: Vec3) -> V8 {
-        V8([F8::splat(v.x), F8::splat(v.y), F8::splat(v.z)])
+        V8(splat3(v))
     }
 
-    /// The same operations, in the same order, as glam's scalar `Vec3::cross`.
-    #[inline(always)]
-    pub fn cross(&self, b: &V8) -> V8 {
-        let a = &self.0;
-        let b = &b.0;
-        V8([a[1] * b[2] - b[1] * a[2], a[2] * b[0] - b[2] * a[0], a[0] * b[1] - b[0] * a[1]])
-    }
-
-    /// As glam's scalar `Vec3::dot`.
+    /// As glam's scalar `Vec3::dot` ([`dot3`]).
     #[inline(always)]
     pub fn dot(&self, b: &V8) -> F8 {
-        let (a, b) = (&self.0, &b.0);
-        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+        dot3(&self.0, &b.0)
     }
 
     #[inline(always)]
     pub fn sub(&self, b: &V8) -> V8 {
-        V8([self.0[0] - b.0[0], self.0[1] - b.0[1], self.0[2] - b.0[2]])
+        V8(sub3(&self.0, &b.0))
     }
 
     #[inline(always)]
