@@ -12,6 +12,7 @@
 use super::Tolerance;
 use super::interaction::{LocalGeometry, triangle_tangents};
 use super::sphere::{intersect_sphere, sphere_geometry, sphere_normal};
+use super::transform::Transform;
 use super::triangle::{Ray4, Tri4, TriAccel};
 use crate::accel::aabb::Aabb;
 use crate::accel::bvh::{Bvh, Leaf};
@@ -43,12 +44,30 @@ pub struct Mesh {
     pub spheres: Vec<SpherePrim>,
     /// What the BVH leaves address: packets of triangles and single spheres.
     items: Vec<Item>,
+    /// For a mesh merged from objects some of which had a space of their own (textured meshes
+    /// under a transform): each slot's (see [`Mesh::space_at`]).
+    spaces: Option<Box<SlotSpaces>>,
     /// Unit geometric normals per triangle slot, kept for meshes merged from a scene's objects
     /// (small scenes, where shading rather than traversal is the cost of a ray): a hit then
     /// reads its normal instead of computing it (the same value, computed at build).
     face_normals: Option<Vec<Vec3>>,
     pub bvh: Bvh,
 }
+
+/// The object spaces of a merged mesh's slots: `of_slot[i]` indexes `transforms`, or is
+/// [`IN_WORLD`] for a slot whose object was already in the world.
+#[derive(Debug)]
+struct SlotSpaces {
+    of_slot: Vec<u32>,
+    transforms: Vec<Transform>,
+}
+
+/// Each triangle's material and space (an index into the transforms, or [`IN_WORLD`]), with the
+/// spaces' transforms: what a merged mesh is built with.
+type Tags = (Vec<(u32, u32)>, Vec<Transform>);
+
+/// The space of a merged mesh's slot whose object had none of its own.
+pub const IN_WORLD: u32 = u32::MAX;
 
 /// Meshes with fewer triangles cost their leaves per triangle rather than per packet of four.
 const PACKET_MIN_TRIANGLES: usize = 64;
@@ -206,7 +225,7 @@ impl Mesh {
         shading: Shading,
         vertex_normals: Option<Vec<Vec3>>,
     ) -> (Mesh, usize) {
-        let (tris, _, dropped) = keep_valid(&positions, tris, None);
+        let (tris, _, dropped) = keep_valid::<u32>(&positions, tris, None);
         let normals = match (shading, vertex_normals) {
             (_, Some(given)) if given.len() == positions.len() => {
                 Some(given.into_iter().map(|v| v.normalize_or_zero()).collect())
@@ -227,16 +246,33 @@ impl Mesh {
         normals: Option<Vec<Vec3>>,
         spheres: Vec<SpherePrim>,
     ) -> Mesh {
-        let (tris, materials, _) = keep_valid(&positions, tris, Some(materials));
-        Mesh::assemble(positions, tris, materials, normals, spheres)
+        let spaces = (vec![IN_WORLD; tris.len()], Vec::new());
+        Mesh::with_materials_in_spaces(positions, tris, materials, spaces, normals, spheres)
+    }
+
+    /// [`Mesh::with_materials`] for triangles of which some were placed in the world from a space
+    /// of their own: triangle `i` by `spaces.1[spaces.0[i]]` ([`IN_WORLD`]: none), which
+    /// [`Mesh::space_at`] gives back for its slot. Spheres are in the world.
+    pub fn with_materials_in_spaces(
+        positions: Vec<Vec3>,
+        tris: Vec<[u32; 3]>,
+        materials: Vec<u32>,
+        (spaces, transforms): (Vec<u32>, Vec<Transform>),
+        normals: Option<Vec<Vec3>>,
+        spheres: Vec<SpherePrim>,
+    ) -> Mesh {
+        let tags = materials.into_iter().zip(spaces).collect();
+        let (tris, tags, _) = keep_valid(&positions, tris, Some(tags));
+        Mesh::assemble(positions, tris, tags.map(|t| (t, transforms)), normals, spheres)
     }
 
     /// Builds the BVH over triangles and spheres and stores both in leaf order: within each
     /// leaf, its triangles become packets of four and its spheres single entries.
+    /// `tags`: a merged mesh's (see [`Tags`]).
     fn assemble(
         positions: Vec<Vec3>,
         tris: Vec<[u32; 3]>,
-        materials: Option<Vec<u32>>,
+        tags: Option<Tags>,
         normals: Option<Vec<Vec3>>,
         spheres: Vec<SpherePrim>,
     ) -> Mesh {
@@ -320,22 +356,38 @@ impl Mesh {
         let slot_spheres: Vec<u32> =
             layout.par_iter().flat_map_iter(|l| range(l.first + l.tris, l.count - l.tris).iter().copied()).collect();
         bvh.order = slot_tris.iter().chain(&slot_spheres).copied().collect();
-        let materials = materials.map(|m| {
+        let slot_tags = |m: &[(u32, u32)]| -> Vec<(u32, u32)> {
             bvh.order
                 .par_iter()
-                .map(|&p| if is_tri(&p) { m[p as usize] } else { spheres[p as usize - nt].material })
+                .map(|&p| if is_tri(&p) { m[p as usize] } else { (spheres[p as usize - nt].material, IN_WORLD) })
                 .collect()
-        });
+        };
+        let (materials, spaces) = match tags {
+            None => (None, None),
+            Some((m, transforms)) => {
+                let (materials, of_slot): (Vec<u32>, Vec<u32>) = slot_tags(&m).into_iter().unzip();
+                let spaces = (!transforms.is_empty()).then(|| Box::new(SlotSpaces { of_slot, transforms }));
+                (Some(materials), spaces)
+            }
+        };
         let tris: Vec<[u32; 3]> = slot_tris.par_iter().map(|&p| tris[p as usize]).collect();
         let spheres = slot_spheres.iter().map(|&p| spheres[p as usize - nt]).collect();
         let face_normals = materials.is_some().then(|| tris.par_iter().map(|t| face_normal(&positions, t)).collect());
-        Mesh { positions, normals, uvs: None, tris, materials, spheres, items, bvh, face_normals }
+        Mesh { positions, normals, uvs: None, tris, materials, spheres, items, bvh, spaces, face_normals }
     }
 
     /// The material of the triangle in `slot`, when the mesh carries per-triangle materials.
     #[inline]
     pub fn material_at(&self, slot: u32) -> Option<u32> {
         self.materials.as_ref().map(|m| m[slot as usize])
+    }
+
+    /// The transform that placed the object of `slot` in the world, for a merged mesh whose slot
+    /// came from an object with a space of its own (see [`Mesh::with_materials_in_spaces`]).
+    #[inline]
+    pub fn space_at(&self, slot: u32) -> Option<&Transform> {
+        let s = self.spaces.as_ref()?;
+        s.transforms.get(s.of_slot[slot as usize] as usize)
     }
 
     pub fn triangle_count(&self) -> usize {
@@ -422,11 +474,11 @@ fn face_normal(positions: &[Vec3], t: &[u32; 3]) -> Vec3 {
 
 /// Drops triangles with out-of-range indices, zero area or non-finite vertices (and their
 /// materials); returns what is left and how many were dropped.
-fn keep_valid(
+fn keep_valid<T: Copy>(
     positions: &[Vec3],
     tris: Vec<[u32; 3]>,
-    materials: Option<Vec<u32>>,
-) -> (Vec<[u32; 3]>, Option<Vec<u32>>, usize) {
+    materials: Option<Vec<T>>,
+) -> (Vec<[u32; 3]>, Option<Vec<T>>, usize) {
     let n = positions.len();
     let valid = |t: &[u32; 3]| {
         t.iter().all(|&i| (i as usize) < n) && {
@@ -440,7 +492,7 @@ fn keep_valid(
     if tris.par_iter().all(valid) {
         return (tris, materials, 0);
     }
-    let (tris, materials): (Vec<[u32; 3]>, Option<Vec<u32>>) = match materials {
+    let (tris, materials): (Vec<[u32; 3]>, Option<Vec<T>>) = match materials {
         None => (tris.into_par_iter().filter(|t| valid(t)).collect(), None),
         Some(m) => {
             let (t, m): (Vec<_>, Vec<_>) = tris.into_iter().zip(m).filter(|(t, _)| valid(t)).unzip();

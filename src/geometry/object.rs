@@ -174,8 +174,9 @@ impl Object {
         }
     }
 
-    /// The surface at a hit of `ray`: in the object's space (`p` there), with normals and
-    /// tangents carried to the world.
+    /// The surface at a hit of `ray`: in the object's space (`p` there; on a merged mesh, in the
+    /// space of the object its slot came from: [`super::mesh::Mesh::space_at`]), with normals
+    /// and tangents carried to the world.
     #[inline(always)]
     pub fn geometry(&self, ray: &Ray, hit: &ObjectHit) -> LocalGeometry {
         let (o, d) = self.local_ray(ray);
@@ -186,7 +187,14 @@ impl Object {
             Shape::Sphere { center, radius } => sphere_geometry(*center, *radius, o, d, hit.t),
         };
         match &self.transform {
-            None => g,
+            None => match &self.shape {
+                // A merged mesh's slot from a textured object with a space of its own.
+                Shape::Mesh(m) => match m.space_at(hit.slot) {
+                    Some(x) => LocalGeometry { p: x.point_to_object(g.p), ..g },
+                    None => g,
+                },
+                Shape::Sphere { .. } => g,
+            },
             Some(x) => LocalGeometry {
                 ng: x.normal_to_world(g.ng).normalize_or_zero(),
                 ns: x.normal_to_world(g.ns).normalize_or_zero(),

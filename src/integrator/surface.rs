@@ -132,9 +132,8 @@ impl<'a> Surface<'a> {
         let it = &mut self.it;
         let mut bsdf = self.bsdf;
         let mut paint = None;
-        // Solid textures (checkerboard, Perlin) read the point in the object's own space
-        // (textured objects merge only with those sharing it: `scene::merge`; see the
-        // checkerboard).
+        // Solid textures (checkerboard, Perlin) read the point in the object's own space (a
+        // merged mesh keeps each textured object's: `scene::merge`; see the checkerboard).
         let set = &scene.texture_sets[set as usize];
         // Trilinear maps average over the cone's footprint (worked out only for them).
         let footprint = if set.footprint { footprint(cone.at(hit.t), ray, it.ng, &g) } else { 0.0 };
@@ -145,7 +144,10 @@ impl<'a> Surface<'a> {
         // world space, where the 20 times shorter tangents tilt the normal 20 times as much).
         // Spheres displace in world space, as FORMAT-HW4-6 1.5 measured (its 0.27 against 2.8).
         let mesh_space = match &scene.objects.get(it.primitive.index as usize) {
-            Some(o) if !it.primitive.plane && matches!(o.shape, Shape::Mesh(_)) => o.transform.as_ref(),
+            Some(o) if !it.primitive.plane => match &o.shape {
+                Shape::Mesh(m) => o.transform.as_ref().or_else(|| m.space_at(it.primitive.slot)),
+                Shape::Sphere { .. } => None,
+            },
             _ => None,
         };
         for &t in &set.maps {

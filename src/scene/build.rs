@@ -808,11 +808,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn ply_uvs_survive_instancing_and_the_merge() {
-        // A PLY triangle with per-vertex u v, placed as is and mirrored in x far away: both
-        // copies report the uv of the point they are hit at, merged into one BVH or not.
-        let dir = std::env::temp_dir().join(format!("glint-uv-{}", std::process::id()));
+    /// A PLY triangle (0,0,0), (1,0,0), (0,1,0) with per-vertex u v (0.1 0.2, 0.9 0.2, 0.1 1.0), in
+    /// a temporary directory of its own (`name` tells the tests' apart): the directory and file.
+    fn uv_triangle_ply(name: &str) -> (PathBuf, PathBuf) {
+        let dir = std::env::temp_dir().join(format!("glint-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let ply = dir.join("tri.ply");
         std::fs::write(
@@ -822,6 +821,56 @@ mod tests {
              0 0 0 0.1 0.2\n1 0 0 0.9 0.2\n0 1 0 0.1 1.0\n3 0 1 2\n",
         )
         .unwrap();
+        (dir, ply)
+    }
+
+    #[test]
+    fn textured_meshes_under_transforms_read_their_own_space_merged_or_not() {
+        // A textured triangle with uvs under a scaling and a translation, beside an untextured
+        // one in the world: merged into one mesh, a hit on the first still reports its point in
+        // the triangle's own space (what solid textures read), its uv and its world tangents.
+        let (dir, ply) = uv_triangle_ply("space");
+        let mut desc = empty_desc();
+        desc.materials = vec![Material::default(), Material { textures: Some(0), ..Material::default() }];
+        desc.geometries.push(GeometryDesc {
+            source: GeometrySource::Ply(ply),
+            shading: Shading::Flat,
+            origin: "Objects.Mesh".into(),
+            uvs: None,
+        });
+        let placed = xf::translation([4.0, 1.0, -2.0]) * xf::scaling([1.8, 0.5, 1.0]);
+        for (material, m) in [(1, placed), (0, xf::translation([-5.0, 0.0, 0.0]))] {
+            desc.meshes.push(MeshObjectDesc {
+                geometry: 0,
+                material,
+                world_from_object: m,
+                motion: Vec3::ZERO,
+                origin: Default::default(),
+            });
+        }
+        for (budget, objects) in [(0, 2), (MERGE_BUDGET, 1)] {
+            let (scene, _) = build_with(&desc, &GeometryCache::new(), &BuildOptions { merge_budget: budget }).unwrap();
+            assert_eq!(scene.objects.len(), objects, "budget {budget}");
+            // Down -z through the object-space point (0.25, 0.5, 0).
+            let ray = Ray::new(Vec3::new(4.0 + 1.8 * 0.25, 1.0 + 0.5 * 0.5, 3.0), -Vec3::Z);
+            let hit = scene.intersect(&ray, f32::INFINITY, false).unwrap();
+            let it = scene.interaction(&ray, &hit);
+            let g = scene.uv_geometry(&ray, &hit);
+            assert_eq!(it.material, 1, "budget {budget}");
+            assert!((g.p_object - Vec3::new(0.25, 0.5, 0.0)).length() < 1e-5, "budget {budget}: {}", g.p_object);
+            assert!((g.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}: {}", g.uv);
+            // u runs along object x (0.8 of it per unit): 1.8 / 0.8 world units per unit of u.
+            assert!((g.dpdu - Vec3::new(1.8 / 0.8, 0.0, 0.0)).length() < 1e-4, "budget {budget}: {}", g.dpdu);
+            assert!((it.ng - Vec3::Z).length() < 1e-5, "budget {budget}: {}", it.ng);
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn ply_uvs_survive_instancing_and_the_merge() {
+        // A PLY triangle with per-vertex u v, placed as is and mirrored in x far away: both
+        // copies report the uv of the point they are hit at, merged into one BVH or not.
+        let (dir, ply) = uv_triangle_ply("uv");
         hit_as_is_and_mirrored(GeometrySource::Ply(ply), Vec2::new(0.25, 0.5), |budget, x, _, g| {
             // At local (0.25, 0.5): u = 0.1 + 0.8 * 0.25, v = 0.2 + 0.8 * 0.5.
             assert!((g.uv - Vec2::new(0.3, 0.6)).length() < 1e-5, "budget {budget}, x {x}: {}", g.uv);

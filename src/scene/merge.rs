@@ -2,15 +2,20 @@
 //! fewer objects and a ray pays for the triangles it may meet rather than for every instance
 //! whose box it enters.
 //!
-//! Untransformed objects and untextured static meshes join one world-space mesh (untextured
-//! meshes baked into the world by their transforms). Textured meshes read their uv and tangents,
-//! and bump maps displace, in their own space: a transformed one merges only with the other
-//! textured meshes under the same transform, into one mesh in that shared space that keeps the
-//! transform. Either way a hit computes what it did on its own object (the same ray in the same
-//! space meets the same triangle), so images do not change.
+//! Untransformed objects and static meshes join one world-space mesh, meshes baked into the
+//! world by their transforms. Textures read a transformed mesh in its own space: solid textures
+//! (checkerboard, Perlin) the point there, and bump maps displace there (`Surface::textured`). So
+//! the merged mesh keeps, for each triangle of a textured mesh that had a transform, that
+//! transform ([`Mesh::space_at`]): a hit on it reports its point in that space, and bump maps
+//! use its tangents and normal there. A hit then finds what it found on its own object up to
+//! rounding: the ray meets the world-space triangle, not the object-space one, and the point,
+//! uv and tangents are those of that triangle (an untextured mesh's shading reads nothing else,
+//! and so changes no more than that). A textured mesh without uvs, a moving object and a sphere
+//! under a transform stay objects of their own.
 
-use crate::geometry::mesh::{Mesh, SpherePrim};
+use crate::geometry::mesh::{IN_WORLD, Mesh, SpherePrim};
 use crate::geometry::object::{Object, Shape};
+use crate::geometry::transform::Transform;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -25,36 +30,23 @@ pub(super) fn merge_objects(objects: Vec<Object>, textured: impl Fn(&Object) -> 
     // meshes that have them (zeros for the others) would lose.
     let world = |o: &Object| {
         o.motion == Vec3::ZERO
-            && if textured(o) {
-                o.transform.is_none() && has_uvs(o)
-            } else {
-                matches!(o.shape, Shape::Mesh(_)) || o.transform.is_none()
-            }
+            && (matches!(o.shape, Shape::Mesh(_)) || o.transform.is_none())
+            && (!textured(o) || has_uvs(o))
     };
-    let local =
-        |o: &Object| o.motion == Vec3::ZERO && o.transform.is_some() && matches!(o.shape, Shape::Mesh(_)) && has_uvs(o);
-    let (still, rest): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(world);
-    let (mut shared, mut out): (Vec<Object>, Vec<Object>) = rest.into_iter().partition(|o| local(o) && textured(o));
-    out.extend(merged(still));
-    while let Some(first) = shared.first() {
-        let x = first.transform;
-        let (group, others): (Vec<Object>, Vec<Object>) = shared.into_iter().partition(|o| o.transform == x);
-        shared = others;
-        let in_own_space: Vec<Object> = group.into_iter().map(|o| Object { transform: None, ..o }).collect();
-        out.extend(merged(in_own_space).into_iter().map(|o| Object { transform: x, ..o }));
+    let (still, mut out): (Vec<Object>, Vec<Object>) = objects.into_iter().partition(world);
+    if still.len() > 1 {
+        out.push(merge(&still, textured));
+    } else {
+        out.extend(still);
     }
     out
 }
 
-/// `objects` merged into one ([`merge`]) when there are several.
-fn merged(objects: Vec<Object>) -> Vec<Object> {
-    if objects.len() > 1 { vec![merge(&objects)] } else { objects }
-}
-
 /// Bakes mesh objects and untransformed spheres into one world-space mesh with per-slot
-/// materials (and per-vertex uvs where any mesh has them; zero for the others). The merged
-/// mesh's object space is the world: hits on it report world positions as `p_object`.
-fn merge(objects: &[Object]) -> Object {
+/// materials (and per-vertex uvs where any mesh has them; zero for the others), and the
+/// transforms of the textured ones among them (see the module doc). The merged mesh's object
+/// space is the world: hits on it report world positions as `p_object`, but for those.
+fn merge(objects: &[Object], textured: impl Fn(&Object) -> bool) -> Object {
     let any_smooth = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.normals.is_some()));
     let any_uv = objects.iter().any(|o| matches!(&o.shape, Shape::Mesh(m) if m.uvs.is_some()));
     let mut positions = Vec::new();
@@ -63,6 +55,7 @@ fn merge(objects: &[Object]) -> Object {
     let mut tris = Vec::new();
     let mut materials = Vec::new();
     let mut spheres = Vec::new();
+    let (mut spaces, mut transforms) = (Vec::new(), Vec::<Transform>::new());
     for o in objects {
         let m = match &o.shape {
             Shape::Mesh(m) => m,
@@ -97,8 +90,20 @@ fn merge(objects: &[Object]) -> Object {
             if mirrored { [a, c, b] } else { [a, b, c] }
         }));
         materials.extend(std::iter::repeat_n(o.material, m.tris.len()));
+        let space = match &o.transform {
+            Some(x) if textured(o) => match transforms.iter().position(|t| t == x) {
+                Some(k) => k as u32,
+                None => {
+                    transforms.push(*x);
+                    transforms.len() as u32 - 1
+                }
+            },
+            _ => IN_WORLD,
+        };
+        spaces.extend(std::iter::repeat_n(space, m.tris.len()));
     }
-    let mesh = Mesh::with_materials(positions, tris, materials, any_smooth.then_some(normals), spheres)
+    let normals = any_smooth.then_some(normals);
+    let mesh = Mesh::with_materials_in_spaces(positions, tris, materials, (spaces, transforms), normals, spheres)
         .with_uvs(any_uv.then_some(uvs));
     Object { shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None, motion: Vec3::ZERO }
 }
@@ -120,7 +125,7 @@ mod tests {
     }
 
     #[test]
-    fn textured_meshes_merge_only_with_those_sharing_their_space() {
+    fn textured_meshes_merge_and_keep_their_spaces() {
         // Materials 1 and up are textured.
         let objects = vec![
             triangle(0.0, false, 0.0, 0),
@@ -132,13 +137,23 @@ mod tests {
             triangle(6.0, true, 3.0, 1),
         ];
         let merged = merge_objects(objects, |o| o.material > 0);
-        let count = |o: &Object| o.triangle_count();
-        let shift = |o: &Object| o.transform.map(|x| x.world_from_object.translation.x);
-        // The world mesh (the untextured two, baked, and the untransformed textured one with
-        // uvs), the textured one without uvs alone, the two under +2 in one mesh keeping +2,
-        // and the one under +3 alone.
-        let mut seen: Vec<(usize, Option<f32>)> = merged.iter().map(|o| (count(o), shift(o))).collect();
-        seen.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        assert_eq!(seen, vec![(1, None), (1, Some(3.0)), (2, Some(2.0)), (3, None)]);
+        // The textured one without uvs alone, everything else in the world mesh.
+        let mut seen: Vec<(usize, bool)> = merged.iter().map(|o| (o.triangle_count(), o.transform.is_some())).collect();
+        seen.sort();
+        assert_eq!(seen, vec![(1, false), (6, false)]);
+        let world = merged.iter().find(|o| o.triangle_count() == 6).unwrap();
+        let Shape::Mesh(m) = &world.shape else { panic!("a mesh") };
+        // Each slot's space, by the height of its triangle: the textured ones under +2 (two of
+        // them, one space) and +3 keep theirs; the untextured one under +5 needs none.
+        for slot in 0..6u32 {
+            let z = m.positions[m.tris[slot as usize][0] as usize].z;
+            let shift = m.space_at(slot).map(|x| x.world_from_object.translation.x);
+            let want = match z as u32 {
+                4 | 5 => Some(2.0),
+                6 => Some(3.0),
+                _ => None,
+            };
+            assert_eq!(shift, want, "triangle at z {z}");
+        }
     }
 }

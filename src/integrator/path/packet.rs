@@ -10,8 +10,9 @@
 //!
 //! Lockstep pays where a packet's rays meet the same nodes: camera rays and their light
 //! samples always, the later bounces only in small scenes, whose few nodes every ray meets. In a
-//! scene of more than one object (a top-level BVH) the lanes go on alone after the first hit
-//! (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane alone from the start.
+//! scene of more than one object (a top-level BVH), or of one large mesh, the lanes go on alone
+//! after the first hit (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane
+//! alone from the start.
 
 use super::{
     CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, escaped, max_depth, pick_light,
@@ -24,6 +25,11 @@ use crate::integrator::{LaneCtx, Options, RayStats};
 use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
+
+/// Scenes of one object (a merged mesh) and at most this many triangles trace every bounce in
+/// lockstep; others only the first (see the module doc). The course's Cornell boxes have a few
+/// dozen; veach-ajar, 380 thousand, is faster going on lane by lane (BENCH.md).
+const LOCKSTEP_TRIANGLES: usize = 4096;
 
 /// Radiance arriving along each active camera ray of `p`: [`super::camera_ray`] for each lane.
 #[inline(always)]
@@ -44,7 +50,7 @@ pub fn camera_packet(
     }
     let max_depth = max_depth(scene, params);
     // Bounces traced in lockstep (see the module doc).
-    let lockstep = if scene.objects.len() <= 1 { u32::MAX } else { 1 };
+    let lockstep = if scene.objects.len() <= 1 && scene.triangle_count <= LOCKSTEP_TRIANGLES { u32::MAX } else { 1 };
     let mut st: [PathState; LANES] = std::array::from_fn(|i| start(&p.rays[i], opts));
     let mut live = p.active;
     let mut depth = 0;
