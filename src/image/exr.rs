@@ -1,17 +1,26 @@
 //! OpenEXR files (the `exr` crate): a [`Film`] written as it is, linear and unclamped, as 32-bit
-//! float R, G and B channels with lossless ZIP compression in scan lines, so that reading it back
-//! gives the same bits; and read back from any single-part EXR with R, G and B channels (others,
+//! float R, G and B channels in scan lines with lossless run-length compression, so that reading
+//! it back gives the same bits; and read back from any single-part EXR with R, G and B channels (others,
 //! such as A, are ignored), half, float or unsigned int samples, with any compression the crate
 //! reads (none, RLE, ZIP, PIZ, PXR24, B44, DWA; the course's reference EXRs are half-float PIZ).
 //!
 //! The image read is the first layer's data window at its largest resolution level.
+//!
+//! Why run lengths, not ZIP: the low bits of a sampled render's floats are noise, which leaves
+//! ZIP little to find but the black regions, which runs find as well, and zipping was a fifth of
+//! a one-sample render's instructions. The path-traced course Cornell box at 512 x 512, 1 spp:
+//! 3.08 G instructions in all with ZIP (callgrind, one thread), 2.49 G with RLE, 2.44 G
+//! uncompressed; its file 2.71, 3.15 and 3.15 MB. veach-ajar's path-traced camera (1280 x 720,
+//! large black regions): 2.07, 3.51 and 11.07 MB.
 
 use super::{ImageError, MAX_DECODED_BYTES, check_film, io_err, write_atomically};
 use crate::film::Film;
 use ::exr::block::UncompressedBlock;
 use ::exr::block::writer::ChunksWriter;
 use ::exr::image::write::layers::{LayersWriter, WritableLayers};
-use ::exr::prelude::{Encoding, Image, Layer, LayerAttributes, ReadChannels, ReadLayers, SpecificChannels, Vec2};
+use ::exr::prelude::{
+    Compression, Encoding, Image, Layer, LayerAttributes, ReadChannels, ReadLayers, SpecificChannels, Vec2,
+};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::io::Cursor;
@@ -30,7 +39,7 @@ pub fn write_exr(path: &Path, film: &Film) -> Result<(), ImageError> {
     let layer = Layer::new(
         (w, film.height as usize),
         LayerAttributes { software_name: Some("glint".into()), ..LayerAttributes::default() },
-        Encoding::SMALL_LOSSLESS,
+        Encoding { compression: Compression::RLE, ..Encoding::SMALL_LOSSLESS },
         channels,
     );
     let mut encoded = Cursor::new(Vec::new());
@@ -41,8 +50,7 @@ pub fn write_exr(path: &Path, film: &Film) -> Result<(), ImageError> {
 /// Encodes `image` into `out` as the `exr` crate's own writer does (the same blocks, compressed
 /// the same way, written in the same order: the same bytes), but compresses its blocks side by
 /// side on the current rayon pool, the render's: the crate's parallel writer starts a pool of
-/// its own, of every core, whatever `--threads` says. The ZIP compression of a 512 x 512 film's
-/// 32 blocks is the larger part of writing it.
+/// its own, of every core, whatever `--threads` says.
 fn encode_on_pool<'i, L>(image: &'i Image<L>, out: &mut Cursor<Vec<u8>>) -> ::exr::error::UnitResult
 where
     L: WritableLayers<'i>,
