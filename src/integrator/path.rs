@@ -18,9 +18,11 @@
 //! glass_next_importance from 0.991 of the reference's mean luminance to 0.983).
 //!
 //! With MIS a small emitting mesh (a light box) is sampled over its faces turned to the point
-//! only, which wastes no light samples on faces turned away ([`crate::light::mesh`]); without,
-//! by area over the whole mesh, as the course describes and its references were made (their
-//! noise then matches glint's, which the block PSNR of pixels clamped to [0, 1] depends on).
+//! only, which wastes no light samples on faces turned away ([`crate::light::mesh`]), and a
+//! square light uniformly over the solid angle it subtends, whose samples do not grow as
+//! `1 / d^2` near it ([`crate::light::area`]); without, both by area, as the course describes
+//! and its references were made (their noise then matches glint's, which the block PSNR of
+//! pixels clamped to [0, 1] depends on).
 //!
 //! Emission that a direction drawn for the reflection model reaches is what next-event
 //! estimation has already counted: with NEE it adds nothing (the course's rule), or, with
@@ -318,7 +320,7 @@ fn squares_crossed_by(scene: &Scene, st: &PathState, t_hit: f32, params: &PathPa
         }
         // The density its light sample would have drawn this direction with, from where it
         // sampled the lights.
-        let light_pdf = square.pdf_li(st.from, d) * choice;
+        let light_pdf = square.pdf_li_with(st.from, d, params.light_sampling()) * choice;
         let seen = square.radiance * params.mis_weight(st.pdf, light_pdf);
         l += match st.medium {
             Some(c) => seen * (-c * t).exp(),
@@ -343,7 +345,7 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
     }
     let light = &scene.lights[e.light as usize];
     // The density `unshadowed` drew this point with.
-    let pdf = light.pdf_hit_with(st.from, s.it.p, s.ng, params.mesh_sampling());
+    let pdf = light.pdf_hit_with(st.from, s.it.p, s.ng, params.light_sampling());
     let light_pdf = pdf * params.light_choice(scene.lights.len());
     e.radiance * params.mis_weight(st.pdf, light_pdf)
 }
@@ -459,7 +461,7 @@ fn unshadowed(
     stats: &mut RayStats,
 ) -> Option<Unshadowed> {
     let origin = light_origin(s);
-    let ls = light.sample_li_surface_with(s.it.p, origin, bsdf.n, u, params.mesh_sampling())?;
+    let ls = light.sample_li_surface_with(s.it.p, origin, bsdf.n, u, params.light_sampling())?;
     if ls.wi.dot(s.ng) <= 0.0 {
         return None;
     }

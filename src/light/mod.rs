@@ -20,11 +20,12 @@
 //! its directions to be drawn over the normal's hemisphere (`uniform`, `cosine`); without a
 //! normal ([`Light::sample_li`], [`Light::pdf_li`]) an environment is importance sampled.
 //!
-//! An emissive mesh is drawn from in one of two ways ([`MeshSampling`]): by area over the whole
-//! mesh, as the course's estimators do, or over the faces turned towards the point, glint's own
-//! with multiple importance sampling. [`Light::sample_li_surface_with`] and
-//! [`Light::pdf_hit_with`] take the way, so that an integrator's samples and densities agree
-//! by passing the same one to both.
+//! An emissive mesh and a square are drawn from in one of two ways ([`LightSampling`]): by area,
+//! as the course's estimators do, or over what the point sees of them (a mesh's faces turned
+//! towards it, a square's solid angle), glint's own with multiple importance sampling.
+//! [`Light::sample_li_surface_with`], [`Light::pdf_hit_with`] and [`AreaLight::pdf_li_with`]
+//! take the way, so that an integrator's samples and densities agree by passing the same one
+//! to each.
 //!
 //! Format: `Lights.AmbientLight` "r g b" (the scene's ambient term, not a [`Light`]);
 //! `Lights.PointLight` ([`point`]); `Lights.AreaLight` ([`area`]); `Lights.DirectionalLight`
@@ -54,15 +55,16 @@ use crate::geometry::Ray;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
-/// How an emissive mesh's samples are drawn ([`mesh`]).
+/// How the samples of a light with extent (an emissive mesh, a square) are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MeshSampling {
-    /// A triangle by its share of the whole mesh's area (the course's estimators, FORMAT-HW4-6
-    /// 3.3).
+pub enum LightSampling {
+    /// By area: a mesh's triangle by its share of the whole mesh's area (FORMAT-HW4-6 3.3), a
+    /// square's point uniformly. The course's estimators.
     Area,
-    /// By area over the triangles that face the point, for a small mesh (glint's estimators
-    /// with multiple importance sampling; a large mesh as `Area`).
-    Facing,
+    /// Over what the point sees of the light: a small mesh by area over the triangles that face
+    /// the point (a large mesh as `Area`: [`mesh`]), a square uniformly over the solid angle it
+    /// subtends ([`area`]). glint's estimators with multiple importance sampling.
+    Seen,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -139,7 +141,7 @@ impl Light {
     /// whose scene asks for hemisphere sampling draws around it.
     #[inline(always)]
     pub fn sample_li_surface(&self, p: Vec3, origin: Vec3, n: Vec3, u: Vec2) -> Option<LightSample> {
-        self.sample_li_surface_with(p, origin, n, u, MeshSampling::Area)
+        self.sample_li_surface_with(p, origin, n, u, LightSampling::Area)
     }
 
     /// [`Light::sample_li_surface`] with an emissive mesh drawn from as `mesh` says (the density
@@ -151,18 +153,21 @@ impl Light {
         origin: Vec3,
         n: Vec3,
         u: Vec2,
-        mesh: MeshSampling,
+        how: LightSampling,
     ) -> Option<LightSample> {
         // One flat match (a nested one through sample_li costs the Whitted light loop more).
         match self {
             Light::Point(l) => l.sample_li(origin),
-            Light::Area(l) => l.sample_li(origin, u),
+            Light::Area(l) => match how {
+                LightSampling::Area => l.sample_li(origin, u),
+                LightSampling::Seen => l.sample_li_seen(origin, u),
+            },
             Light::Directional(l) => l.sample_li(),
             Light::Spot(l) => l.sample_li(p),
             Light::Environment(l) => l.sample_surface(n, u),
-            Light::Mesh(l) => match mesh {
-                MeshSampling::Area => l.sample_li(origin, u),
-                MeshSampling::Facing => l.sample_li_facing(origin, u),
+            Light::Mesh(l) => match how {
+                LightSampling::Area => l.sample_li(origin, u),
+                LightSampling::Seen => l.sample_li_facing(origin, u),
             },
             Light::Sphere(l) => l.sample_li(origin, u),
         }
@@ -191,16 +196,16 @@ impl Light {
     /// `from` drawing the point `p` (unit normal `n`) that a ray found on the object; zero for
     /// lights that are not geometry.
     pub fn pdf_hit(&self, from: Vec3, p: Vec3, n: Vec3) -> f32 {
-        self.pdf_hit_with(from, p, n, MeshSampling::Area)
+        self.pdf_hit_with(from, p, n, LightSampling::Area)
     }
 
     /// [`Light::pdf_hit`] for the samples of [`Light::sample_li_surface_with`] with `mesh`.
     #[inline]
-    pub fn pdf_hit_with(&self, from: Vec3, p: Vec3, n: Vec3, mesh: MeshSampling) -> f32 {
+    pub fn pdf_hit_with(&self, from: Vec3, p: Vec3, n: Vec3, how: LightSampling) -> f32 {
         match self {
-            Light::Mesh(l) => match mesh {
-                MeshSampling::Area => l.pdf_hit(from, p, n),
-                MeshSampling::Facing => l.pdf_hit_facing(from, p, n),
+            Light::Mesh(l) => match how {
+                LightSampling::Area => l.pdf_hit(from, p, n),
+                LightSampling::Seen => l.pdf_hit_facing(from, p, n),
             },
             Light::Sphere(l) => l.pdf_hit(from, p, n),
             Light::Point(_) | Light::Area(_) | Light::Directional(_) | Light::Spot(_) | Light::Environment(_) => 0.0,

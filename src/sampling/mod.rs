@@ -6,6 +6,7 @@
 //! (for the stratified kinds), and every dimension is decorrelated from the others by its own
 //! permutation or scramble, so pixel position, lens, time and light samples never line up.
 
+pub mod acos;
 pub mod distribution;
 pub mod filter;
 pub mod hash;

@@ -1,7 +1,7 @@
 //! The path tracer's options (the course's `RendererParams` and glint's own words, see the
 //! module doc of [`super`]) and the weights of multiple importance sampling they choose.
 
-use crate::light::MeshSampling;
+use crate::light::LightSampling;
 
 /// How emission found by directions drawn for the reflection model is weighed against light
 /// samples when next-event estimation is on.
@@ -118,12 +118,13 @@ impl PathParams {
         if self.one_light { 1.0 / lights as f32 } else { 1.0 }
     }
 
-    /// How an emissive mesh is sampled: with MIS (glint's own estimators) a small one over its
-    /// faces turned to the point, else as the course's estimators sample it, by area over the
-    /// whole mesh (`light::mesh`). Light samples and the densities of hits agree through it.
+    /// How emissive meshes and squares are sampled: with MIS (glint's own estimators) over what
+    /// the point sees of them (a small mesh's faces turned to it, a square's solid angle), else
+    /// as the course's estimators sample them, by area (`light::mesh`, `light::area`). Light
+    /// samples and the densities of hits and crossings agree through it.
     #[inline(always)]
-    pub(super) fn mesh_sampling(&self) -> MeshSampling {
-        if self.mis == Mis::Off { MeshSampling::Area } else { MeshSampling::Facing }
+    pub(super) fn light_sampling(&self) -> LightSampling {
+        if self.mis == Mis::Off { LightSampling::Area } else { LightSampling::Seen }
     }
 
     /// The share of a sample drawn with density `a` where another strategy draws the same
