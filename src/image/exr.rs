@@ -1,8 +1,8 @@
 //! OpenEXR files (the `exr` crate): a [`Film`] written as it is, linear and unclamped, as 32-bit
 //! float R, G and B channels in scan lines with lossless run-length compression, so that reading
-//! it back gives the same bits; and read back from any single-part EXR with R, G and B channels (others,
-//! such as A, are ignored), half, float or unsigned int samples, with any compression the crate
-//! reads (none, RLE, ZIP, PIZ, PXR24, B44, DWA; the course's reference EXRs are half-float PIZ).
+//! it back gives the same bits; and read back from any single-part EXR with R, G and B channels
+//! (others, such as A, are ignored), half, float or unsigned int samples, with any compression
+//! the crate reads (none, RLE, ZIP, PIZ, PXR24, B44, DWA; the course's reference EXRs are half-float PIZ).
 //!
 //! The image read is the first layer's data window at its largest resolution level.
 //!

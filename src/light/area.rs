@@ -32,7 +32,6 @@ pub const MIN_SOLID_ANGLE: f32 = 0.3;
 /// The square as seen from a point: its spherical rectangle in the frame of the square's edges
 /// (`x`, `y`) and the normal turned away from the point (`z`), the point at the origin.
 struct Seen {
-    from: Vec3,
     x: Vec3,
     y: Vec3,
     z: Vec3,
@@ -115,7 +114,6 @@ impl AreaLight {
         let k = TAU - g2 - g3;
         let solid_angle = g0 + g1 - k;
         (solid_angle >= MIN_SOLID_ANGLE && solid_angle.is_finite()).then_some(Seen {
-            from,
             x,
             y,
             z,
@@ -151,8 +149,8 @@ impl AreaLight {
         let hv = h0 + u.y * (h1 - h0);
         let hv2 = hv * hv;
         let yv = if hv2 < 1.0 - 1e-6 { (hv * d) / (1.0 - hv2).sqrt() } else { r.y1 };
-        let point = r.from + r.x * xu + r.y * yv.clamp(r.y0, r.y1) + r.z * r.z0;
-        let (wi, dist, _) = towards(from, point)?;
+        // The point relative to `from`, in the world.
+        let (wi, dist, _) = towards(Vec3::ZERO, r.x * xu + r.y * yv.clamp(r.y0, r.y1) + r.z * r.z0)?;
         let pdf = 1.0 / r.solid_angle;
         Some(LightSample { wi, dist, weight: self.radiance * r.solid_angle, pdf, delta: false })
     }
@@ -170,10 +168,10 @@ impl AreaLight {
     /// The density of [`AreaLight::sample_li_seen`] drawing the unit direction `wi` from
     /// `from`: zero for directions that miss the square.
     pub fn pdf_li_seen(&self, from: Vec3, wi: Vec3) -> f32 {
+        let Some(t) = self.crossing(from, wi) else { return 0.0 };
         match self.seen(from) {
-            Some(r) if self.crossing(from, wi).is_some() => 1.0 / r.solid_angle,
-            Some(_) => 0.0,
-            None => self.pdf_li(from, wi),
+            Some(r) => 1.0 / r.solid_angle,
+            None => self.area_pdf(t, wi),
         }
     }
 
@@ -190,9 +188,16 @@ impl AreaLight {
     /// for directions that miss the square.
     pub fn pdf_li(&self, from: Vec3, wi: Vec3) -> f32 {
         match self.crossing(from, wi) {
-            Some(t) => t * t / (self.area() * self.normal.dot(wi).abs()),
+            Some(t) => self.area_pdf(t, wi),
             None => 0.0,
         }
+    }
+
+    /// The density per unit solid angle of a point drawn uniformly from the square, seen along
+    /// the unit direction `wi` at distance `t`.
+    #[inline]
+    fn area_pdf(&self, t: f32, wi: Vec3) -> f32 {
+        t * t / (self.area() * self.normal.dot(wi).abs())
     }
 
     /// Where the ray from `o` along `d` (of any length: `t` is in its units) crosses the square,

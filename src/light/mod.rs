@@ -144,8 +144,9 @@ impl Light {
         self.sample_li_surface_with(p, origin, n, u, LightSampling::Area)
     }
 
-    /// [`Light::sample_li_surface`] with an emissive mesh drawn from as `mesh` says (the density
-    /// of a point it hits is then [`Light::pdf_hit_with`] with the same `mesh`).
+    /// [`Light::sample_li_surface`] with an emissive mesh or a square drawn from as `how` says
+    /// (the density of a point found on the mesh is then [`Light::pdf_hit_with`], and of a
+    /// direction crossing the square [`AreaLight::pdf_li_with`], with the same `how`).
     #[inline(always)]
     pub fn sample_li_surface_with(
         &self,
@@ -199,7 +200,7 @@ impl Light {
         self.pdf_hit_with(from, p, n, LightSampling::Area)
     }
 
-    /// [`Light::pdf_hit`] for the samples of [`Light::sample_li_surface_with`] with `mesh`.
+    /// [`Light::pdf_hit`] for the samples of [`Light::sample_li_surface_with`] with `how`.
     #[inline]
     pub fn pdf_hit_with(&self, from: Vec3, p: Vec3, n: Vec3, how: LightSampling) -> f32 {
         match self {
