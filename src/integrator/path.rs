@@ -64,7 +64,7 @@
 use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
-use crate::light::Light;
+use crate::light::{Light, LightSample};
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::Scene;
@@ -462,6 +462,25 @@ fn unshadowed(
 ) -> Option<Unshadowed> {
     let origin = light_origin(s);
     let ls = light.sample_li_surface_with(s.it.p, origin, bsdf.n, u, params.light_sampling())?;
+    brought(ls, origin, choice, s, bsdf, st, params, p_model, stats)
+}
+
+/// What the light sample `ls`, drawn from `origin` (the surface's [`light_origin`]), brings:
+/// [`unshadowed`] once the light is sampled (the path tracer's packets sample a light for all
+/// their lanes at once).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn brought(
+    ls: LightSample,
+    origin: Vec3,
+    choice: f32,
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_model: f32,
+    stats: &mut RayStats,
+) -> Option<Unshadowed> {
     if ls.wi.dot(s.ng) <= 0.0 {
         return None;
     }

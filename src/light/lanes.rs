@@ -7,7 +7,9 @@
 //! other light runs its scalar [`Light::sample_li_surface`] arm lane by lane, so a new case
 //! of [`Light`] needs one arm here and costs one dispatch per packet.
 
-use super::{Light, LightSample, PointLight};
+#[cfg(doc)]
+use super::MeshLight;
+use super::{Light, LightSample, LightSampling, PointLight};
 use crate::geometry::packet::{F8, LANES, V8, lanes};
 use glam::{Vec2, Vec3};
 
@@ -50,6 +52,33 @@ impl Light {
             Light::Mesh(l) => lane_by_lane(mask, at, |i, a| l.sample_li(a.origin, u[i])),
             Light::Sphere(l) => lane_by_lane(mask, at, |i, a| l.sample_li(a.origin, u[i])),
         }
+    }
+}
+
+impl Light {
+    /// [`Light::sample_li_surface_with`] for each lane `i` of `mask` (at `p[i]`, its shadow
+    /// rays leaving from `origin[i]`, normal `n[i]`, drawn with `u[i]`): each lane's own sample,
+    /// bit for bit. The path tracer's packets: a small light mesh sampled over its facing
+    /// triangles takes all lanes at once ([`MeshLight::sample_li_facing_lanes`]), every other
+    /// case runs lane by lane.
+    #[inline(always)]
+    pub fn sample_li_surface_with_lanes(
+        &self,
+        mask: u32,
+        p: &[Vec3; LANES],
+        origin: &[Vec3; LANES],
+        n: &[Vec3; LANES],
+        u: &[Vec2; LANES],
+        how: LightSampling,
+    ) -> [Option<LightSample>; LANES] {
+        if let (Light::Mesh(l), LightSampling::Seen) = (self, how) {
+            return l.sample_li_facing_lanes(mask, origin, u);
+        }
+        let mut out = [None; LANES];
+        for i in lanes(mask) {
+            out[i] = self.sample_li_surface_with(p[i], origin[i], n[i], u[i], how);
+        }
+        out
     }
 }
 

@@ -21,6 +21,7 @@
 //! distribution, whose triangle is found by binary search instead of a pass over every triangle.
 
 use super::{LightSample, SHADOW_REACH, towards};
+use crate::geometry::packet::{F8, LANES, V8, lanes};
 use glam::{Vec2, Vec3, Vec4};
 
 /// Meshes of up to this many triangles are sampled over the triangles facing the shading point
@@ -264,6 +265,84 @@ impl MeshLight {
     }
 }
 
+impl MeshLight {
+    /// [`MeshLight::sample_li_facing`] for each lane `i` of `mask`, from `from[i]` with `u[i]`:
+    /// for a small mesh the eight lanes at once (the path tracer's packets), each lane's
+    /// sample bit for bit its own, by the same operations in the same order, lane-wise.
+    /// A lane's triangle is the last facing one whose area starts at or below its target, as
+    /// `facing_point` finds it: the areas below only grow, so testing every triangle picks
+    /// the one its early exit stops at.
+    #[inline(always)]
+    pub fn sample_li_facing_lanes(
+        &self,
+        mask: u32,
+        from: &[Vec3; LANES],
+        u: &[Vec2; LANES],
+    ) -> [Option<LightSample>; LANES] {
+        let mut out = [None; LANES];
+        if self.facing.is_none() {
+            for i in lanes(mask) {
+                out[i] = self.sample_li(from[i], u[i]);
+            }
+            return out;
+        }
+        let count = self.triangle_count();
+        let f = V8::from_lanes(from);
+        let [fx, fy, fz] = f.0;
+        // Each triangle's area where it faces the lane, else 0, and their sum (`area_of`: adding
+        // 0 for a triangle turned away changes no bit of the sum).
+        let mut own = [F8::ZERO; FACING_LIMIT];
+        let mut total = F8::ZERO;
+        for (t, own) in own.iter_mut().enumerate().take(count) {
+            let n = self.normals[t];
+            let dot = F8::splat(n.x) * fx + F8::splat(n.y) * fy + F8::splat(n.z) * fz;
+            *own = F8::select(dot.gt(F8::splat(self.planes[t])), F8::splat(self.areas[t]), F8::ZERO);
+            total = total + *own;
+        }
+        let (ux, uy) = (F8::from_array(u.map(|u| u.x)), F8::from_array(u.map(|u| u.y)));
+        let target = ux * total;
+        let (mut below, mut chosen, mut start) = (F8::ZERO, F8::ZERO, F8::ZERO);
+        for (t, own) in own.iter().enumerate().take(count) {
+            let take = own.gt(F8::ZERO) & below.le(target);
+            chosen = F8::select(take, F8::splat(t as f32), chosen);
+            start = F8::select(take, below, start);
+            below = below + *own;
+        }
+        let chosen = chosen.to_array().map(|t| t as usize);
+        // point_in, lane-wise.
+        let width = F8::from_array(chosen.map(|t| self.areas[t]));
+        let x = (target - start) / width;
+        let max = F8::splat(1.0 - f32::EPSILON);
+        let clamped = F8::select(x.lt(F8::ZERO), F8::ZERO, F8::select(x.gt(max), max, x));
+        let ux = F8::select(width.gt(F8::ZERO), clamped, F8::splat(0.5));
+        let r = ux.sqrt();
+        let (b1, b2) = (F8::splat(1.0) - r, uy * r);
+        let corner = V8::from_lanes(&chosen.map(|t| self.corners[t]));
+        let e1 = V8::from_lanes(&chosen.map(|t| self.edges[t][0]));
+        let e2 = V8::from_lanes(&chosen.map(|t| self.edges[t][1]));
+        let p = corner.add(&e1.scale(b1)).add(&e2.scale(b2));
+        // sample_at, lane-wise.
+        let to = p.sub(&f);
+        let d2 = to.dot(&to);
+        let dist = d2.sqrt();
+        let wi = to.div(dist);
+        let cos = F8::ZERO - V8::from_lanes(&chosen.map(|t| self.normals[t])).dot(&wi);
+        let pdf = d2 / (total * cos);
+        let got = mask & (total.gt(F8::ZERO) & wi.finite() & cos.gt(F8::ZERO)).bits();
+        let (wi, dist, pdf) = (wi.to_lanes(), dist.to_array(), pdf.to_array());
+        for i in lanes(got) {
+            out[i] = Some(LightSample {
+                wi: wi[i],
+                dist: dist[i] * SHADOW_REACH,
+                weight: self.radiance / pdf[i],
+                pdf: pdf[i],
+                delta: false,
+            });
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -400,5 +479,60 @@ mod tests {
         // Inside the box no face is turned to the point.
         assert!(light.sample_li_facing(Vec3::splat(0.5), Vec2::splat(0.3)).is_none());
         assert_eq!(light.pdf_hit_facing(Vec3::splat(0.5), Vec3::new(0.5, 0.5, 1.0), Vec3::Z), 0.0);
+    }
+
+    /// Eight lanes at once are each lane alone, bit for bit: from all around the cube, near
+    /// its planes, inside it (no sample), with numbers at the ends of [0, 1) and lanes left out;
+    /// and for a large mesh, which each lane samples by area.
+    #[test]
+    fn lanes_sample_what_each_lane_samples_alone() {
+        let small = cube();
+        let big = MeshLight::new(
+            (0..40).map(|i| {
+                let x = i as f32;
+                ([Vec3::new(x, 0.0, 0.0), Vec3::new(x + 1.0, 0.0, 0.0), Vec3::new(x, 1.0 + 0.1 * x, 0.0)], Vec3::Z)
+            }),
+            Vec3::new(1.0, 2.0, 3.0),
+        )
+        .unwrap();
+        assert!(big.facing.is_none());
+        let mut rng = Lcg(11);
+        let mut seen = 0;
+        for k in 0..4000 {
+            let light = if k % 4 == 3 { &big } else { &small };
+            let from: [Vec3; LANES] = std::array::from_fn(|i| {
+                let (a, b) = (rng.next_2d(), rng.next_2d());
+                match (k + i) % 4 {
+                    0 => Vec3::new(a.x, a.y, b.x) * 6.0 - 2.5,
+                    // On a face's plane and just off it.
+                    1 => Vec3::new(a.x, a.y, if b.x < 0.5 { 1.0 } else { 1.0 + 1e-7 }),
+                    2 => Vec3::new(a.x, a.y, b.x) * 0.8 + 0.1,
+                    _ => Vec3::new(a.x * 40.0, a.y * 3.0, b.x * 4.0 - 1.0),
+                }
+            });
+            let u: [Vec2; LANES] = std::array::from_fn(|i| match (k + i) % 5 {
+                0 => Vec2::ZERO,
+                1 => Vec2::splat(1.0 - f32::EPSILON),
+                _ => rng.next_2d(),
+            });
+            let mask = if k % 3 == 0 { 0b1101_0110 } else { 0xff };
+            let got = light.sample_li_facing_lanes(mask, &from, &u);
+            for i in 0..LANES {
+                let alone = (mask >> i & 1 == 1).then(|| light.sample_li_facing(from[i], u[i])).flatten();
+                let bits = |s: Option<LightSample>| {
+                    s.map(|s| {
+                        (
+                            s.wi.to_array().map(f32::to_bits),
+                            s.dist.to_bits(),
+                            s.pdf.to_bits(),
+                            s.weight.to_array().map(f32::to_bits),
+                        )
+                    })
+                };
+                assert_eq!(bits(got[i]), bits(alone), "case {k}, lane {i}, from {}", from[i]);
+                seen += alone.is_some() as u32;
+            }
+        }
+        assert!(seen > 10_000, "{seen} samples");
     }
 }

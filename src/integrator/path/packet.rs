@@ -15,13 +15,14 @@
 //! alone from the start.
 
 use super::{
-    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, escaped, max_depth, pick_light,
-    roulette_at, scatter, start, survives, unshadowed, walk,
+    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, brought, escaped, light_origin,
+    max_depth, pick_light, roulette_at, scatter, start, survives, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::integrator::surface::Surface;
 use crate::integrator::{LaneCtx, Options, RayStats};
+use crate::light::Light;
 use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
@@ -111,17 +112,28 @@ fn bounce(
     if nee != 0 {
         let mut direct = [Vec3::ZERO; LANES];
         let n = scene.lights.len();
-        let sample = |i: usize, light, choice, u, stats: &mut RayStats| {
-            let v = vertex(i);
-            unshadowed(light, choice, surface(i), &v.bsdf, &st[i], params, v.p_model, u, stats)
+        // Where each lane samples the lights from, for all lanes at once.
+        let (mut p, mut origin, mut normal) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
+        for i in lanes(nee) {
+            (p[i], origin[i], normal[i]) = (surface(i).it.p, light_origin(surface(i)), vertex(i).bsdf.n);
+        }
+        let how = params.light_sampling();
+        // The samples of `light` for the lanes of `mask`, each with its own `u`.
+        let samples = |light: &Light, mask: u32, choice: f32, u: &[Vec2; LANES], stats: &mut RayStats| {
+            let drawn = light.sample_li_surface_with_lanes(mask, &p, &origin, &normal, u, how);
+            let mut pending = [None; LANES];
+            for i in lanes(mask) {
+                let v = vertex(i);
+                pending[i] = drawn[i].and_then(|ls| {
+                    brought(ls, origin[i], choice, surface(i), &v.bsdf, &st[i], params, v.p_model, stats)
+                });
+            }
+            pending
         };
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
-                let mut pending = [None; LANES];
                 let u = if light.needs_sample() { draw(FIRST_LIGHT + k as u32) } else { [Vec2::ZERO; LANES] };
-                for i in lanes(nee) {
-                    pending[i] = sample(i, light, 1.0, u[i], stats);
-                }
+                let pending = samples(light, nee, 1.0, &u, stats);
                 let unblocked = unblocked(scene, &pending);
                 for i in lanes(nee) {
                     direct[i] += lit_by(&pending, unblocked, i);
@@ -129,11 +141,19 @@ fn bounce(
             }
         } else if n > 0 {
             let choice = params.light_choice(n);
-            let mut pending = [None; LANES];
             let u = draw(FIRST_LIGHT);
-            for i in lanes(nee) {
-                let (k, u) = pick_light(u[i], n);
-                pending[i] = sample(i, &scene.lights[k], choice, u, stats);
+            let picks = u.map(|u| pick_light(u, n));
+            let mut pending = [None; LANES];
+            // Each light once, for the lanes that chose it.
+            let mut left = nee;
+            while left != 0 {
+                let k = picks[left.trailing_zeros() as usize].0;
+                let mask = lanes(left).filter(|&i| picks[i].0 == k).fold(0u32, |m, i| m | 1 << i);
+                let of_k = samples(&scene.lights[k], mask, choice, &picks.map(|p| p.1), stats);
+                for i in lanes(mask) {
+                    pending[i] = of_k[i];
+                }
+                left &= !mask;
             }
             let unblocked = unblocked(scene, &pending);
             for i in lanes(nee) {

@@ -123,10 +123,17 @@ impl Bsdf {
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         // The HW1-HW5 default stays inline on the Whitted hot path; the others are a call away.
         if let Brdf::OriginalBlinnPhong = self.model {
-            blinn_phong::original(self, wo, wi)
-        } else {
-            self.eval_other(wo, wi)
+            return blinn_phong::original(self, wo, wi);
         }
+        // A Phong or Blinn-Phong surface without a specular part (most of the course's HW6
+        // walls) is Lambertian: its model's own arithmetic, with no call.
+        if self.ks == Vec3::ZERO
+            && let Some(scale) = lambertian_scale(self.model)
+        {
+            let cos = self.n.dot(wi);
+            return if cos <= 0.0 { Vec3::ZERO } else { self.kd * scale * cos };
+        }
+        self.eval_other(wo, wi)
     }
 
     /// [`Bsdf::eval`] of the models other than the default (out of the Whitted loop's way:
@@ -163,11 +170,37 @@ impl Bsdf {
     }
 
     /// The density of [`Bsdf::sample`] drawing `wi` when seen from `wo`.
+    #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        if self.n.dot(wi) <= 0.0 || self.is_black() {
+        let cos = self.n.dot(wi);
+        if cos <= 0.0 || self.is_black() {
             return 0.0;
         }
-        lobes::pdf(self, wo, wi, lobes::diffuse_share(self))
+        let share = lobes::diffuse_share(self);
+        // A model without a specular part draws from the cosine lobe alone (what lobes::pdf
+        // works out then, with no call).
+        if share == 1.0 && self.ks == Vec3::ZERO {
+            return share * crate::sampling::warp::pdf_cosine_hemisphere(cos);
+        }
+        lobes::pdf(self, wo, wi, share)
+    }
+}
+
+/// What a model without a specular part multiplies `kd cos(theta_i)` by: `1 / pi` for the
+/// normalized models, 1 for the others (each model's `eval` computes `(kd * scale) * cos`, or
+/// `kd * cos`, which is the same to the bit); `None` for Torrance-Sparrow, whose diffuse part
+/// may depend on the Fresnel term.
+#[inline(always)]
+fn lambertian_scale(model: Brdf) -> Option<f32> {
+    match model {
+        Brdf::OriginalBlinnPhong
+        | Brdf::OriginalPhong
+        | Brdf::ModifiedBlinnPhong { normalized: false }
+        | Brdf::ModifiedPhong { normalized: false } => Some(1.0),
+        Brdf::ModifiedBlinnPhong { normalized: true } | Brdf::ModifiedPhong { normalized: true } => {
+            Some(std::f32::consts::FRAC_1_PI)
+        }
+        Brdf::TorranceSparrow { .. } => None,
     }
 }
 
