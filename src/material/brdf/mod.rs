@@ -162,7 +162,7 @@ impl Bsdf {
         if self.n.dot(wi) <= 0.0 {
             return None;
         }
-        let pdf = lobes::pdf(self, wo, wi, share);
+        let pdf = self.pdf_with(wo, wi, share);
         if pdf <= 0.0 || !wi.is_finite() {
             return None;
         }
@@ -172,15 +172,18 @@ impl Bsdf {
     /// The density of [`Bsdf::sample`] drawing `wi` when seen from `wo`.
     #[inline]
     pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        let cos = self.n.dot(wi);
-        if cos <= 0.0 || self.is_black() {
+        if self.n.dot(wi) <= 0.0 || self.is_black() {
             return 0.0;
         }
-        let share = lobes::diffuse_share(self);
-        // A model without a specular part draws from the cosine lobe alone (what lobes::pdf
-        // works out then, with no call).
+        self.pdf_with(wo, wi, lobes::diffuse_share(self))
+    }
+
+    /// [`lobes::pdf`] with the diffuse share `share`; a model without a specular part draws
+    /// from the cosine lobe alone, whose density (what lobes::pdf works out then) needs no call.
+    #[inline(always)]
+    fn pdf_with(&self, wo: Vec3, wi: Vec3, share: f32) -> f32 {
         if share == 1.0 && self.ks == Vec3::ZERO {
-            return share * crate::sampling::warp::pdf_cosine_hemisphere(cos);
+            return share * crate::sampling::warp::pdf_cosine_hemisphere(self.n.dot(wi));
         }
         lobes::pdf(self, wo, wi, share)
     }
