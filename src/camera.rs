@@ -14,6 +14,7 @@
 use crate::geometry::Ray;
 use crate::geometry::packet::{F8, LANES, RayPacket, V8};
 use crate::integrator::Integrator;
+use crate::sampling::disk::concentric_disk;
 use glam::{Vec2, Vec3};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -173,20 +174,6 @@ impl Camera {
         let focus = V8::splat(self.position).add(&d.scale(F8::splat(self.focus_distance) / along));
         RayPacket::from_soa(origin, focus.sub(&origin).normalize(), time, active)
     }
-}
-
-/// Maps the unit square onto the unit disk, keeping strata compact (Shirley and Chiu).
-pub fn concentric_disk(p: Vec2) -> Vec2 {
-    let o = p * 2.0 - Vec2::ONE;
-    if o == Vec2::ZERO {
-        return Vec2::ZERO;
-    }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, std::f32::consts::FRAC_PI_4 * (o.y / o.x))
-    } else {
-        (o.y, std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y))
-    };
-    Vec2::new(theta.cos(), theta.sin()) * r
 }
 
 #[cfg(test)]

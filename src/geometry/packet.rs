@@ -9,7 +9,7 @@
 use super::Ray;
 use crate::accel::lanes::{dot3, splat3, sub3};
 use glam::{BVec4A, Vec3, Vec4};
-use std::ops::{Add, BitAnd, Div, Mul, Not, Sub};
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Not, Sub};
 
 /// Rays in a packet.
 pub const LANES: usize = 8;
@@ -86,6 +86,12 @@ impl F8 {
         M8(self.0.cmpne(o.0), self.1.cmpne(o.1))
     }
 
+    /// As `f32::signum`: 1 or -1 by the sign bit (so -1 for -0), NaN for NaN.
+    #[inline(always)]
+    pub fn signum(self) -> F8 {
+        F8(self.0.signum(), self.1.signum())
+    }
+
     /// `a` where `m` holds, else `b`.
     #[inline(always)]
     pub fn select(m: M8, a: F8, b: F8) -> F8 {
@@ -123,6 +129,15 @@ lanewise!(Add, add, +);
 lanewise!(Sub, sub, -);
 lanewise!(Mul, mul, *);
 lanewise!(Div, div, /);
+
+/// Negation flips the sign bit, as `-x` does for an `f32` (`0 - x` would turn `-0` into `+0`).
+impl Neg for F8 {
+    type Output = F8;
+    #[inline(always)]
+    fn neg(self) -> F8 {
+        F8(-self.0, -self.1)
+    }
+}
 
 impl BitAnd for M8 {
     type Output = M8;

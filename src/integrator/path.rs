@@ -546,7 +546,6 @@ fn scatter(
             cone: st.cone,
         });
     }
-    let p_model = 1.0 - p_delta;
     let u = direction();
     let (wi, f, pdf) = if params.importance {
         let b = bsdf.sample(s.wo, u)?;
@@ -555,6 +554,26 @@ fn scatter(
         let wi = Frame::new(bsdf.n).to_world(warp::uniform_hemisphere(u));
         (wi, bsdf.eval(s.wo, wi), warp::pdf_uniform_hemisphere(1.0))
     };
+    by_model(s, bsdf, st, params, p_delta, wi, f, pdf)
+}
+
+/// The path's next ray in the direction `wi` drawn by the reflection model (with its value `f`
+/// and density `pdf`), chosen with probability `1 - p_delta`: [`scatter`]'s end (the path
+/// tracer's packets draw the directions of Lambertian models for all their lanes at once).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn by_model(
+    s: &Surface,
+    bsdf: &Bsdf,
+    st: &PathState,
+    params: &PathParams,
+    p_delta: f32,
+    wi: Vec3,
+    f: Vec3,
+    pdf: f32,
+) -> Option<PathState> {
+    let p_model = 1.0 - p_delta;
+    let depth = st.depth;
     // Directions below the geometric surface (a shading normal tilted past it) end the path.
     if wi.dot(s.ng) <= 0.0 || pdf <= 0.0 || f == Vec3::ZERO {
         return None;

@@ -7,6 +7,7 @@
 //! permutation or scramble, so pixel position, lens, time and light samples never line up.
 
 pub mod acos;
+pub mod disk;
 pub mod distribution;
 pub mod filter;
 pub mod hash;

@@ -4,6 +4,7 @@
 //! local frame whose z axis is the surface normal; `pdf_*` gives its density per unit solid angle.
 //! [`Frame`] carries directions between that local frame and the world.
 
+use crate::geometry::packet::{F8, V8};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI, TAU};
 
@@ -39,9 +40,30 @@ impl Frame {
 /// A cosine-weighted direction of the upper hemisphere (Malley's method on the concentric disk).
 #[inline]
 pub fn cosine_hemisphere(u: Vec2) -> Vec3 {
-    let d = crate::camera::concentric_disk(u);
+    let d = super::disk::concentric_disk(u);
     let z = (1.0 - d.length_squared()).max(0.0).sqrt();
     Vec3::new(d.x, d.y, z)
+}
+
+/// [`cosine_hemisphere`] of the eight points `(ux, uy)`, each lane bit for bit its own.
+#[inline(always)]
+pub fn cosine_hemisphere8(ux: F8, uy: F8) -> V8 {
+    let (x, y) = super::disk::concentric_disk8(ux, uy);
+    let z = (F8::splat(1.0) - (x * x + y * y)).max(F8::ZERO).sqrt();
+    V8([x, y, z])
+}
+
+/// `Frame::new(n).to_world(v)` for each lane's unit normal `n` and local direction `v`, by the
+/// same operations in the same order (glam's `any_orthonormal_pair`, then [`Frame::to_world`]).
+#[inline(always)]
+pub fn to_world8(n: &V8, v: &V8) -> V8 {
+    let ([nx, ny, nz], [vx, vy, vz]) = (n.0, v.0);
+    let sign = nz.signum();
+    let a = F8::splat(-1.0) / (sign + nz);
+    let b = nx * ny * a;
+    let s = [F8::splat(1.0) + sign * nx * nx * a, sign * b, -sign * nx];
+    let t = [b, sign + ny * ny * a, -ny];
+    V8(std::array::from_fn(|k| s[k] * vx + t[k] * vy + n.0[k] * vz))
 }
 
 /// Density of [`cosine_hemisphere`] at a local direction with `cos_theta = z`.

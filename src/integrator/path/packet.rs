@@ -15,14 +15,15 @@
 //! alone from the start.
 
 use super::{
-    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, brought, escaped, light_origin,
-    max_depth, pick_light, roulette_at, scatter, start, survives, walk,
+    CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, brought, by_model, escaped,
+    light_origin, max_depth, pick_light, roulette_at, scatter, start, survives, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::integrator::surface::Surface;
 use crate::integrator::{LaneCtx, Options, RayStats};
 use crate::light::Light;
+use crate::material::brdf::lanes::sample_lambertian_lanes;
 use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
@@ -173,6 +174,10 @@ fn bounce(
     let choices = lanes(*live).any(|i| vertex(i).p_delta > 0.0) || roulette;
     let choice = if choices { draw(CHOICE) } else { [Vec2::ONE; LANES] };
     let directions = if *live != 0 { draw(DIRECTION) } else { [Vec2::ZERO; LANES] };
+    // The lanes that go on by a Lambertian model (importance-sampled) draw their directions
+    // together; the others, and the specular events, lane by lane as walk does.
+    let (mut lambertian, mut normal, mut kd) = (0u32, [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
+    let mut picked = [0.0f32; LANES];
     for i in lanes(*live) {
         let v = vertex(i);
         let u = if v.p_delta > 0.0 || roulette { choice[i] } else { Vec2::ONE };
@@ -180,7 +185,22 @@ fn bounce(
             *live &= !(1 << i);
             continue;
         }
-        match scatter(surface(i), &v.bsdf, &st[i], params, v.p_delta, u.x, &ctx.lane(i), || directions[i]) {
+        picked[i] = u.x;
+        if let (true, false, Some(k)) = (params.importance, u.x < v.p_delta, v.bsdf.lambertian()) {
+            (normal[i], kd[i]) = (v.bsdf.n, k);
+            lambertian |= 1 << i;
+        }
+    }
+    let drawn =
+        if lambertian != 0 { sample_lambertian_lanes(lambertian, &normal, &kd, &directions) } else { [None; LANES] };
+    for i in lanes(*live) {
+        let v = vertex(i);
+        let next = if lambertian >> i & 1 == 1 {
+            drawn[i].and_then(|b| by_model(surface(i), &v.bsdf, &st[i], params, v.p_delta, b.wi, b.f, b.pdf))
+        } else {
+            scatter(surface(i), &v.bsdf, &st[i], params, v.p_delta, picked[i], &ctx.lane(i), || directions[i])
+        };
+        match next {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
         }
@@ -217,8 +237,8 @@ mod tests {
     use crate::scene::{GeometryCache, build, load};
     use std::path::Path;
 
-    /// A floor and a wall lit by a point light, a square area light and a light quad, with a glass
-    /// sphere (its lobe and absorption too) and a mirror sphere; `moving` blurs the mirror
+    /// A glossy floor and a Lambertian wall lit by a point light, a square area light and a light
+    /// quad, with a glass sphere (its lobe and absorption too) and a mirror sphere; `moving` blurs the mirror
     /// sphere's motion, which keeps it out of the merged mesh (a scene of several objects).
     fn scene(moving: bool) -> Scene {
         let blur = if moving { r#", "MotionBlur": "0 0.2 0""# } else { "" };
@@ -235,11 +255,12 @@ mod tests {
                 {{"_id": "2", "_type": "dielectric", "DiffuseReflectance": "0 0 0", "SpecularReflectance": "0.3 0.3 0.3",
                   "PhongExponent": "50", "RefractionIndex": "1.5", "AbsorptionCoefficient": "0.1 0.2 0.3"}},
                 {{"_id": "3", "_type": "mirror", "DiffuseReflectance": "0.1 0.1 0.1", "MirrorReflectance": "0.8 0.8 0.8"}},
-                {{"_id": "4", "DiffuseReflectance": "0 0 0"}}]}},
+                {{"_id": "4", "DiffuseReflectance": "0 0 0"}},
+                {{"_id": "5", "DiffuseReflectance": "0.6 0.6 0.5"}}]}},
             "VertexData": {{"_data": "{vertices}"}},
             "Objects": {{
                 "Mesh": [{{"_id": "1", "Material": "1", "Faces": {{"_data": "1 2 3 1 3 4"}}}},
-                         {{"_id": "2", "Material": "1", "Faces": {{"_data": "5 6 7 5 7 8"}}}}],
+                         {{"_id": "2", "Material": "5", "Faces": {{"_data": "5 6 7 5 7 8"}}}}],
                 "LightMesh": {{"_id": "3", "Material": "4", "Radiance": "2 2 2", "Faces": {{"_data": "9 10 11 9 11 12"}}}},
                 "Sphere": [{{"_id": "1", "Material": "2", "Center": "13", "Radius": "0.7"}},
                            {{"_id": "2", "Material": "3", "Center": "14", "Radius": "0.6"{blur}}}]}}}}}}"#

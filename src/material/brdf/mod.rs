@@ -33,6 +33,7 @@
 //! the others, chosen in proportion to an estimate of each part's reflectance.
 
 pub mod blinn_phong;
+pub mod lanes;
 pub mod lobes;
 pub mod phong;
 #[cfg(test)]
@@ -148,6 +149,18 @@ impl Bsdf {
             Brdf::ModifiedPhong { normalized } => phong::modified(self, wo, wi, normalized),
             Brdf::TorranceSparrow { kdfresnel, fresnel } => torrance_sparrow::eval(self, wo, wi, kdfresnel, fresnel),
         }
+    }
+
+    /// `kd` times the model's [`lambertian_scale`] where the model is a Lambertian surface that
+    /// [`Bsdf::sample`] draws from the cosine lobe alone (a Phong or Blinn-Phong model without a
+    /// specular part, reflecting something): its value is then that times `n . wi`, its density
+    /// `n . wi / pi` ([`lanes::sample_lambertian_lanes`] draws for eight such at once).
+    #[inline(always)]
+    pub fn lambertian(&self) -> Option<Vec3> {
+        if self.ks != Vec3::ZERO || lobes::diffuse_share(self) != 1.0 {
+            return None;
+        }
+        lambertian_scale(self.model).map(|scale| self.kd * scale)
     }
 
     /// A direction towards which light is reflected into `wo`, and its weight and density; `None`
