@@ -65,6 +65,7 @@ use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
 use crate::light::{Light, LightSample};
+use crate::material::brdf::lanes;
 use crate::material::{Bsdf, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::Scene;
@@ -168,7 +169,7 @@ fn walk(
         let s = Surface::new(scene, &st.ray, &hit, st.cone);
         let Some(v) = arrive(scene, &mut st, &s, hit.t, max_depth, params, &mut l) else { return l };
         if v.nee {
-            l += st.beta * next_event(scene, &s, &v.bsdf, &st, params, v.p_model, ctx, stats);
+            l += st.beta * next_event(scene, &s, &v, &st, params, ctx, stats);
         }
         if v.at_end {
             return l;
@@ -187,14 +188,14 @@ fn walk(
                 let branch = SampleCtx { index: ctx.index * splits + j, ..*ctx };
                 let u = branch.get_random(0, CHOICE);
                 let direction = || branch.get_random(0, DIRECTION);
-                if let Some(next) = scatter(&s, &v.bsdf, &st, params, v.p_delta, u.x, &branch, direction) {
+                if let Some(next) = scatter(&s, &v, &st, params, u.x, &branch, direction) {
                     let next = PathState { beta: next.beta / splits as f32, ..next };
                     l += walk(scene, next, Vec3::ZERO, params, opts, &branch, stats);
                 }
             }
             return l;
         }
-        match scatter(&s, &v.bsdf, &st, params, v.p_delta, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
+        match scatter(&s, &v, &st, params, u.x, ctx, || ctx.get_random(st.depth, DIRECTION)) {
             Some(next) => st = next,
             None => return l,
         }
@@ -209,6 +210,9 @@ struct Vertex {
     /// specular part ([`model_and_delta`]).
     bsdf: Bsdf,
     p_delta: f32,
+    /// [`Bsdf::lambertian`] of the model: a cosine lobe's value, density and directions need
+    /// none of the model's general code, at each light sample and at the bounce.
+    lambertian: Option<Vec3>,
     /// Whether the lights are sampled here, and the probability that the path continues by the
     /// model (for the MIS weights: 0 at the last vertex, where no direction follows).
     nee: bool,
@@ -252,7 +256,8 @@ fn arrive(
     }
     let (bsdf, lit, p_delta) = model_and_delta(s);
     let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
-    Some(Vertex { bsdf, p_delta, nee: params.next_event && lit, p_model, at_end })
+    let lambertian = bsdf.lambertian();
+    Some(Vertex { bsdf, p_delta, lambertian, nee: params.next_event && lit, p_model, at_end })
 }
 
 /// Whether Russian roulette may stop a path at bounce `depth`.
@@ -387,16 +392,13 @@ fn model_pdf(bsdf: &Bsdf, wo: Vec3, wi: Vec3, params: &PathParams) -> f32 {
 }
 
 /// One sample of every light, or of one chosen uniformly (`SampleOneLight`), seen from the
-/// surface; `p_model` is the probability that the path continues by the reflection model (for
-/// the MIS weights).
-#[allow(clippy::too_many_arguments)]
+/// surface `s` at the path's vertex `v`.
 fn next_event(
     scene: &Scene,
     s: &Surface,
-    bsdf: &Bsdf,
+    v: &Vertex,
     st: &PathState,
     params: &PathParams,
-    p_model: f32,
     ctx: &SampleCtx,
     stats: &mut RayStats,
 ) -> Vec3 {
@@ -408,13 +410,13 @@ fn next_event(
         let mut l = Vec3::ZERO;
         for (i, light) in scene.lights.iter().enumerate() {
             let u = if light.needs_sample() { ctx.get_random(st.depth, FIRST_LIGHT + i as u32) } else { Vec2::ZERO };
-            l += traced(scene, unshadowed(light, 1.0, s, bsdf, st, params, p_model, u, stats));
+            l += traced(scene, unshadowed(light, 1.0, s, v, st, params, u, stats));
         }
         return l;
     }
     let (k, u) = pick_light(ctx.get_random(st.depth, FIRST_LIGHT), n);
     let choice = params.light_choice(n);
-    traced(scene, unshadowed(&scene.lights[k], choice, s, bsdf, st, params, p_model, u, stats)) / choice
+    traced(scene, unshadowed(&scene.lights[k], choice, s, v, st, params, u, stats)) / choice
 }
 
 /// The light of `n` (at least one) that `SampleOneLight` samples by `u`: by its first coordinate,
@@ -445,24 +447,24 @@ struct Unshadowed {
 
 /// What one sample `u` of `light`, which next-event estimation samples with probability
 /// `choice`, brings to the surface unless its shadow ray is blocked: `f L / pdf` and its MIS
-/// weight, before dividing by `choice`. `None` where the sample brings nothing whatever the
-/// shadow ray finds (it is then not traced, nor counted).
+/// weight (with the probability `v.p_model` that the path goes on by the model), before
+/// dividing by `choice`. `None` where the sample brings nothing whatever the shadow ray finds
+/// (it is then not traced, nor counted).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn unshadowed(
     light: &Light,
     choice: f32,
     s: &Surface,
-    bsdf: &Bsdf,
+    v: &Vertex,
     st: &PathState,
     params: &PathParams,
-    p_model: f32,
     u: Vec2,
     stats: &mut RayStats,
 ) -> Option<Unshadowed> {
     let origin = light_origin(s);
-    let ls = light.sample_li_surface_with(s.it.p, origin, bsdf.n, u, params.light_sampling())?;
-    brought(ls, origin, choice, s, bsdf, st, params, p_model, stats)
+    let ls = light.sample_li_surface_with(s.it.p, origin, v.bsdf.n, u, params.light_sampling())?;
+    brought(ls, origin, choice, s, v, st, params, stats)
 }
 
 /// What the light sample `ls`, drawn from `origin` (the surface's [`light_origin`]), brings:
@@ -475,16 +477,22 @@ fn brought(
     origin: Vec3,
     choice: f32,
     s: &Surface,
-    bsdf: &Bsdf,
+    v: &Vertex,
     st: &PathState,
     params: &PathParams,
-    p_model: f32,
     stats: &mut RayStats,
 ) -> Option<Unshadowed> {
     if ls.wi.dot(s.ng) <= 0.0 {
         return None;
     }
-    let f = bsdf.eval(s.wo, ls.wi);
+    let bsdf = &v.bsdf;
+    // A Lambertian model's value and density from one cosine: what eval and pdf work out.
+    let cos = bsdf.n.dot(ls.wi);
+    let f = match v.lambertian {
+        Some(kd) if cos > 0.0 => kd * cos,
+        Some(_) => return None,
+        None => bsdf.eval(s.wo, ls.wi),
+    };
     if f == Vec3::ZERO {
         return None;
     }
@@ -492,7 +500,11 @@ fn brought(
     let w = if ls.delta || params.mis == Mis::Off {
         1.0
     } else {
-        params.mis_weight(ls.pdf * choice, p_model * model_pdf(bsdf, s.wo, ls.wi, params))
+        let model = match v.lambertian {
+            Some(_) if params.importance => warp::pdf_cosine_hemisphere(cos),
+            _ => model_pdf(bsdf, s.wo, ls.wi, params),
+        };
+        params.mis_weight(ls.pdf * choice, v.p_model * model)
     };
     Some(Unshadowed { ray: st.ray.spawn(origin, ls.wi), dist: ls.dist, value: f * ls.weight * w })
 }
@@ -504,21 +516,21 @@ fn light_origin(s: &Surface) -> Vec3 {
     s.it.p + s.ng * s.offset
 }
 
-/// The path's next ray: by the specular part with probability `p_delta` (chosen by `choice`),
+/// The path's next ray: by the specular part with probability `v.p_delta` (chosen by `choice`),
 /// else by the reflection model, whose sample (dimension `DIRECTION` of the bounce) comes from
 /// `direction`, called only then. `None` when the path ends here.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn scatter(
     s: &Surface,
-    bsdf: &Bsdf,
+    v: &Vertex,
     st: &PathState,
     params: &PathParams,
-    p_delta: f32,
     choice: f32,
     ctx: &SampleCtx,
     direction: impl FnOnce() -> Vec2,
 ) -> Option<PathState> {
+    let (bsdf, p_delta) = (&v.bsdf, v.p_delta);
     let depth = st.depth;
     let glossy = |event: u32| ctx.get_random(depth, event);
     if choice < p_delta {
@@ -548,31 +560,32 @@ fn scatter(
     }
     let u = direction();
     let (wi, f, pdf) = if params.importance {
-        let b = bsdf.sample(s.wo, u)?;
+        let b = match v.lambertian {
+            Some(kd) => lanes::sample_lambertian(bsdf.n, kd, u)?,
+            None => bsdf.sample(s.wo, u)?,
+        };
         (b.wi, b.f, b.pdf)
     } else {
         let wi = Frame::new(bsdf.n).to_world(warp::uniform_hemisphere(u));
         (wi, bsdf.eval(s.wo, wi), warp::pdf_uniform_hemisphere(1.0))
     };
-    by_model(s, bsdf, st, params, p_delta, wi, f, pdf)
+    by_model(s, v, st, params, wi, f, pdf)
 }
 
 /// The path's next ray in the direction `wi` drawn by the reflection model (with its value `f`
-/// and density `pdf`), chosen with probability `1 - p_delta`: [`scatter`]'s end (the path
+/// and density `pdf`), chosen with probability `1 - v.p_delta`: [`scatter`]'s end (the path
 /// tracer's packets draw the directions of Lambertian models for all their lanes at once).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn by_model(
     s: &Surface,
-    bsdf: &Bsdf,
+    v: &Vertex,
     st: &PathState,
     params: &PathParams,
-    p_delta: f32,
     wi: Vec3,
     f: Vec3,
     pdf: f32,
 ) -> Option<PathState> {
-    let p_model = 1.0 - p_delta;
+    let (bsdf, p_model) = (&v.bsdf, 1.0 - v.p_delta);
     let depth = st.depth;
     // Directions below the geometric surface (a shading normal tilted past it) end the path.
     if wi.dot(s.ng) <= 0.0 || pdf <= 0.0 || f == Vec3::ZERO {

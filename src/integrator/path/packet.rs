@@ -125,9 +125,8 @@ fn bounce(
             let mut pending = [None; LANES];
             for i in lanes(mask) {
                 let v = vertex(i);
-                pending[i] = drawn[i].and_then(|ls| {
-                    brought(ls, origin[i], choice, surface(i), &v.bsdf, &st[i], params, v.p_model, stats)
-                });
+                pending[i] =
+                    drawn[i].and_then(|ls| brought(ls, origin[i], choice, surface(i), v, &st[i], params, stats));
             }
             pending
         };
@@ -186,7 +185,7 @@ fn bounce(
             continue;
         }
         picked[i] = u.x;
-        if let (true, false, Some(k)) = (params.importance, u.x < v.p_delta, v.bsdf.lambertian()) {
+        if let (true, false, Some(k)) = (params.importance, u.x < v.p_delta, v.lambertian) {
             (normal[i], kd[i]) = (v.bsdf.n, k);
             lambertian |= 1 << i;
         }
@@ -196,9 +195,9 @@ fn bounce(
     for i in lanes(*live) {
         let v = vertex(i);
         let next = if lambertian >> i & 1 == 1 {
-            drawn[i].and_then(|b| by_model(surface(i), &v.bsdf, &st[i], params, v.p_delta, b.wi, b.f, b.pdf))
+            drawn[i].and_then(|b| by_model(surface(i), v, &st[i], params, b.wi, b.f, b.pdf))
         } else {
-            scatter(surface(i), &v.bsdf, &st[i], params, v.p_delta, picked[i], &ctx.lane(i), || directions[i])
+            scatter(surface(i), v, &st[i], params, picked[i], &ctx.lane(i), || directions[i])
         };
         match next {
             Some(next) => st[i] = next,

@@ -1,5 +1,5 @@
-//! Directions drawn by Lambertian models ([`Bsdf::lambertian`]) for the eight lanes of a
-//! packet at once: what [`Bsdf::sample`] draws for each lane alone, bit for bit (the cosine lobe
+//! Directions drawn by Lambertian models ([`Bsdf::lambertian`]), for one path and for the eight
+//! lanes of a packet at once: what [`Bsdf::sample`] draws for each lane alone, bit for bit (the cosine lobe
 //! around the lane's normal, [`warp::cosine_hemisphere8`] and [`warp::to_world8`], then its
 //! density and value by the same operations in the same order).
 
@@ -7,9 +7,23 @@
 use super::Bsdf;
 use super::BsdfSample;
 use crate::geometry::packet::{F8, LANES, V8, lanes};
-use crate::sampling::warp;
+use crate::sampling::warp::{self, Frame};
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_1_PI;
+
+/// [`Bsdf::sample`] of a Lambertian model around the unit normal `n` whose `kd` times its
+/// scale is `kd` ([`Bsdf::lambertian`]), drawn with `u`: the one-lane case of
+/// [`sample_lambertian_lanes`], with none of the general model's tests.
+#[inline(always)]
+pub fn sample_lambertian(n: Vec3, kd: Vec3, u: Vec2) -> Option<BsdfSample> {
+    let wi = Frame::new(n).to_world(warp::cosine_hemisphere(u));
+    let cos = n.dot(wi);
+    let pdf = 1.0 * (cos * FRAC_1_PI);
+    if !(cos > 0.0 && pdf > 0.0 && wi.is_finite()) {
+        return None;
+    }
+    Some(BsdfSample { wi, f: kd * cos, pdf, delta: false })
+}
 
 /// [`Bsdf::sample`] for each lane `i` of `mask`, whose model is Lambertian around the unit
 /// normal `n[i]` with `kd` times its scale `kd[i]` ([`Bsdf::lambertian`]), drawn with `u[i]`.
@@ -41,7 +55,8 @@ mod tests {
     use crate::material::brdf::Brdf;
     use crate::sampling::warp::tests::Lcg;
 
-    /// Every lane draws what [`Bsdf::sample`] draws for it alone, bit for bit: for each
+    /// Every lane draws what [`Bsdf::sample`] draws for it alone, bit for bit, and so does
+    /// [`sample_lambertian`]: for each
     /// Lambertian model, normals of every sign (and `-0`), numbers at the ends of [0, 1).
     #[test]
     fn lanes_draw_what_each_model_draws_alone() {
@@ -84,10 +99,12 @@ mod tests {
             let got = sample_lambertian_lanes(mask, &bsdf.map(|b| b.n), &kd, &u);
             for i in 0..LANES {
                 let alone = (mask >> i & 1 == 1).then(|| bsdf[i].sample(wo, u[i])).flatten();
+                let one = (mask >> i & 1 == 1).then(|| sample_lambertian(bsdf[i].n, kd[i], u[i])).flatten();
                 let bits = |s: Option<BsdfSample>| {
                     s.map(|s| (s.wi.to_array().map(f32::to_bits), s.f.to_array().map(f32::to_bits), s.pdf.to_bits()))
                 };
                 assert_eq!(bits(got[i]), bits(alone), "case {k}, lane {i}: {:?}, u {}", bsdf[i], u[i]);
+                assert_eq!(bits(one), bits(alone), "case {k}, lane {i} alone: {:?}, u {}", bsdf[i], u[i]);
                 seen += alone.is_some() as u32;
             }
         }
