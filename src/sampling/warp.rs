@@ -128,7 +128,32 @@ pub fn power_cosine(u: Vec2, exponent: f32) -> Vec3 {
 /// Density of [`power_cosine`] at a direction with `cos_theta`.
 #[inline]
 pub fn pdf_power_cosine(cos_theta: f32, exponent: f32) -> f32 {
-    if cos_theta > 0.0 { (exponent + 1.0) / (2.0 * PI) * cos_theta.powf(exponent) } else { 0.0 }
+    if cos_theta > 0.0 { (exponent + 1.0) / (2.0 * PI) * cos_power(cos_theta, exponent) } else { 0.0 }
+}
+
+/// `c^p`. The course's exponents are whole numbers, for which repeated squaring is several
+/// times cheaper than `powf` (and as accurate to a few ulps); other exponents take `powf`.
+#[inline]
+pub fn cos_power(c: f32, p: f32) -> f32 {
+    if p == p.trunc() && (0.0..=65536.0).contains(&p) { powi(c, p as u32) } else { c.powf(p) }
+}
+
+/// `x^n` by repeated squaring, inlined: the multiplications of `f32::powi`, in the same order
+/// (bit for bit its result), which compiles to a call into the compiler's runtime
+/// (`__powisf2`) for an exponent not known at compile time.
+#[inline(always)]
+fn powi(mut x: f32, mut n: u32) -> f32 {
+    let mut r = 1.0;
+    loop {
+        if n & 1 == 1 {
+            r *= x;
+        }
+        n >>= 1;
+        if n == 0 {
+            return r;
+        }
+        x *= x;
+    }
 }
 
 #[cfg(test)]
@@ -243,6 +268,20 @@ pub(crate) mod tests {
         assert!(chi_square_passes(stat, dof), "{name}: chi-square {stat:.1} for {dof} degrees of freedom");
         let total = integrate_over_sphere(1000, pdf);
         assert!((total - 1.0).abs() < 2e-3, "{name}: pdf integrates to {total}");
+    }
+
+    #[test]
+    fn phong_powers_are_powi_bit_for_bit() {
+        // The inlined squaring must give exactly what f32::powi gives (images stay byte-identical).
+        let mut rng = Lcg(11);
+        for n in (0..=300).chain([1000, 4095, 65535, 65536]) {
+            for _ in 0..200 {
+                let x = rng.next_2d().x;
+                assert_eq!(powi(x, n).to_bits(), x.powi(n as i32).to_bits(), "{x}^{n}");
+            }
+            assert_eq!(powi(1.0, n), 1.0);
+            assert_eq!(powi(0.0, n).to_bits(), 0f32.powi(n as i32).to_bits());
+        }
     }
 
     #[test]

@@ -224,27 +224,6 @@ pub(crate) fn average(v: Vec3) -> f32 {
     (v.x + v.y + v.z) / 3.0
 }
 
-/// `nh^p`. The course's exponents are whole numbers, for which repeated squaring is several
-/// times cheaper than `powf` (and as accurate to a few ulps).
-#[inline]
-pub(crate) fn phong_lobe(nh: f32, p: f32) -> f32 {
-    if p == p.trunc() && (0.0..=65536.0).contains(&p) { powi(nh, p as u32) } else { nh.powf(p) }
-}
-
-/// `x^n` by repeated squaring, inlined: the multiplications of `f32::powi`, in the same order
-/// (bit for bit its result), which compiles to a call into the compiler's runtime
-/// (`__powisf2`) for an exponent not known at compile time.
-#[inline(always)]
-fn powi(mut x: f32, mut n: u32) -> f32 {
-    let mut r = 1.0;
-    loop {
-        if n & 1 == 1 {
-            r *= x;
-        }
-        n >>= 1;
-        if n == 0 {
-            return r;
-        }
-        x *= x;
-    }
-}
+/// `nh^p` ([`crate::sampling::warp::cos_power`], which the sampling densities of the
+/// `cos^p` lobes share).
+pub(crate) use crate::sampling::warp::cos_power as phong_lobe;

@@ -295,17 +295,3 @@ fn the_diffuse_term_reflects_pi_times_kd() {
     let albedo = sum / n as f64;
     assert!((albedo - PI * 0.25).abs() < 1e-3, "{albedo}");
 }
-
-#[test]
-fn phong_powers_are_powi_bit_for_bit() {
-    // The inlined squaring must give exactly what f32::powi gives (images stay byte-identical).
-    let mut rng = Lcg(11);
-    for n in (0..=300).chain([1000, 4095, 65535, 65536]) {
-        for _ in 0..200 {
-            let x = rng.next_2d().x;
-            assert_eq!(super::powi(x, n).to_bits(), x.powi(n as i32).to_bits(), "{x}^{n}");
-        }
-        assert_eq!(super::powi(1.0, n), 1.0);
-        assert_eq!(super::powi(0.0, n).to_bits(), 0f32.powi(n as i32).to_bits());
-    }
-}
