@@ -6,6 +6,10 @@
 //! the same order, lane-wise: the course's HW1-HW2 scenes are lit by point lights only); every
 //! other light runs its scalar [`Light::sample_li_surface`] arm lane by lane, so a new case
 //! of [`Light`] needs one arm here and costs one dispatch per packet.
+//!
+//! The path tracer's light samples ([`Light::sample_li_surface_with_lanes`]) keep every sample,
+//! as its lone paths do: point lights and a small light mesh sampled over its facing triangles
+//! (the course's light boxes) take all lanes at once, every other light lane by lane.
 
 #[cfg(doc)]
 use super::MeshLight;
@@ -58,9 +62,9 @@ impl Light {
 impl Light {
     /// [`Light::sample_li_surface_with`] for each lane `i` of `mask` (at `p[i]`, its shadow
     /// rays leaving from `origin[i]`, normal `n[i]`, drawn with `u[i]`): each lane's own sample,
-    /// bit for bit. The path tracer's packets: a small light mesh sampled over its facing
-    /// triangles takes all lanes at once ([`MeshLight::sample_li_facing_lanes`]), every other
-    /// case runs lane by lane.
+    /// bit for bit. The path tracer's packets: a point light and a small light mesh sampled over
+    /// its facing triangles take all lanes at once ([`MeshLight::sample_li_facing_lanes`]),
+    /// every other case runs lane by lane.
     #[inline(always)]
     pub fn sample_li_surface_with_lanes(
         &self,
@@ -71,8 +75,10 @@ impl Light {
         u: &[Vec2; LANES],
         how: LightSampling,
     ) -> [Option<LightSample>; LANES] {
-        if let (Light::Mesh(l), LightSampling::Seen) = (self, how) {
-            return l.sample_li_facing_lanes(mask, origin, u);
+        match (self, how) {
+            (Light::Mesh(l), LightSampling::Seen) => return l.sample_li_facing_lanes(mask, origin, u),
+            (Light::Point(l), _) => return l.sample_li_each(mask, origin),
+            _ => {}
         }
         let mut out = [None; LANES];
         for i in lanes(mask) {
@@ -83,6 +89,25 @@ impl Light {
 }
 
 impl PointLight {
+    /// [`PointLight::sample_li`] from each lane `i` of `mask` at `from[i]`, all lanes at once
+    /// (every sample kept, as the path tracer's lone paths keep it).
+    #[inline(always)]
+    fn sample_li_each(&self, mask: u32, from: &[Vec3; LANES]) -> [Option<LightSample>; LANES] {
+        // As `towards` and `sample_li` do for one lane.
+        let to = V8::splat(self.position).sub(&V8::from_lanes(from));
+        let d2 = to.dot(&to);
+        let dist = d2.sqrt();
+        let wi = to.div(dist);
+        let got = mask & wi.finite().bits();
+        let (wi, dist, d2) = (wi.to_lanes(), dist.to_array(), d2.to_array());
+        let mut out = [None; LANES];
+        for i in lanes(got) {
+            out[i] =
+                Some(LightSample { wi: wi[i], dist: dist[i], weight: self.intensity / d2[i], pdf: 1.0, delta: true });
+        }
+        out
+    }
+
     /// [`PointLight::sample_li`] from each lane's origin, all lanes at once.
     #[inline(always)]
     fn sample_li_lanes(&self, mask: u32, at: impl Fn(usize) -> LanePoint) -> LaneSamples {
@@ -185,5 +210,26 @@ mod tests {
         }
         // Most lanes of most lights have a sample: the test compares values, not only absences.
         assert!(seen >= 16, "{seen} samples");
+        // The path tracer's samples, every one kept, both ways of sampling lights with extent.
+        let mut kept = 0;
+        for how in [LightSampling::Area, LightSampling::Seen] {
+            for light in &lights {
+                let got = light.sample_li_surface_with_lanes(mask, &p, &origin, &n, &u, how);
+                for i in 0..LANES {
+                    let alone = (mask & (1 << i) != 0)
+                        .then(|| light.sample_li_surface_with(p[i], origin[i], n[i], u[i], how))
+                        .flatten();
+                    let bits = |s: Option<LightSample>| {
+                        s.map(|s| {
+                            let v = |v: Vec3| v.to_array().map(f32::to_bits);
+                            (v(s.wi), s.dist.to_bits(), v(s.weight), s.pdf.to_bits(), s.delta)
+                        })
+                    };
+                    assert_eq!(bits(got[i]), bits(alone), "{light:?} {how:?} lane {i}");
+                    kept += alone.is_some() as u32;
+                }
+            }
+        }
+        assert!(kept >= 40, "{kept} samples");
     }
 }

@@ -2,9 +2,11 @@
 //! pixels at one sample each: [`crate::render`]): the eight paths go on in lockstep, bounce by
 //! bounce, so that each bounce's closest hits are found as one packet and each light's shadow
 //! rays as another ([`Scene::intersect_packet`], [`Scene::occluded_packet`]), and each event's
-//! samples are drawn for all lanes at once ([`LaneCtx::draw`]), while everything else runs lane
-//! by lane through the code [`super::walk`] runs (`arrive`, `unshadowed`, `survives`,
-//! `scatter`), so each lane gathers what its path traced alone gathers, bit for bit (but where
+//! samples are drawn for all lanes at once ([`LaneCtx::draw`]), as are the samples of a light
+//! box ([`Light::sample_li_surface_with_lanes`]) and the directions of the lanes that go on by a
+//! Lambertian model ([`sample_lambertian_lanes`]), while everything else runs lane by lane
+//! through the code [`super::walk`] runs (`arrive`, `brought`, `survives`, `scatter`,
+//! `by_model`), so each lane gathers what its path traced alone gathers, bit for bit (but where
 //! a packet and a lone ray find two surfaces at exactly the same distance, on an edge, see
 //! [`crate::render`]).
 //!

@@ -30,7 +30,10 @@
 //!
 //! Sampling ([`lobes`]) draws from a mixture of a cosine lobe (for `kd`) and a `cos^p` lobe (for
 //! `ks`): around the mirror direction of `wo` for the Phong models, of half vectors around `n` for
-//! the others, chosen in proportion to an estimate of each part's reflectance.
+//! the others, chosen in proportion to an estimate of each part's reflectance. A Phong or
+//! Blinn-Phong model without a specular part is Lambertian ([`Bsdf::lambertian`]): its value
+//! and density need no call, and [`lanes`] draws its directions for one path or for a packet's
+//! eight lanes at once.
 
 pub mod blinn_phong;
 pub mod lanes;
