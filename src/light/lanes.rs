@@ -13,7 +13,7 @@
 
 #[cfg(doc)]
 use super::MeshLight;
-use super::{Light, LightSample, LightSampling, PointLight};
+use super::{Light, LightSample, LightSampling, PointLight, towards8};
 use crate::geometry::packet::{F8, LANES, V8, lanes};
 use glam::{Vec2, Vec3};
 
@@ -93,12 +93,8 @@ impl PointLight {
     /// (every sample kept, as the path tracer's lone paths keep it).
     #[inline(always)]
     fn sample_li_each(&self, mask: u32, from: &[Vec3; LANES]) -> [Option<LightSample>; LANES] {
-        // As `towards` and `sample_li` do for one lane.
-        let to = V8::splat(self.position).sub(&V8::from_lanes(from));
-        let d2 = to.dot(&to);
-        let dist = d2.sqrt();
-        let wi = to.div(dist);
-        let got = mask & wi.finite().bits();
+        let (wi, dist, d2, finite) = towards8(&V8::from_lanes(from), &V8::splat(self.position));
+        let got = mask & finite.bits();
         let (wi, dist, d2) = (wi.to_lanes(), dist.to_array(), d2.to_array());
         let mut out = [None; LANES];
         for i in lanes(got) {
@@ -117,14 +113,11 @@ impl PointLight {
             (origin[i], n[i]) = (a.origin, a.n);
         }
         let origin = V8::from_lanes(&origin);
-        // As `towards` and `sample_li` do for one lane.
-        let to = V8::splat(self.position).sub(&origin);
-        let d2 = to.dot(&to);
-        let dist = d2.sqrt();
-        let wi = to.div(dist);
+        // As `sample_li` does for one lane.
+        let (wi, dist, d2, finite) = towards8(&origin, &V8::splat(self.position));
         let above = V8::from_lanes(&n).dot(&wi).gt(F8::ZERO);
         let weight = V8::splat(self.intensity).div(d2);
-        let mask = mask & (wi.finite() & above).bits();
+        let mask = mask & (finite & above).bits();
         LaneSamples { mask, origin, wi, dist: dist.to_array(), weight: weight.to_lanes() }
     }
 }

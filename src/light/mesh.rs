@@ -20,7 +20,7 @@
 //! came from faces turned away and brought nothing. Larger meshes keep the whole-mesh
 //! distribution, whose triangle is found by binary search instead of a pass over every triangle.
 
-use super::{LightSample, SHADOW_REACH, towards};
+use super::{LightSample, SHADOW_REACH, towards, towards8};
 use crate::geometry::packet::{F8, LANES, V8, lanes};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -322,13 +322,10 @@ impl MeshLight {
         let e2 = V8::from_lanes(&chosen.map(|t| self.edges[t][1]));
         let p = corner.add(&e1.scale(b1)).add(&e2.scale(b2));
         // sample_at, lane-wise.
-        let to = p.sub(&f);
-        let d2 = to.dot(&to);
-        let dist = d2.sqrt();
-        let wi = to.div(dist);
+        let (wi, dist, d2, finite) = towards8(&f, &p);
         let cos = F8::ZERO - V8::from_lanes(&chosen.map(|t| self.normals[t])).dot(&wi);
         let pdf = d2 / (total * cos);
-        let got = mask & (total.gt(F8::ZERO) & wi.finite() & cos.gt(F8::ZERO)).bits();
+        let got = mask & (total.gt(F8::ZERO) & finite & cos.gt(F8::ZERO)).bits();
         let (wi, dist, pdf) = (wi.to_lanes(), dist.to_array(), pdf.to_array());
         for i in lanes(got) {
             out[i] = Some(LightSample {

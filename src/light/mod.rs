@@ -52,6 +52,7 @@ pub use sphere::SphereLight;
 pub use spot::SpotLight;
 
 use crate::geometry::Ray;
+use crate::geometry::packet::{F8, M8, V8};
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -241,6 +242,18 @@ pub(crate) fn towards(from: Vec3, target: Vec3) -> Option<(Vec3, f32, f32)> {
     let dist = d2.sqrt();
     let wi = to / dist;
     wi.is_finite().then_some((wi, dist, d2))
+}
+
+/// [`towards`] for eight lanes at once, by the same operations in the same order: each lane's
+/// unit direction, distance and its square, and the lanes whose direction is finite.
+#[inline(always)]
+pub(crate) fn towards8(from: &V8, target: &V8) -> (V8, F8, F8, M8) {
+    let to = target.sub(from);
+    let d2 = to.dot(&to);
+    let dist = d2.sqrt();
+    let wi = to.div(dist);
+    let finite = wi.finite();
+    (wi, dist, d2, finite)
 }
 
 #[cfg(test)]

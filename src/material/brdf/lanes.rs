@@ -18,7 +18,7 @@ use std::f32::consts::FRAC_1_PI;
 pub fn sample_lambertian(n: Vec3, kd: Vec3, u: Vec2) -> Option<BsdfSample> {
     let wi = Frame::new(n).to_world(warp::cosine_hemisphere(u));
     let cos = n.dot(wi);
-    let pdf = 1.0 * (cos * FRAC_1_PI);
+    let pdf = warp::pdf_cosine_hemisphere(cos);
     if !(cos > 0.0 && pdf > 0.0 && wi.is_finite()) {
         return None;
     }
