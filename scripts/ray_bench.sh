@@ -6,7 +6,9 @@
 #   2. the cost of the distribution: the same frames at a small size through glint.ray (two
 #      one-CPU workers) against `glint render --threads 2` on the same two cores, first with the
 #      local Ray instance that glint.ray starts and stops, then on a running one (`ray start
-#      --head`, `--address`), where each command still starts its own workers.
+#      --head`, `--address`), where each command still starts its own workers (the cluster's
+#      first job, whose workers Ray starts with the cluster, runs first and is shown apart); each
+#      as best against best, median against median and the median of the runs' ratios.
 # SECTIONS (default "big small") picks the parts: big, small.
 # Each configuration runs RUNS times, alternating; every line gives the load average.
 # Usage: scripts/ray_bench.sh [FRAMES (default 360)] [RUNS (default 3)]
@@ -53,13 +55,27 @@ fi
 
 # The small frames through glint.ray (label $1, function $2 with its last argument $4, into
 # $work/$3) against glint render --threads 2, alternating.
+# Then the cost of the distribution three ways: best against best, median against median, and
+# the median of each run's ratio to the glint render run after it (the machine's speed drifts
+# over minutes, and a run's neighbour saw the same speed).
 small_runs() {
+    local a=() b=() ta tb
     for i in $(seq "$runs"); do
         rm -rf "${work:?}/$3"
-        echo "$1 run $i: wall $(t "$2" "$work/small/input" "$work/$3" "$4") s, render $(report_s "$work/$3.json"), load $(load)"
-        echo "glint render run $i: $(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2) s, load $(load)"
+        ta=$(t "$2" "$work/small/input" "$work/$3" "$4")
+        echo "$1 run $i: wall $ta s, render $(report_s "$work/$3.json"), load $(load)"
+        tb=$(t $glint render "$work/small/input" --output-dir "$work/cli2" -q --threads 2)
+        echo "glint render run $i: $tb s, load $(load)"
+        a+=("$ta") b+=("$tb")
     done
     echo "byte-identical to glint render: $(diff -rq "$work/$3" "$work/cli-small" >/dev/null && echo yes || echo NO)"
+    "$py" - "${a[*]}" "${b[*]}" <<'PYEOF'
+import statistics as st, sys
+a, b = ([float(x) for x in v.split()] for v in sys.argv[1:3])
+pct = lambda r: f"{(r - 1) * 100:+.0f}%"  # noqa: E731
+print(f"cost: best {pct(min(a) / min(b))}, median {pct(st.median(a) / st.median(b))}, "
+      f"median of the runs' ratios {pct(st.median(x / y for x, y in zip(a, b)))}")
+PYEOF
 }
 
 echo "== $frames windmill frames, 200x200: glint.ray (2 one-CPU workers) vs glint render --threads 2"
@@ -70,4 +86,7 @@ echo "== the same on a running local Ray (ray start --head --num-cpus 2): glint.
 ray=$(dirname "$py")/ray
 "$ray" start --head --num-cpus 2 --node-ip-address 127.0.0.1 --port 6391 --include-dashboard false >/dev/null 2>&1
 trap '"$ray" stop >/dev/null 2>&1 || true' EXIT
+# The cluster's first job finds the workers Ray started with it; every later one starts its own,
+# as each command does on a long-running cluster: that first job is run and shown apart.
+echo "first job on the new cluster: $(t onray "$work/small/input" "$work/rayc" 127.0.0.1:6391) s, render $(report_s "$work/rayc.json")"
 small_runs "glint.ray --address" onray rayc 127.0.0.1:6391

@@ -15,9 +15,12 @@ tells which were retried. A scene that fails to load or render is reported
 with its error and the others go on. At the end every expected image is checked to exist;
 ``--resume`` skips frames whose images all exist already.
 
-Without ``--address`` a local Ray instance is started, bound to 127.0.0.1, and stopped at the
-end; ``--address auto`` or ``HOST:PORT`` joins a running cluster, whose workers must see the
-scene files and the output directory at the same paths (a shared file system).
+``--address auto`` or ``HOST:PORT`` (or ``RAY_ADDRESS`` in the environment, as ``ray job
+submit`` sets it) joins a running cluster, whose workers must see the scene files and the output
+directory at the same paths (a shared file system); the command then ends its process without
+Ray's disconnect, which only costs time (``_exit_if_connected``). Without either, a local Ray
+instance of its own is started, bound to 127.0.0.1, and stopped at the end, even where another
+cluster runs on the machine.
 """
 
 from __future__ import annotations
@@ -75,7 +78,9 @@ def _start_ray(address: Optional[str], num_cpus: Optional[int], quiet: bool) -> 
     if address:
         ray.init(address=address, **common)
         return False
-    ray.init(num_cpus=num_cpus, include_dashboard=False, _node_ip_address="127.0.0.1", **common)
+    # address="local": a new instance even where a cluster already runs on this machine (which
+    # ray.init would otherwise join, and then refuse num_cpus).
+    ray.init(address="local", num_cpus=num_cpus, include_dashboard=False, _node_ip_address="127.0.0.1", **common)
     return True
 
 
@@ -124,11 +129,16 @@ def run(
     max_retries: int = 3,
     quiet: bool = False,
     frames_per_task: Optional[int] = None,
+    disconnect: bool = True,
 ) -> dict:
     """Renders every frame of ``scenes`` on Ray into ``output_dir``; returns the report (also
-    written to ``report`` as JSON when given). ``frames_per_task``: that many frames a task
-    instead of batches sized as the run goes (``glint._batches``)."""
+    written to ``report`` as JSON when given). ``address``: a running cluster's (default
+    ``RAY_ADDRESS``; neither: a local instance started and stopped here). ``frames_per_task``: that many frames a task
+    instead of batches sized as the run goes (``glint._batches``). ``disconnect=False`` leaves
+    the connection to a running cluster (``address``) open, for a caller that ends its process
+    right after without Ray's disconnect (``main``); a local cluster is always stopped."""
     started = time.time()
+    address = address or os.environ.get("RAY_ADDRESS") or None
     frames = [_Frame(p) for p in scene_files(scenes)]
     os.makedirs(output_dir, exist_ok=True)
     if resume:
@@ -144,7 +154,7 @@ def run(
     attempts, results, timing, local = {}, {}, {"render_s": 0.0, "first_task_started_s": None}, False
     if todo:
         attempts, results, timing, local = _render_on_ray(
-            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, frames_per_task
+            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, frames_per_task, disconnect
         )
     progress.draw(final=True)
     # What killed workers left before their rename (hidden .NAME.tmp-PID-N files).
@@ -159,11 +169,12 @@ def run(
     return result
 
 
-def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, batch):
+def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, batch, disconnect):
     """Renders the frames ``todo`` on Ray; returns every task's attempts (from the ledger), where
     each task's result came from, the timing (seconds from the first task's submission to the
     last result, and to the first attempt's start: the workers' start, as far as the nodes'
-    clocks agree with the driver's), and whether a local cluster was started (and stopped)."""
+    clocks agree with the driver's), and whether a local cluster was started (and stopped).
+    Disconnects from a running cluster unless ``disconnect`` is false."""
     import ray
 
     local = _start_ray(address, num_cpus, quiet)
@@ -184,7 +195,8 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
     finally:
         # Stops the local cluster, or disconnects from the running one. Said here, not left to
         # Ray's exit hook, which first sleeps half a second for the workers' last log lines.
-        ray.shutdown()
+        if local or disconnect:
+            ray.shutdown()
     return attempts, results, timing, local
 
 
@@ -332,13 +344,20 @@ def _write_json(path: str, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Optional[Sequence[str]] = None, *, keep_connection: bool = False) -> int:
+    """The command line; its exit status. ``keep_connection``: leave a running cluster's
+    connection open (``run(disconnect=False)``) for the caller to end the process
+    (``_exit_if_connected``), as ``python -m glint.ray`` does."""
     parser = argparse.ArgumentParser(prog="python -m glint.ray", description="Render scene files on a Ray cluster.")
     sub = parser.add_subparsers(dest="command", required=True)
     r = sub.add_parser("render", help="render every frame (scene file) as a Ray task")
     r.add_argument("scenes", nargs="+", metavar="SCENE", help="scene files, directories of them, or quoted patterns")
     r.add_argument("--output-dir", "-o", required=True, metavar="DIR", help="where the images go (seen by every node)")
-    r.add_argument("--address", metavar="auto|ADDR", help="a running cluster (default: start a local one on 127.0.0.1)")
+    r.add_argument(
+        "--address",
+        metavar="auto|ADDR",
+        help="a running cluster (default: $RAY_ADDRESS; without it, start a local one on 127.0.0.1)",
+    )
     r.add_argument("--tiles", type=int, default=1, metavar="N", help="split each camera's image into N tasks")
     r.add_argument(
         "--frames-per-task",
@@ -367,6 +386,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         max_retries=args.max_retries,
         quiet=args.quiet,
         frames_per_task=args.frames_per_task,
+        disconnect=not keep_connection,
     )
     for s in result["scenes"]:
         if s["status"] in ("failed", "missing"):
@@ -380,5 +400,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     return 1 if result["failed"] else 0
 
 
+def _exit_if_connected(code: int) -> None:
+    """Ends the process now if it is still connected to a running cluster: every image, the
+    report and the summary are written, and Ray's disconnect would only add its own 0.3 s (a
+    quarter of a second of it waiting for its server's polling thread to wake). The raylet sees
+    the driver leave, ends the job and stops its workers as it does after a disconnect."""
+    ray = sys.modules.get("ray")
+    if ray is None or not ray.is_initialized():
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main(keep_connection=True)
+    _exit_if_connected(status)
+    sys.exit(status)

@@ -7,9 +7,12 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import shutil
 import signal
+import socket
 import subprocess
 import sys
+import tempfile
 import time
 
 import pytest
@@ -98,3 +101,59 @@ def test_a_killed_worker_loses_no_frame(tmp_path, glint_bin):
     assert again.returncode == 0
     r = json.loads(report.read_text())
     assert (r["skipped"], r["rendered"], r["tasks"]) == (40, 0, [])
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def workers_of(raylet: int) -> list[int]:
+    return [p for p in descendants(raylet) if "default_worker.py" in cmdline(p)]
+
+
+def test_a_running_cluster_ends_each_job(tmp_path, glint_bin):
+    """On a running cluster (--address) the command ends its process without Ray's disconnect:
+    every image and the report are written first, the exit status is the run's, and the raylet
+    ends the job and stops its workers all the same; a second job starts its own."""
+    frames = make_frames(tmp_path / "scenes", 6, size="64 40", spp=2)
+    cli_render(glint_bin, frames, tmp_path / "cli")
+    port = free_port()
+    ray_cli = os.path.join(os.path.dirname(sys.executable), "ray")
+    # Ray's sockets are named under its temporary directory, in at most 107 bytes: not tmp_path.
+    ray_tmp = tempfile.mkdtemp(prefix="glint-ray-")
+    log = open(tmp_path / "head.log", "w")
+    # --block keeps the head in this process's child: terminating it stops the cluster it started
+    # (and no other cluster of this machine, as `ray stop` would).
+    head = subprocess.Popen([ray_cli, "start", "--head", "--block", "--num-cpus", "2", "--port", str(port),
+                             "--node-ip-address", "127.0.0.1", "--include-dashboard", "false",
+                             "--temp-dir", ray_tmp], stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.time() + 120
+        while not [p for p in descendants(head.pid) if "raylet" in cmdline(p).split(" ")[0]]:
+            started = head.poll() is None and time.time() < deadline
+            assert started, "the Ray head did not start: " + (tmp_path / "head.log").read_text()[-2000:]
+            time.sleep(0.2)
+        raylet = next(p for p in descendants(head.pid) if "raylet" in cmdline(p).split(" ")[0])
+        for job in ("first", "second"):
+            out, report = tmp_path / job, tmp_path / f"{job}.json"
+            run = subprocess.run(glint_ray(*map(str, frames), "--output-dir", str(out), "--address",
+                                           f"127.0.0.1:{port}", "--report", str(report), "-q"),
+                                 cwd=REPO, timeout=300, capture_output=True, text=True)
+            assert run.returncode == 0, run.stderr
+            assert "6 rendered, 0 skipped, 0 failed of 6 frame(s)" in run.stderr
+            assert json.loads(report.read_text())["rendered"] == 6
+            assert same_files(out, tmp_path / "cli") == []
+            deadline = time.time() + 30
+            while workers_of(raylet):
+                assert time.time() < deadline, f"the {job} job's workers still run: {workers_of(raylet)}"
+                time.sleep(0.2)
+    finally:
+        head.terminate()
+        try:
+            head.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            head.kill()
+        log.close()
+        shutil.rmtree(ray_tmp, ignore_errors=True)
