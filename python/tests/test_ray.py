@@ -136,13 +136,16 @@ def test_a_running_cluster_ends_each_job(tmp_path, glint_bin):
             assert started, "the Ray head did not start: " + (tmp_path / "head.log").read_text()[-2000:]
             time.sleep(0.2)
         raylet = next(p for p in descendants(head.pid) if "raylet" in cmdline(p).split(" ")[0])
-        for job in ("first", "second"):
+        # The second job has a broken scene too: its exit status is still the run's.
+        broken = tmp_path / "broken.json"
+        broken.write_text('{"Scene": ')
+        for job, extra, status, summary in (("first", [], 0, "0 failed of 6"), ("second", [broken], 1, "1 failed of 7")):
             out, report = tmp_path / job, tmp_path / f"{job}.json"
-            run = subprocess.run(glint_ray(*map(str, frames), "--output-dir", str(out), "--address",
+            run = subprocess.run(glint_ray(*map(str, frames + extra), "--output-dir", str(out), "--address",
                                            f"127.0.0.1:{port}", "--report", str(report), "-q"),
                                  cwd=REPO, timeout=300, capture_output=True, text=True)
-            assert run.returncode == 0, run.stderr
-            assert "6 rendered, 0 skipped, 0 failed of 6 frame(s)" in run.stderr
+            assert run.returncode == status, run.stderr
+            assert f"6 rendered, 0 skipped, {summary} frame(s)" in run.stderr
             assert json.loads(report.read_text())["rendered"] == 6
             assert same_files(out, tmp_path / "cli") == []
             deadline = time.time() + 30
