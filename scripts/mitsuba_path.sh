@@ -89,6 +89,13 @@ glint_render() { # scene image spp out.exr
         --spp "$3" -o "$d" "$1" 2>/dev/null
     mv "$d/$2" "$4"; cat "$d/t"; rm -rf "$d"
 }
+# Mitsuba's converged render, kept between runs, is named after the exported scene it rendered
+# (its XML and texture files), so that a changed export is rendered again.
+mitsuba_ref() { # name spp xml
+    local key
+    key=$(cat "$3" "$(dirname "$3")"/textures/* 2>/dev/null | md5sum | cut -c1-8)
+    echo "$OUT/$1_mitsuba_ref_$2spp_$key.exr"
+}
 mitsuba_render() { # xml spp out.exr
     local d; d=$(mktemp -d)
     /usr/bin/time -f "%e" -o "$d/t" "$MI" -m "$variant" -D spp="$2" -o "$3" "$1" >/dev/null 2>&1
@@ -146,7 +153,7 @@ for s in "${scenes[@]}"; do
     # glint's converged render, kept between runs, is named after the RendererParams it used.
     gref=$OUT/${name}_glint_ref_${ref}spp_${GLINT_PARAMS// /-}.exr
     [ -e "$gref" ] || glint_render "$gscene" "$gimage" "$ref" "$gref" >/dev/null
-    [ -e "$OUT/${name}_mitsuba_ref_${ref}spp.exr" ] || mitsuba_render "$mxml" "$ref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >/dev/null
+    [ -e "$(mitsuba_ref "$name" "$ref" "$mxml")" ] || mitsuba_render "$mxml" "$ref" "$(mitsuba_ref "$name" "$ref" "$mxml")" >/dev/null
     half=$((spp / 2))
     if [ "$half" -ge 1 ]; then
         th=$(for _ in $(seq "$runs"); do glint_render "$gscene" "$gimage" "$half" "$OUT/${name}_glint_${half}spp.exr"; done | sort -n | head -1)
@@ -171,7 +178,7 @@ for s in "${scenes[@]}"; do
     echo "($name: checked, best of $runs: glint ${gspp} spp ${t} s against Mitsuba's ${tm[$name]} s)" >&2
     glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr" >/dev/null
     for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $gref" \
-             "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $OUT/${name}_mitsuba_ref_${ref}spp.exr"; do
+             "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $(mitsuba_ref "$name" "$ref" "$mxml")"; do
         read -r who n wall img refimg <<<"$r"
         c=$($G compare "$img" "$refimg" 2>&1 || true)
         rmse=$(grep -oiE 'relative RMSE[^0-9]*[0-9.e+-]+' <<<"$c" | grep -oE '[0-9.e+-]+$' || echo "?")
@@ -180,7 +187,7 @@ for s in "${scenes[@]}"; do
         echo "| $name | $who | $n | $wall | $rmse | $lum | $psnr |"
         echo "$c" >"$img.compare.txt"
     done
-    $G compare "$gref" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
+    $G compare "$gref" "$(mitsuba_ref "$name" "$ref" "$mxml")" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
     [ "$seeds" -gt 0 ] || continue
     # The export with its sampler's seed as a parameter.
     sx=${mxml%.xml}_seed.xml
@@ -197,7 +204,7 @@ for s in "${scenes[@]}"; do
         mimgs+=("$OUT/${name}_mitsuba_${spp}spp_seed$k.exr")
     done
     seedrows+=("$(mse_row "$name" glint "$gspp" "$gref" "$ref" "${gimgs[@]}")")
-    seedrows+=("$(mse_row "$name" "mitsuba-$variant" "$spp" "$OUT/${name}_mitsuba_ref_${ref}spp.exr" "$ref" "${mimgs[@]}")")
+    seedrows+=("$(mse_row "$name" "mitsuba-$variant" "$spp" "$(mitsuba_ref "$name" "$ref" "$mxml")" "$ref" "${mimgs[@]}")")
 done
 if [ "${#seedrows[@]}" -gt 0 ]; then
     echo

@@ -241,3 +241,62 @@ fn the_course_cornell_box() {
     assert!(e.warnings.iter().any(|w| w.message.contains("AbsorptionCoefficient")));
     check_meshes_read_back(&e, &scene, 0);
 }
+
+/// An image map that replaces kd becomes a `bitmap` of kd times the BSDF's factor (pi for the
+/// default model), raw, clamped, shifted by half a texel for bilinear lookups, in an EXR of its
+/// own beside the scene; a checkerboard (solid in the course, 2D in Mitsuba) is warned.
+#[test]
+fn image_maps_that_replace_kd() {
+    let dir = std::env::temp_dir().join(format!("glint-export-maps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A 4 x 2 image: levels 0, 60, ..., 420 (mod 256) in red, the row in green, 255 in blue.
+    let data: Vec<u8> = (0..8u32).flat_map(|i| [(i * 60 % 256) as u8, (i / 4 * 100) as u8, 255]).collect();
+    glint::image::write_png(&dir.join("map.png"), &glint::image::RgbImage { width: 4, height: 2, data: data.clone() })
+        .unwrap();
+    let scene = dir.join("maps.json");
+    std::fs::write(
+        &scene,
+        r#"{"Scene": {
+        "Cameras": {"Camera": {"_id": "1", "Position": "0 0 5", "Gaze": "0 0 -1", "Up": "0 1 0",
+            "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "maps.png"}},
+        "Lights": {"PointLight": {"_id": "1", "Position": "0 0 4", "Intensity": "5 5 5"}},
+        "Materials": {"Material": {"_id": "1", "DiffuseReflectance": "0.3 0.3 0.3"}},
+        "Textures": {
+            "Images": {"Image": {"_id": "1", "_data": "map.png"}},
+            "TextureMap": [
+                {"_id": "1", "_type": "image", "ImageId": "1", "DecalMode": "replace_kd", "Interpolation": "bilinear"},
+                {"_id": "2", "_type": "checkerboard", "DecalMode": "replace_kd", "BlackColor": "0 0 0",
+                 "WhiteColor": "1 1 1", "Scale": "2", "Offset": "0"}]},
+        "VertexData": {"_data": "-1 -1 0  1 -1 0  1 1 0  -1 1 0"},
+        "TexCoordData": {"_data": "0 1  1 1  1 0  0 0"},
+        "Objects": {"Mesh": [
+            {"_id": "1", "Material": "1", "Textures": "1", "Faces": {"_data": "1 2 3  1 3 4"}},
+            {"_id": "2", "Material": "1", "Textures": "2", "Faces": {"_data": "1 3 2  1 4 3"}}]}}}"#,
+    )
+    .unwrap();
+    let e = export_file(&scene, &GeometryCache::new()).expect("exports");
+    let text = xml(&e, "scene.xml");
+    let doc = Document::parse(&text).expect("well-formed XML");
+    let maps: Vec<_> =
+        doc.descendants().filter(|t| t.has_tag_name("texture") && t.attribute("type") == Some("bitmap")).collect();
+    assert_eq!(maps.len(), 1, "one image map, the checkerboard left out");
+    let map = maps[0];
+    assert_eq!(map.attribute("name"), Some("reflectance"));
+    assert_eq!(map.parent().and_then(|p| p.attribute("type")), Some("diffuse"));
+    assert_eq!((prop(map, "filter_type"), prop(map, "wrap_mode"), prop(map, "raw")), ("bilinear", "clamp", "true"));
+    let shift = map.descendants().find(|n| n.has_tag_name("translate")).expect("to_uv");
+    assert_eq!((shift.attribute("x"), shift.attribute("y")), (Some("0.125"), Some("0.25")));
+    // The file: every texel over the Normalizer (255) times pi, within a half float's rounding.
+    let file = prop(map, "filename");
+    e.write(&dir).unwrap();
+    let film = glint::image::read_exr(&dir.join(file)).expect("the map's EXR reads");
+    assert_eq!((film.width, film.height), (4, 2));
+    for (p, t) in film.pixels.iter().zip(data.chunks(3)) {
+        let want = t.iter().map(|&b| b as f32 / 255.0 * PI).collect::<Vec<_>>();
+        let got = p.to_array();
+        assert!(got.iter().zip(&want).all(|(g, w)| (g - w).abs() <= 2e-3 * w.max(1.0)), "{got:?} {want:?}");
+    }
+    assert!(e.warnings.iter().any(|w| w.message.contains("checkerboard texture is solid")));
+    assert!(!e.warnings.iter().any(|w| w.message.contains("image map")), "{:?}", e.warnings);
+    std::fs::remove_dir_all(&dir).ok();
+}

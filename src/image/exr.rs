@@ -29,6 +29,34 @@ use std::path::Path;
 /// Writes `film` as an OpenEXR file at `path`, atomically (a temporary file beside it, then a
 /// rename). Values are stored as they are: negative, above any display range, NaN or infinite.
 pub fn write_exr(path: &Path, film: &Film) -> Result<(), ImageError> {
+    write_atomically(path, &encode_exr(path, film)?)
+}
+
+/// `film` as an OpenEXR file of half floats with ZIP compression (`path` names it in errors):
+/// for images made to be read, such as the texture maps of `glint export --to mitsuba`, where a
+/// half's 11 bits keep more than 8-bit texels had, and where ZIP finds what photographs repeat.
+pub fn encode_half_exr(path: &Path, film: &Film) -> Result<Vec<u8>, ImageError> {
+    check_film(film)?;
+    let exr_err = |source| ImageError::Exr { path: path.to_path_buf(), writing: true, source };
+    let w = film.width as usize;
+    let half = ::exr::prelude::f16::from_f32;
+    let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+        let p = film.pixels[y * w + x];
+        (half(p.x), half(p.y), half(p.z))
+    });
+    let layer = Layer::new(
+        (w, film.height as usize),
+        LayerAttributes { software_name: Some("glint".into()), ..LayerAttributes::default() },
+        Encoding { compression: Compression::ZIP16, ..Encoding::SMALL_LOSSLESS },
+        channels,
+    );
+    let mut encoded = Cursor::new(Vec::new());
+    encode_on_pool(&Image::from_layer(layer), &mut encoded).map_err(exr_err)?;
+    Ok(encoded.into_inner())
+}
+
+/// The bytes [`write_exr`] writes for `film` (`path` names it in errors).
+fn encode_exr(path: &Path, film: &Film) -> Result<Vec<u8>, ImageError> {
     check_film(film)?;
     let exr_err = |source| ImageError::Exr { path: path.to_path_buf(), writing: true, source };
     let w = film.width as usize;
@@ -44,7 +72,7 @@ pub fn write_exr(path: &Path, film: &Film) -> Result<(), ImageError> {
     );
     let mut encoded = Cursor::new(Vec::new());
     encode_on_pool(&Image::from_layer(layer), &mut encoded).map_err(exr_err)?;
-    write_atomically(path, encoded.get_ref())
+    Ok(encoded.into_inner())
 }
 
 /// Encodes `image` into `out` as the `exr` crate's own writer does (the same blocks, compressed

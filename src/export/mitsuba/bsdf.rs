@@ -1,7 +1,8 @@
 //! Materials for Mitsuba 3: the course's material (a reflection model for light from the lights
 //! plus the specular part of mirrors, conductors and dielectrics) as one Mitsuba BSDF.
 //!
-//! - The diffuse part `kd`: Mitsuba's `diffuse` reflects `reflectance / pi * cos`. The course's
+//! - The diffuse part `kd` (or the image map that replaces it: [`super::texture`]): Mitsuba's
+//!   `diffuse` reflects `reflectance / pi * cos`. The course's
 //!   non-normalized models (the default OriginalBlinnPhong, OriginalPhong, ModifiedPhong and
 //!   ModifiedBlinnPhong without `normalized`) reflect `kd * cos` without the 1/pi, so their
 //!   `reflectance` is `pi * kd`; the normalized models and Torrance-Sparrow's diffuse part have
@@ -27,12 +28,22 @@ use crate::material::{Brdf, Fresnel, Material, MaterialKind};
 use glam::Vec3;
 use std::f32::consts::PI;
 
-/// The BSDF of `m` (an element without an id), with what does not map sent to `warn`.
-pub fn bsdf(m: &Material, ambient_light: Vec3, warn: &mut dyn FnMut(String)) -> Element {
+/// The BSDF of `m` (an element without an id), with what does not map sent to `warn`, and the
+/// factor its diffuse part's reflectance is `kd` times (pi for the models without the 1/pi, 2 for
+/// each `blendbsdf` level above it). `kd_map`: the `bitmap` texture that gives `kd` times that
+/// factor ([`super::texture`]), in place of the material's constant `kd`.
+pub fn bsdf(
+    m: &Material,
+    ambient_light: Vec3,
+    kd_map: Option<Element>,
+    warn: &mut dyn FnMut(String),
+) -> (Element, f32) {
     let mut parts: Vec<Part> = Vec::new();
-    if m.diffuse != Vec3::ZERO {
-        let scale = if normalized_diffuse(m.brdf) { 1.0 } else { PI };
-        parts.push(Part::Diffuse(m.diffuse * scale));
+    let scale = if normalized_diffuse(m.brdf) { 1.0 } else { PI };
+    match kd_map {
+        Some(map) => parts.push(Part::DiffuseMap(map)),
+        None if m.diffuse != Vec3::ZERO => parts.push(Part::Diffuse(m.diffuse * scale)),
+        None => {}
     }
     if m.specular != Vec3::ZERO {
         match m.brdf {
@@ -78,12 +89,12 @@ pub fn bsdf(m: &Material, ambient_light: Vec3, warn: &mut dyn FnMut(String)) -> 
     if m.ambient * ambient_light != Vec3::ZERO {
         warn("the ambient term (AmbientReflectance times AmbientLight) has no Mitsuba twin: not exported".into());
     }
-    if m.textures.is_some() {
-        warn("texture maps are not exported: the material's constant reflectances are".into());
-    }
     let dielectric = parts.iter().any(|p| matches!(p, Part::Dielectric { .. }));
     let e = if parts.is_empty() { Part::Diffuse(Vec3::ZERO).element(1.0) } else { sum(&parts, 1.0) };
-    if dielectric { e } else { Element::plugin("bsdf", "twosided").child(e) }
+    // The diffuse part comes first, and `sum` doubles the first part's scale once when others
+    // follow it.
+    let kd_factor = if parts.len() > 1 { 2.0 * scale } else { scale };
+    (if dielectric { e } else { Element::plugin("bsdf", "twosided").child(e) }, kd_factor)
 }
 
 /// Whether the model's diffuse part has the Lambertian 1/pi.
@@ -133,6 +144,8 @@ fn sum(parts: &[Part], s: f32) -> Element {
 enum Part {
     /// Mitsuba `diffuse` reflectance.
     Diffuse(Vec3),
+    /// A `diffuse` BSDF whose reflectance is this texture, made for the scale it is used at.
+    DiffuseMap(Element),
     Conductor {
         km: Vec3,
         eta_k: Option<(f32, f32)>,
@@ -152,6 +165,7 @@ impl Part {
     fn element(&self, s: f32) -> Element {
         match *self {
             Part::Diffuse(r) => Element::plugin("bsdf", "diffuse").reflectance("reflectance", r * s),
+            Part::DiffuseMap(ref map) => Element::plugin("bsdf", "diffuse").child(map.clone()),
             Part::Conductor { km, eta_k } => {
                 let e = Element::plugin("bsdf", "conductor");
                 let e = match eta_k {

@@ -11,9 +11,10 @@
 //! What maps where: cameras and renderers in [`camera`], materials in [`bsdf`], lights in
 //! [`lights`]; `LightMesh` and `LightSphere` are their shapes with an `area` emitter of their
 //! `Radiance` (one-sided, from the front, as glint's). The sample count is the parameter `spp`
-//! (`mitsuba -D spp=N scene.xml`). Whatever Mitsuba cannot express is named in a warning, never
-//! silently changed: textures, ambient light, infinite planes (exported as large squares),
-//! motion blur, glossy lobes, absorption in dielectrics.
+//! (`mitsuba -D spp=N scene.xml`). Image maps that replace `kd` become `bitmap` textures, each
+//! written as `DIR/NAME/textures/matK_kd.exr` ([`texture`]). Whatever Mitsuba cannot express is
+//! named in a warning, never silently changed: the other texture maps, ambient light, infinite
+//! planes (exported as large squares), motion blur, glossy lobes, absorption in dielectrics.
 //!
 //! The export is made in memory ([`export`]) and written afterwards ([`Export::write`]), so that
 //! a caller can refuse warnings (`--strict`) before anything is written.
@@ -22,6 +23,7 @@ pub mod bsdf;
 pub mod camera;
 pub mod lights;
 pub mod ply;
+pub mod texture;
 pub mod xml;
 
 use crate::error::{Diagnostic, Error, Result};
@@ -224,7 +226,18 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
     for &k in &used_materials {
         let Some(m) = desc.materials.get(k as usize) else { continue };
         let path = format!("Materials (material {k})");
-        let e = bsdf::bsdf(m, desc.ambient, &mut |w| warn_at(&path, w));
+        let map = m.textures.and_then(|set| texture::diffuse_map(desc, set, &mut |w| warn_at(&path, w)));
+        let e = match map {
+            None => bsdf::bsdf(m, desc.ambient, None, &mut |w| warn_at(&path, w)).0,
+            Some(map) => {
+                // The map's file holds kd times the factor the BSDF applies, known once it is made.
+                let (map, file) = (texture::DiffuseMap::read(desc, map)?, texture::diffuse_file(k));
+                let bitmap = map.bitmap(&file, &mut |w| warn_at(&path, w));
+                let (e, factor) = bsdf::bsdf(m, desc.ambient, Some(bitmap), &mut |w| warn_at(&path, w));
+                files.push((file.clone(), map.exr(&file, factor)?));
+                e
+            }
+        };
         bsdfs.push(e.attr("id", material_id(k)).comment(format!("material {k}")));
     }
 
