@@ -18,7 +18,9 @@
 #    each renderer also renders SEEDS more images at its equal-time count (seeds 1..SEEDS; the
 #    converged renders are seed 0), and a second table gives their MSE of the RGB mean per pixel
 #    and the same without the largest 0.1% of squared errors (median and range over the seeds),
-#    each less the share its converged render's own noise adds (times REF / (REF + spp)).
+#    each less the share its converged render's own noise adds (times REF / (REF + spp)), and
+#    the MSE relative to the converged render's mean squared, since the two scenes need not be
+#    equally bright (an export leaves out what Mitsuba cannot express).
 # Every image is kept (EXR) under OUT (default target/mitsuba_path).
 #   scripts/mitsuba_path.sh [RUNS] [CORNELL_SPP] [VEACH_SPP]      (defaults: 3, 64, 16)
 # Env: VARIANT (default: llvm_ad_rgb when it renders here, else scalar_rgb), REF_X (default 16),
@@ -119,7 +121,8 @@ for p in imgs:
     full.append(e.mean() * keep)
     trimmed.append(e[: int(len(e) * 0.999)].mean() * keep)
 fmt = lambda v: f"{np.median(v):.4f} ({min(v):.4f}-{max(v):.4f})"
-print(f"| {name} | {who} | {spp} | {fmt(full)} | {fmt(trimmed)} |")
+relative = [v / r.mean() ** 2 for v in full]
+print(f"| {name} | {who} | {spp} | {fmt(full)} | {fmt(trimmed)} | {fmt(relative)} | {r.mean():.4f} |")
 PYEOF
 }
 seedrows=()
@@ -209,8 +212,8 @@ done
 if [ "${#seedrows[@]}" -gt 0 ]; then
     echo
     echo "## equal time over $seeds seeds: MSE of the RGB mean per pixel against the renderer's own converged render, less that render's noise"
-    echo "| scene | renderer | spp | MSE median (range) | without the largest 0.1%: median (range) |"
-    echo "|---|---|---|---|---|"
+    echo "| scene | renderer | spp | MSE median (range) | without the largest 0.1%: median (range) | MSE / mean^2 of the converged render: median (range) | that mean |"
+    echo "|---|---|---|---|---|---|---|"
     printf '%s\n' "${seedrows[@]}"
 fi
 echo
