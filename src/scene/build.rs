@@ -267,7 +267,12 @@ fn environments(desc: &SceneDesc, cache: &GeometryCache) -> Result<Vec<Environme
 }
 
 /// The image at `path`, decoded once per run; `origin` is what names it, for messages.
-fn cached_image(desc: &SceneDesc, cache: &GeometryCache, path: &std::path::Path, origin: &str) -> Result<Arc<Image>> {
+pub(crate) fn cached_image(
+    desc: &SceneDesc,
+    cache: &GeometryCache,
+    path: &std::path::Path,
+    origin: &str,
+) -> Result<Arc<Image>> {
     let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
     let cached = cache.images.lock().map_err(|_| Error::Render("image cache poisoned".into()))?.get(&key).cloned();
     if let Some(i) = cached {

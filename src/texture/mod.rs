@@ -70,6 +70,19 @@ impl Decal {
         })
     }
 
+    /// The `DecalMode` word of the mode ([`Decal::parse`] of it gives it back).
+    pub fn name(self) -> &'static str {
+        match self {
+            Decal::ReplaceKd => "replace_kd",
+            Decal::BlendKd => "blend_kd",
+            Decal::ReplaceKs => "replace_ks",
+            Decal::ReplaceAll => "replace_all",
+            Decal::ReplaceBackground => "replace_background",
+            Decal::ReplaceNormal => "replace_normal",
+            Decal::BumpNormal => "bump_normal",
+        }
+    }
+
     /// Whether the map changes the normal rather than a colour.
     pub fn is_normal(self) -> bool {
         matches!(self, Decal::ReplaceNormal | Decal::BumpNormal)
@@ -168,6 +181,23 @@ fn bump(n: Vec3, dpdu: Vec3, dpdv: Vec3, du: f32, dv: f32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_decal_mode_parses_back_from_its_name() {
+        let all = [
+            Decal::ReplaceKd,
+            Decal::BlendKd,
+            Decal::ReplaceKs,
+            Decal::ReplaceAll,
+            Decal::ReplaceBackground,
+            Decal::ReplaceNormal,
+            Decal::BumpNormal,
+        ];
+        for d in all {
+            assert_eq!(Decal::parse(d.name()), Some(d));
+            assert!(Decal::NAMES.contains(d.name()));
+        }
+    }
 
     #[test]
     fn decal_modes_parse() {

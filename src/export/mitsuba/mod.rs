@@ -231,7 +231,7 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
             None => bsdf::bsdf(m, desc.ambient, None, &mut |w| warn_at(&path, w)).0,
             Some(map) => {
                 // The map's file holds kd times the factor the BSDF applies, known once it is made.
-                let (map, file) = (texture::DiffuseMap::read(desc, map)?, texture::diffuse_file(k));
+                let (map, file) = (texture::DiffuseMap::read(desc, cache, map)?, texture::diffuse_file(k));
                 let bitmap = map.bitmap(&file, &mut |w| warn_at(&path, w));
                 let (e, factor) = bsdf::bsdf(m, desc.ambient, Some(bitmap), &mut |w| warn_at(&path, w));
                 files.push((file.clone(), map.exr(&file, factor)?));

@@ -19,13 +19,16 @@
 //!   replace_ks, replace_all, normal and bump maps) are warned and not exported.
 
 use super::xml::Element;
-use crate::error::{Diagnostic, Error, Result};
+use crate::error::{Error, Result};
 use crate::film::Film;
+use crate::scene::GeometryCache;
+use crate::scene::build::cached_image;
 use crate::scene::desc::{SceneDesc, TextureDesc, TextureSource};
 use crate::texture::Decal;
 use crate::texture::image::{Image, Interpolation};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// The image map that replaces `kd` in the texture set `set`; every other map of the set is
 /// named in a warning.
@@ -36,7 +39,7 @@ pub fn diffuse_map<'d>(desc: &'d SceneDesc, set: u32, warn: &mut dyn FnMut(Strin
         match (&t.source, t.decal) {
             (TextureSource::Image { .. }, Decal::ReplaceKd) if found.is_none() => found = Some(t),
             (TextureSource::Image { .. }, decal) => {
-                warn(format!("{}: the {} image map is not exported", t.origin, decal_name(decal)))
+                warn(format!("{}: the {} image map is not exported", t.origin, decal.name()))
             }
             (TextureSource::Checkerboard(_), _) => warn(format!(
                 "{}: the checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: not exported",
@@ -54,23 +57,17 @@ pub fn diffuse_map<'d>(desc: &'d SceneDesc, set: u32, warn: &mut dyn FnMut(Strin
 pub struct DiffuseMap<'d> {
     map: &'d TextureDesc,
     interpolation: Interpolation,
-    image: Image,
+    image: Arc<Image>,
 }
 
 impl<'d> DiffuseMap<'d> {
-    /// Decodes the image of `map` (one that [`diffuse_map`] gave).
-    pub fn read(desc: &SceneDesc, map: &'d TextureDesc) -> Result<DiffuseMap<'d>> {
+    /// Decodes the image of `map` (one that [`diffuse_map`] gave) as the renderer does, through
+    /// `cache` (once per run, with the renderer's error for an unreadable image).
+    pub fn read(desc: &SceneDesc, cache: &GeometryCache, map: &'d TextureDesc) -> Result<DiffuseMap<'d>> {
         let TextureSource::Image { path, interpolation } = &map.source else {
             unreachable!("diffuse_map gives image maps only")
         };
-        let image = Image::read(path).map_err(|why| {
-            Error::Scene(vec![Diagnostic::new(
-                &desc.file,
-                None,
-                &format!("{}.ImageId", map.origin),
-                format!("image {} {why}", path.display()),
-            )])
-        })?;
+        let image = cached_image(desc, cache, path, &format!("{}.ImageId", map.origin))?;
         Ok(DiffuseMap { map, interpolation: *interpolation, image })
     }
 
@@ -123,16 +120,4 @@ fn translate(v: Vec3) -> Element {
         .attr("x", super::xml::num(v.x))
         .attr("y", super::xml::num(v.y))
         .attr("z", super::xml::num(v.z))
-}
-
-fn decal_name(d: Decal) -> &'static str {
-    match d {
-        Decal::ReplaceKd => "replace_kd",
-        Decal::BlendKd => "blend_kd",
-        Decal::ReplaceKs => "replace_ks",
-        Decal::ReplaceAll => "replace_all",
-        Decal::ReplaceBackground => "replace_background",
-        Decal::ReplaceNormal => "replace_normal",
-        Decal::BumpNormal => "bump_normal",
-    }
 }
