@@ -36,38 +36,36 @@ pub fn write_exr(path: &Path, film: &Film) -> Result<(), ImageError> {
 /// for images made to be read, such as the texture maps of `glint export --to mitsuba`, where a
 /// half's 11 bits keep more than 8-bit texels had, and where ZIP finds what photographs repeat.
 pub fn encode_half_exr(path: &Path, film: &Film) -> Result<Vec<u8>, ImageError> {
-    check_film(film)?;
-    let exr_err = |source| ImageError::Exr { path: path.to_path_buf(), writing: true, source };
-    let w = film.width as usize;
-    let half = ::exr::prelude::f16::from_f32;
-    let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
-        let p = film.pixels[y * w + x];
-        (half(p.x), half(p.y), half(p.z))
-    });
-    let layer = Layer::new(
-        (w, film.height as usize),
-        LayerAttributes { software_name: Some("glint".into()), ..LayerAttributes::default() },
-        Encoding { compression: Compression::ZIP16, ..Encoding::SMALL_LOSSLESS },
-        channels,
-    );
-    let mut encoded = Cursor::new(Vec::new());
-    encode_on_pool(&Image::from_layer(layer), &mut encoded).map_err(exr_err)?;
-    Ok(encoded.into_inner())
+    encode_rgb(path, film, Compression::ZIP16, ::exr::prelude::f16::from_f32)
 }
 
 /// The bytes [`write_exr`] writes for `film` (`path` names it in errors).
 fn encode_exr(path: &Path, film: &Film) -> Result<Vec<u8>, ImageError> {
+    encode_rgb(path, film, Compression::RLE, |v: f32| v)
+}
+
+/// `film` as an OpenEXR file of R, G and B channels of the samples `sample` makes of its values,
+/// in scan lines compressed by `compression`.
+fn encode_rgb<T>(
+    path: &Path,
+    film: &Film,
+    compression: Compression,
+    sample: fn(f32) -> T,
+) -> Result<Vec<u8>, ImageError>
+where
+    T: ::exr::prelude::IntoSample + Sync,
+{
     check_film(film)?;
     let exr_err = |source| ImageError::Exr { path: path.to_path_buf(), writing: true, source };
     let w = film.width as usize;
     let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
         let p = film.pixels[y * w + x];
-        (p.x, p.y, p.z)
+        (sample(p.x), sample(p.y), sample(p.z))
     });
     let layer = Layer::new(
         (w, film.height as usize),
         LayerAttributes { software_name: Some("glint".into()), ..LayerAttributes::default() },
-        Encoding { compression: Compression::RLE, ..Encoding::SMALL_LOSSLESS },
+        Encoding { compression, ..Encoding::SMALL_LOSSLESS },
         channels,
     );
     let mut encoded = Cursor::new(Vec::new());
