@@ -156,7 +156,8 @@ for s in "${scenes[@]}"; do
     # glint's converged render, kept between runs, is named after the RendererParams it used.
     gref=$OUT/${name}_glint_ref_${ref}spp_${GLINT_PARAMS// /-}.exr
     [ -e "$gref" ] || glint_render "$gscene" "$gimage" "$ref" "$gref" >/dev/null
-    [ -e "$(mitsuba_ref "$name" "$ref" "$mxml")" ] || mitsuba_render "$mxml" "$ref" "$(mitsuba_ref "$name" "$ref" "$mxml")" >/dev/null
+    mref=$(mitsuba_ref "$name" "$ref" "$mxml")
+    [ -e "$mref" ] || mitsuba_render "$mxml" "$ref" "$mref" >/dev/null
     half=$((spp / 2))
     if [ "$half" -ge 1 ]; then
         th=$(for _ in $(seq "$runs"); do glint_render "$gscene" "$gimage" "$half" "$OUT/${name}_glint_${half}spp.exr"; done | sort -n | head -1)
@@ -181,7 +182,7 @@ for s in "${scenes[@]}"; do
     echo "($name: checked, best of $runs: glint ${gspp} spp ${t} s against Mitsuba's ${tm[$name]} s)" >&2
     glint_render "$gscene" "$gimage" "$gspp" "$OUT/${name}_glint_${gspp}spp_eqtime.exr" >/dev/null
     for r in "glint $gspp $t $OUT/${name}_glint_${gspp}spp_eqtime.exr $gref" \
-             "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $(mitsuba_ref "$name" "$ref" "$mxml")"; do
+             "mitsuba-$variant $spp ${tm[$name]} $OUT/${name}_mitsuba_${spp}spp.exr $mref"; do
         read -r who n wall img refimg <<<"$r"
         c=$($G compare "$img" "$refimg" 2>&1 || true)
         rmse=$(grep -oiE 'relative RMSE[^0-9]*[0-9.e+-]+' <<<"$c" | grep -oE '[0-9.e+-]+$' || echo "?")
@@ -190,7 +191,7 @@ for s in "${scenes[@]}"; do
         echo "| $name | $who | $n | $wall | $rmse | $lum | $psnr |"
         echo "$c" >"$img.compare.txt"
     done
-    $G compare "$gref" "$(mitsuba_ref "$name" "$ref" "$mxml")" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
+    $G compare "$gref" "$mref" >"$OUT/${name}_refs.compare.txt" 2>&1 || true
     [ "$seeds" -gt 0 ] || continue
     # The export with its sampler's seed as a parameter.
     sx=${mxml%.xml}_seed.xml
@@ -207,7 +208,7 @@ for s in "${scenes[@]}"; do
         mimgs+=("$OUT/${name}_mitsuba_${spp}spp_seed$k.exr")
     done
     seedrows+=("$(mse_row "$name" glint "$gspp" "$gref" "$ref" "${gimgs[@]}")")
-    seedrows+=("$(mse_row "$name" "mitsuba-$variant" "$spp" "$(mitsuba_ref "$name" "$ref" "$mxml")" "$ref" "${mimgs[@]}")")
+    seedrows+=("$(mse_row "$name" "mitsuba-$variant" "$spp" "$mref" "$ref" "${mimgs[@]}")")
 done
 if [ "${#seedrows[@]}" -gt 0 ]; then
     echo
