@@ -7,8 +7,10 @@
 #      one-CPU workers) against `glint render --threads 2` on the same two cores, first with the
 #      local Ray instance that glint.ray starts and stops, then on a running one (`ray start
 #      --head`, `--address`), where each command still starts its own workers (the cluster's
-#      first job, whose workers Ray starts with the cluster, runs first and is shown apart); each
-#      as best against best, median against median and the median of the runs' ratios.
+#      first job, whose workers Ray starts with the cluster, runs first and is shown apart), and
+#      on the running one with --keep-workers (glint's kept workers: the first command starts
+#      them, shown apart, and every later one finds them); each as best against best, median
+#      against median and the median of the runs' ratios.
 # SECTIONS (default "big small") picks the parts: big, small.
 # Each configuration runs RUNS times, alternating; every line gives the load average.
 # Usage: scripts/ray_bench.sh [FRAMES (default 360)] [RUNS (default 3)]
@@ -36,6 +38,7 @@ load() { cut -d' ' -f1-3 /proc/loadavg; }
 t() { local s=$(date +%s.%N); "$@" >/dev/null 2>"$work/last.err" || { echo "FAILED: $* ($(tail -3 "$work/last.err"))" >&2; exit 1; }; echo "$(date +%s.%N) - $s" | bc; }
 viaray() { "$py" -m glint.ray render "$1" --output-dir "$2" --num-cpus "$3" --threads 1 -q --report "$2.json"; }
 onray() { "$py" -m glint.ray render "$1" --output-dir "$2" --address "$3" --threads 1 -q --report "$2.json"; }
+kept() { "$py" -m glint.ray render "$1" --output-dir "$2" --address "$3" --threads 1 -q --report "$2.json" --keep-workers 600; }
 sections=${SECTIONS:-big small}
 report_s() { "$py" -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"{r['render_s']:.2f}\", r['rendered'], r['failed'], len(r['retried']), f\"(first task started after {r['first_task_started_s']:.2f} s)\")" "$1"; }
 
@@ -84,9 +87,14 @@ small_runs "glint.ray" viaray rays 2
 
 echo "== the same on a running local Ray (ray start --head --num-cpus 2): glint.ray --address vs glint render --threads 2"
 ray=$(dirname "$py")/ray
-"$ray" start --head --num-cpus 2 --node-ip-address 127.0.0.1 --port 6391 --include-dashboard false >/dev/null 2>&1
+# Ray 2.61 turns token authentication on by default: `ray start` needs a token (~/.ray/auth_token,
+# which a local ray.init makes on its own).
+"$ray" get-auth-token --generate >/dev/null
+"$ray" start --head --num-cpus 2 --node-ip-address 127.0.0.1 --port 6391 --include-dashboard false >/dev/null
 trap '"$ray" stop >/dev/null 2>&1 || true' EXIT
 # The cluster's first job finds the workers Ray started with it; every later one starts its own,
 # as each command does on a long-running cluster: that first job is run and shown apart.
 echo "first job on the new cluster: $(t onray "$work/small/input" "$work/rayc" 127.0.0.1:6391) s, render $(report_s "$work/rayc.json")"
 small_runs "glint.ray --address" onray rayc 127.0.0.1:6391
+echo "first command with --keep-workers (starts the kept workers): $(t kept "$work/small/input" "$work/rayk" 127.0.0.1:6391) s, render $(report_s "$work/rayk.json")"
+small_runs "glint.ray --address --keep-workers" kept rayk 127.0.0.1:6391

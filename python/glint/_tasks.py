@@ -41,6 +41,11 @@ def scene(path: str, threads: int) -> tuple[glint.Scene, bool]:
     return s, loaded
 
 
+def forget_scenes() -> None:
+    """Drops the scenes kept here (a kept worker starting on another command's work)."""
+    _SCENES.clear()
+
+
 def error_record(e: glint.SceneError) -> dict:
     """A scene error as the report writes it."""
     return {"file": e.file, "line": e.line, "column": e.column, "path": e.path, "message": e.message, "text": str(e)}

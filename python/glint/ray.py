@@ -21,6 +21,10 @@ directory at the same paths (a shared file system); the command then ends its pr
 Ray's disconnect, which only costs time (``_exit_if_connected``). Without either, a local Ray
 instance of its own is started, bound to 127.0.0.1, and stopped at the end, even where another
 cluster runs on the machine.
+
+``--keep-workers SECONDS`` (a running cluster only) renders on glint's kept workers
+(``glint._kept``) instead of Ray tasks: worker processes that outlive the command, so that the
+next command skips starting its own (most of a short command's cost).
 """
 
 from __future__ import annotations
@@ -129,16 +133,21 @@ def run(
     max_retries: int = 3,
     quiet: bool = False,
     frames_per_task: Optional[int] = None,
+    keep_workers: Optional[float] = None,
     disconnect: bool = True,
 ) -> dict:
     """Renders every frame of ``scenes`` on Ray into ``output_dir``; returns the report (also
     written to ``report`` as JSON when given). ``address``: a running cluster's (default
     ``RAY_ADDRESS``; neither: a local instance started and stopped here). ``frames_per_task``: that many frames a task
-    instead of batches sized as the run goes (``glint._batches``). ``disconnect=False`` leaves
+    instead of batches sized as the run goes (``glint._batches``). ``keep_workers``: render on
+glint's kept workers (``glint._kept``), which stay that many idle seconds for the next command
+(a running cluster only). ``disconnect=False`` leaves
     the connection to a running cluster (``address``) open, for a caller that ends its process
     right after without Ray's disconnect (``main``); a local cluster is always stopped."""
     started = time.time()
     address = address or os.environ.get("RAY_ADDRESS") or None
+    if keep_workers is not None and (not address or keep_workers < 1):
+        raise ValueError("keep_workers needs a running cluster (address) and at least 1 second")
     frames = [_Frame(p) for p in scene_files(scenes)]
     os.makedirs(output_dir, exist_ok=True)
     if resume:
@@ -154,7 +163,8 @@ def run(
     attempts, results, timing, local = {}, {}, {"render_s": 0.0, "first_task_started_s": None}, False
     if todo:
         attempts, results, timing, local = _render_on_ray(
-            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, frames_per_task, disconnect
+            todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, frames_per_task,
+            keep_workers, disconnect
         )
     progress.draw(final=True)
     # What killed workers left before their rename (hidden .NAME.tmp-PID-N files).
@@ -169,11 +179,14 @@ def run(
     return result
 
 
-def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, batch, disconnect):
+def _render_on_ray(
+    todo, output_dir, address, tiles, threads, num_cpus, max_retries, quiet, progress, batch, keep, disconnect
+):
     """Renders the frames ``todo`` on Ray; returns every task's attempts (from the ledger), where
     each task's result came from, the timing (seconds from the first task's submission to the
     last result, and to the first attempt's start: the workers' start, as far as the nodes'
-    clocks agree with the driver's), and whether a local cluster was started (and stopped).
+    clocks agree with the driver's; with kept workers, how many there were and how many an
+    earlier command had started), and whether a local cluster was started (and stopped).
     Disconnects from a running cluster unless ``disconnect`` is false."""
     import ray
 
@@ -182,14 +195,22 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
         ledger = Ledger(output_dir)
         try:
             render_start, results = time.time(), {}
-            if tiles <= 1:
-                _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results)
+            if keep:
+                from ._kept import KeptWorkers
+
+                workers = KeptWorkers(threads, keep, max_retries)
             else:
-                _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results)
+                workers = _Tasks(ray, threads, max_retries)
+            if tiles <= 1:
+                _frames_on_ray(ray, workers, ledger, todo, output_dir, threads, progress, batch, results)
+            else:
+                _tiles_on_ray(ray, workers, ledger, todo, output_dir, tiles, threads, progress, results)
             render_s = time.time() - render_start
             attempts = ledger.attempts()
             first = min((a["at"] for tries in attempts.values() for a in tries), default=None)
             timing = {"render_s": render_s, "first_task_started_s": None if first is None else first - render_start}
+            if keep:
+                timing["kept_workers"] = {"workers": workers.slots, "found_running": workers.found, "keep_s": keep}
         finally:
             ledger.remove()
     finally:
@@ -200,24 +221,40 @@ def _render_on_ray(todo, output_dir, address, tiles, threads, num_cpus, max_retr
     return attempts, results, timing, local
 
 
-def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress, batch, results) -> None:
+class _Tasks:
+    """Ray tasks asking for ``threads`` CPUs each, on the workers Ray starts for the job: what
+    ``KeptWorkers`` is for a command without ``--keep-workers``."""
+
+    def __init__(self, ray, threads: int, max_retries: int) -> None:
+        options = {"num_cpus": threads, "max_retries": max_retries}
+        self._tasks = {f.__name__: ray.remote(f).options(**options) for f in (_tasks.render_frames, _tasks.render_tile)}
+        self.slots = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
+
+    def submit(self, function: str, *args):
+        return self._tasks[function].remote(*args)
+
+    def done(self, ref) -> None:
+        pass
+
+
+def _frames_on_ray(ray, workers, ledger, todo, output_dir, threads, progress, batch, results) -> None:
     """Frames in batches (``glint._batches``), a few tasks queued per slot so that no worker waits
     for the driver between them."""
-    task = ray.remote(_tasks.render_frames).options(num_cpus=threads, max_retries=max_retries)
-    slots = max(1, int(ray.cluster_resources().get("CPU", 1) // threads))
+    slots = workers.slots
     sizer = BatchSizer(slots, batch)
     queue, pending, numbers = deque(todo), {}, itertools.count()
     while queue or pending:
         while queue and len(pending) < 2 * slots:
             frames = [queue.popleft() for _ in range(sizer.next(len(queue)))]
             key = frames[0].path if len(frames) == 1 else f"{frames[0].path} .. {frames[-1].path} ({len(frames)} frames)"
-            ref = task.remote(ledger, next(numbers), key, [f.path for f in frames], output_dir, threads)
+            ref = workers.submit("render_frames", ledger, next(numbers), key, [f.path for f in frames], output_dir, threads)
             pending[ref] = (key, frames)
             for f in frames:
                 f.tasks = [key]
         ready, _ = ray.wait(list(pending), num_returns=1)
         for ref in ready:
             key, frames = pending.pop(ref)
+            workers.done(ref)
             try:
                 r = ray.get(ref)
             except Exception as e:  # the task raised, or its worker died more often than retried
@@ -237,12 +274,11 @@ def _frames_on_ray(ray, ledger, todo, output_dir, threads, max_retries, progress
                 progress.frame_done(f.status == "ok")
 
 
-def _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, progress, results) -> None:
+def _tiles_on_ray(ray, workers, ledger, todo, output_dir, tiles, threads, progress, results) -> None:
     """Every camera of every frame in ``tiles`` regions, one task each, all submitted at once; the
     driver writes a frame's images once all its regions are in."""
     import numpy as np  # only here: the frames' driver needs no arrays
 
-    task = ray.remote(_tasks.render_tile).options(num_cpus=threads, max_retries=max_retries)
     pending: dict = {}
     for f in todo:
         s = _load(f)
@@ -255,7 +291,7 @@ def _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, pr
             f.tiles_left[cam.index] = len(regions)
             for r in regions:
                 key = f"{f.path}#camera{cam.index}#{r[0]},{r[1]},{r[2]},{r[3]}"
-                ref = task.remote(ledger, len(pending), key, f.path, cam.index, r, threads)
+                ref = workers.submit("render_tile", ledger, len(pending), key, f.path, cam.index, r, threads)
                 pending[ref] = (f, key, (cam.index, r))
                 f.tasks.append(key)
                 f.left += 1
@@ -263,6 +299,7 @@ def _tiles_on_ray(ray, ledger, todo, output_dir, tiles, threads, max_retries, pr
         ready, _ = ray.wait(list(pending), num_returns=1)
         for ref in ready:
             f, key, tile = pending.pop(ref)
+            workers.done(ref)
             _collect_tile(ray, f, key, tile, ref, output_dir, results)
             f.left -= 1
             if f.left == 0:
@@ -370,10 +407,22 @@ def main(argv: Optional[Sequence[str]] = None, *, keep_connection: bool = False)
     r.add_argument("--threads", type=int, default=1, metavar="N", help="render threads (and Ray CPUs) per task")
     r.add_argument("--num-cpus", type=int, metavar="N", help="CPUs of the local cluster (default: all)")
     r.add_argument("--max-retries", type=int, default=3, metavar="N", help="retries of a task whose worker died")
+    r.add_argument(
+        "--keep-workers",
+        type=float,
+        metavar="SECONDS",
+        help="with --address: render on glint's own worker processes, kept for the next command until idle "
+        "that long (they ask Ray for no CPUs); later commands skip starting workers",
+    )
     r.add_argument("--quiet", "-q", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     if args.tiles < 1 or args.threads < 1 or (args.frames_per_task is not None and args.frames_per_task < 1):
         parser.error("--tiles, --threads and --frames-per-task must be at least 1")
+    if args.keep_workers is not None:
+        if args.keep_workers < 1:
+            parser.error("--keep-workers must be at least 1 second")
+        if not (args.address or os.environ.get("RAY_ADDRESS")):
+            parser.error("--keep-workers needs a running cluster (--address or RAY_ADDRESS): a local one stops at the end")
     result = run(
         args.scenes,
         args.output_dir,
@@ -386,6 +435,7 @@ def main(argv: Optional[Sequence[str]] = None, *, keep_connection: bool = False)
         max_retries=args.max_retries,
         quiet=args.quiet,
         frames_per_task=args.frames_per_task,
+        keep_workers=args.keep_workers,
         disconnect=not keep_connection,
     )
     for s in result["scenes"]:

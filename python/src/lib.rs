@@ -247,6 +247,13 @@ fn remove_stale_temp_files(dir: PathBuf) -> PyResult<Vec<String>> {
         .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", dir.display())))
 }
 
+/// Forgets the meshes and images this process read (its cache keeps each file until it changes:
+/// for a long-lived process that moves on to other scenes, such as a kept Ray worker).
+#[pyfunction]
+fn clear_cache() {
+    scene::cache().clear();
+}
+
 #[pymodule]
 fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load, m)?)?;
@@ -256,6 +263,7 @@ fn _glint(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render_images, m)?)?;
     m.add_function(wrap_pyfunction!(split, m)?)?;
     m.add_function(wrap_pyfunction!(remove_stale_temp_files, m)?)?;
+    m.add_function(wrap_pyfunction!(clear_cache, m)?)?;
     m.add_class::<Scene>()?;
     m.add_class::<Camera>()?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;

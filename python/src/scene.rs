@@ -12,7 +12,9 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Meshes and texture images, read once per process and shared by every scene that names them
-/// (the frames of an animation, the tiles of a frame): a process keeps them until it ends.
+/// (the frames of an animation, the tiles of a frame): a process keeps them until it ends, until
+/// their files change (the cache's keys hold each file's modification time and length), or until
+/// `clear_cache`.
 pub fn cache() -> &'static GeometryCache {
     static CACHE: OnceLock<GeometryCache> = OnceLock::new();
     CACHE.get_or_init(GeometryCache::new)

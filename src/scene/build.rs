@@ -27,19 +27,48 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// Meshes read from PLY files, shared between the scenes of one run.
+///
+/// Every entry is keyed by its file's canonical path and [`FileStamp`], so that a process that
+/// lives on (a Python session, a kept Ray worker) reads a file again once it has changed rather
+/// than rendering what it held before.
 #[derive(Default)]
 pub struct GeometryCache {
-    meshes: Mutex<HashMap<(PathBuf, bool), Arc<Mesh>>>,
+    meshes: Mutex<HashMap<(FileKey, bool), Arc<Mesh>>>,
     /// Texture images, decoded once per run.
-    images: Mutex<HashMap<PathBuf, Arc<Image>>>,
+    images: Mutex<HashMap<FileKey, Arc<Image>>>,
     /// Mip pyramids of the images that trilinear maps read, built once per run.
-    mips: Mutex<HashMap<PathBuf, Arc<MipPyramid>>>,
+    mips: Mutex<HashMap<FileKey, Arc<MipPyramid>>>,
 }
 
 impl GeometryCache {
     pub fn new() -> Self {
         Self::default()
     }
+
+    /// Forgets every mesh and image (a long-lived process starting on other work).
+    pub fn clear(&self) {
+        if let Ok(mut m) = self.meshes.lock() {
+            m.clear();
+        }
+        if let Ok(mut i) = self.images.lock() {
+            i.clear();
+        }
+        if let Ok(mut m) = self.mips.lock() {
+            m.clear();
+        }
+    }
+}
+
+/// What tells one version of a file from the next: its modification time and length (`None`
+/// where they cannot be read; reading the file then gives its error).
+type FileStamp = Option<(std::time::SystemTime, u64)>;
+
+/// A cache key: the file's canonical path (the path as given where it has none) and stamp.
+type FileKey = (PathBuf, FileStamp);
+
+fn file_key(path: &std::path::Path) -> FileKey {
+    let stamp = std::fs::metadata(path).ok().and_then(|m| Some((m.modified().ok()?, m.len())));
+    (std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()), stamp)
 }
 
 /// The renderable scene.
@@ -273,7 +302,7 @@ pub(crate) fn cached_image(
     path: &std::path::Path,
     origin: &str,
 ) -> Result<Arc<Image>> {
-    let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let key = file_key(path);
     let cached = cache.images.lock().map_err(|_| Error::Render("image cache poisoned".into()))?.get(&key).cloned();
     if let Some(i) = cached {
         return Ok(i);
@@ -296,7 +325,7 @@ pub(crate) fn cached_image(
 
 /// The mip pyramid of `image`, the image at `path`: built once per run.
 fn cached_mips(cache: &GeometryCache, path: &std::path::Path, image: &Image) -> Arc<MipPyramid> {
-    let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    let key = file_key(path);
     if let Some(m) = cache.mips.lock().ok().and_then(|c| c.get(&key).cloned()) {
         return m;
     }
@@ -320,7 +349,7 @@ pub fn geometry(g: &GeometryDesc, cache: &GeometryCache) -> Result<(Arc<Mesh>, O
             Ok((Arc::new(mesh), warning))
         }
         GeometrySource::Ply(path) => {
-            let key = (std::fs::canonicalize(path).unwrap_or_else(|_| path.clone()), g.shading == Shading::Smooth);
+            let key = (file_key(path), g.shading == Shading::Smooth);
             if let Some(m) = cache.meshes.lock().map_err(|_| Error::Render("geometry cache poisoned".into()))?.get(&key)
             {
                 return Ok((m.clone(), None));
@@ -827,6 +856,46 @@ mod tests {
         )
         .unwrap();
         (dir, ply)
+    }
+
+    #[test]
+    fn a_cache_reads_a_file_again_once_it_has_changed() {
+        // One cache (a Python session's, a kept Ray worker's) over two versions of a PLY: the
+        // second build sees the second version, and an unchanged file is not read again.
+        let (dir, ply) = uv_triangle_ply("stamp");
+        let mut desc = empty_desc();
+        desc.geometries.push(GeometryDesc {
+            source: GeometrySource::Ply(ply.clone()),
+            shading: Shading::Flat,
+            origin: "Objects.Mesh".into(),
+            uvs: None,
+        });
+        desc.meshes.push(MeshObjectDesc {
+            geometry: 0,
+            material: 0,
+            world_from_object: xf::translation([0.0, 0.0, 0.0]),
+            motion: Vec3::ZERO,
+            origin: Default::default(),
+        });
+        let cache = GeometryCache::new();
+        let mesh = |cache: &GeometryCache| geometry(&desc.geometries[0], cache).unwrap().0;
+        let first = mesh(&cache);
+        assert!(Arc::ptr_eq(&first, &mesh(&cache)), "an unchanged file is read once");
+        // The same triangle and a second one: a longer file.
+        std::fs::write(
+            &ply,
+            "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+             element face 2\nproperty list uchar int vertex_indices\nend_header\n\
+             0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n",
+        )
+        .unwrap();
+        let second = mesh(&cache);
+        assert_eq!((first.triangle_count(), second.triangle_count()), (1, 2));
+        let (scene, _) = build(&desc, &cache).unwrap();
+        assert_eq!(scene.triangle_count, 2);
+        cache.clear();
+        assert!(!Arc::ptr_eq(&second, &mesh(&cache)), "a cleared cache reads the file again");
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
