@@ -244,7 +244,9 @@ fn the_course_cornell_box() {
 
 /// An image map that replaces kd becomes a `bitmap` of kd times the BSDF's factor (pi for the
 /// default model), raw, clamped, shifted by half a texel for bilinear lookups, in an EXR of its
-/// own beside the scene; a checkerboard (solid in the course, 2D in Mitsuba) is warned.
+/// own beside the scene; a checkerboard (solid in the course, 2D in Mitsuba) is baked into an
+/// image over a flat mesh that alone has its material (looked up nearest through uvs across the
+/// mesh's plane, each texel what the checkerboard gives there), and warned elsewhere (a sphere).
 #[test]
 fn image_maps_that_replace_kd() {
     let dir = std::env::temp_dir().join(format!("glint-export-maps-{}", std::process::id()));
@@ -260,18 +262,20 @@ fn image_maps_that_replace_kd() {
         "Cameras": {"Camera": {"_id": "1", "Position": "0 0 5", "Gaze": "0 0 -1", "Up": "0 1 0",
             "NearPlane": "-1 1 -1 1", "NearDistance": "1", "ImageResolution": "8 8", "ImageName": "maps.png"}},
         "Lights": {"PointLight": {"_id": "1", "Position": "0 0 4", "Intensity": "5 5 5"}},
-        "Materials": {"Material": {"_id": "1", "DiffuseReflectance": "0.3 0.3 0.3"}},
+        "Materials": {"Material": [{"_id": "1", "DiffuseReflectance": "0.3 0.3 0.3"},
+                                   {"_id": "2", "DiffuseReflectance": "0.3 0.3 0.3"}]},
         "Textures": {
             "Images": {"Image": {"_id": "1", "_data": "map.png"}},
             "TextureMap": [
                 {"_id": "1", "_type": "image", "ImageId": "1", "DecalMode": "replace_kd", "Interpolation": "bilinear"},
                 {"_id": "2", "_type": "checkerboard", "DecalMode": "replace_kd", "BlackColor": "0 0 0",
-                 "WhiteColor": "1 1 1", "Scale": "2", "Offset": "0"}]},
-        "VertexData": {"_data": "-1 -1 0  1 -1 0  1 1 0  -1 1 0"},
-        "TexCoordData": {"_data": "0 1  1 1  1 0  0 0"},
+                 "WhiteColor": "1 1 1", "Scale": "2", "Offset": "0.25"}]},
+        "VertexData": {"_data": "-1 -1 0  1 -1 0  1 1 0  -1 1 0  -1 -0.5 0.1  1 -0.5 0.1  1 0.5 0.1  -1 0.5 0.1"},
+        "TexCoordData": {"_data": "0 1  1 1  1 0  0 0  0 0  0 0  0 0  0 0"},
         "Objects": {"Mesh": [
             {"_id": "1", "Material": "1", "Textures": "1", "Faces": {"_data": "1 2 3  1 3 4"}},
-            {"_id": "2", "Material": "1", "Textures": "2", "Faces": {"_data": "1 3 2  1 4 3"}}]}}}"#,
+            {"_id": "2", "Material": "1", "Textures": "2", "Faces": {"_data": "5 7 6  5 8 7"}}],
+            "Sphere": {"_id": "1", "Material": "2", "Textures": "2", "Center": "1", "Radius": "0.5"}}}}"#,
     )
     .unwrap();
     let e = export_file(&scene, &GeometryCache::new()).expect("exports");
@@ -279,8 +283,11 @@ fn image_maps_that_replace_kd() {
     let doc = Document::parse(&text).expect("well-formed XML");
     let maps: Vec<_> =
         doc.descendants().filter(|t| t.has_tag_name("texture") && t.attribute("type") == Some("bitmap")).collect();
-    assert_eq!(maps.len(), 1, "one image map, the checkerboard left out");
-    let map = maps[0];
+    assert_eq!(maps.len(), 2, "the image map and the checkerboard baked over the flat mesh");
+    let (map, baked) = match prop(maps[0], "filter_type") {
+        "bilinear" => (maps[0], maps[1]),
+        _ => (maps[1], maps[0]),
+    };
     assert_eq!(map.attribute("name"), Some("reflectance"));
     assert_eq!(map.parent().and_then(|p| p.attribute("type")), Some("diffuse"));
     assert_eq!((prop(map, "filter_type"), prop(map, "wrap_mode"), prop(map, "raw")), ("bilinear", "clamp", "true"));
@@ -296,7 +303,41 @@ fn image_maps_that_replace_kd() {
         let got = p.to_array();
         assert!(got.iter().zip(&want).all(|(g, w)| (g - w).abs() <= 2e-3 * w.max(1.0)), "{got:?} {want:?}");
     }
-    assert!(e.warnings.iter().any(|w| w.message.contains("checkerboard texture is solid")));
+    // The baked checkerboard: nearest, no shift; the flat mesh's uvs run across its plane, and
+    // the texel a point of the mesh looks up is the checkerboard's colour there (times pi).
+    assert_eq!((prop(baked, "filter_type"), prop(baked, "raw")), ("nearest", "true"));
+    assert!(!baked.descendants().any(|n| n.has_tag_name("translate")));
+    let film = glint::image::read_exr(&dir.join(prop(baked, "filename"))).expect("the baked EXR reads");
+    // Two units by one (the mesh at z = 0.1) at 2 cells a unit, 8 texels a cell.
+    assert_eq!((film.width, film.height), (32, 16));
+    let ply = parse_ply(self::file(&e, "meshes/mesh_1.ply")).expect("PLY");
+    let uvs = ply.uvs.expect("the baked mesh's uvs");
+    let corner = |x: f32, y: f32| {
+        let i = ply.positions.iter().position(|p| p[0] == x && p[1] == y).expect("corner");
+        glam::Vec2::from(uvs[i])
+    };
+    let (o, du, dv) =
+        (corner(-1.0, -0.5), corner(1.0, -0.5) - corner(-1.0, -0.5), corner(-1.0, 0.5) - corner(-1.0, -0.5));
+    // The course's cells (Offset 0.25, Scale 2, truncated toward zero); z = 0.1 is in cell 0.
+    let odd = |c: f32| ((c + 0.25) * 2.0).trunc() as i32 % 2 != 0;
+    let mut checked = 0;
+    for i in 0..20 {
+        for j in 0..10 {
+            // Points a twentieth of a cell from the cells' edges and more.
+            let (x, y) = (-0.9875 + 0.1 * i as f32, -0.4875 + 0.1 * j as f32);
+            let uv = o + du * (x + 1.0) / 2.0 + dv * (y + 0.5);
+            let (tx, ty) = ((uv.x * 32.0) as usize, (uv.y * 16.0) as usize);
+            let got = film.pixels[ty.min(15) * 32 + tx.min(31)].x;
+            let want = if odd(x) != odd(y) { 0.0 } else { PI };
+            assert!((got - want).abs() < 2e-3 * PI, "at ({x}, {y}): {got}, want {want}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 200);
+    // The sphere's checkerboard is warned, the mesh's is not; no image map is warned.
+    let warned: Vec<_> = e.warnings.iter().filter(|w| w.message.contains("checkerboard texture is solid")).collect();
+    assert_eq!(warned.len(), 1, "{:?}", e.warnings);
+    assert!(warned[0].message.contains("only over a flat mesh"), "{:?}", warned[0]);
     assert!(!e.warnings.iter().any(|w| w.message.contains("image map")), "{:?}", e.warnings);
     std::fs::remove_dir_all(&dir).ok();
 }

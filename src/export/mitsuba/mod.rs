@@ -12,7 +12,8 @@
 //! [`lights`]; `LightMesh` and `LightSphere` are their shapes with an `area` emitter of their
 //! `Radiance` (one-sided, from the front, as glint's). The sample count is the parameter `spp`
 //! (`mitsuba -D spp=N scene.xml`). Image maps that replace `kd` become `bitmap` textures, each
-//! written as `DIR/NAME/textures/matK_kd.exr` ([`texture`]). Whatever Mitsuba cannot express is
+//! written as `DIR/NAME/textures/matK_kd.exr` ([`texture`]), as do checkerboards that replace
+//! `kd` on a flat mesh, baked ([`checker`]). Whatever Mitsuba cannot express is
 //! named in a warning, never silently changed: the other texture maps, ambient light, infinite
 //! planes (exported as large squares), motion blur, glossy lobes, absorption in dielectrics.
 //!
@@ -21,6 +22,7 @@
 
 pub mod bsdf;
 pub mod camera;
+pub mod checker;
 pub mod lights;
 pub mod ply;
 pub mod texture;
@@ -32,10 +34,12 @@ use crate::scene::GeometryCache;
 use crate::scene::build::{geometry, similarity_scale};
 use crate::scene::desc::SceneDesc;
 use camera::LightKinds;
+use checker::PlaneUv;
 use glam::Vec3;
 use ply::{WorldMesh, tessellated_sphere};
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
+use texture::KdMap;
 use xml::Element;
 
 /// Rings and segments of a tessellated ellipsoid.
@@ -77,6 +81,28 @@ impl Export {
     }
 }
 
+/// The materials whose checkerboard replacing `kd` is baked ([`checker`]): those of one flat
+/// mesh that no other object shares, with the mesh's plane.
+fn checker_bakes(desc: &SceneDesc, built: &[std::sync::Arc<crate::geometry::mesh::Mesh>]) -> HashMap<u32, PlaneUv> {
+    let mut users: HashMap<u32, usize> = HashMap::new();
+    let materials = desc.meshes.iter().map(|m| m.material);
+    for k in materials.chain(desc.spheres.iter().map(|s| s.material)).chain(desc.planes.iter().map(|p| p.material)) {
+        *users.entry(k).or_default() += 1;
+    }
+    let mut bakes = HashMap::new();
+    for m in &desc.meshes {
+        let Some(set) = desc.materials.get(m.material as usize).and_then(|x| x.textures) else { continue };
+        if users[&m.material] != 1 || !matches!(texture::diffuse_map(desc, set, &mut |_| {}), Some(KdMap::Checker(..)))
+        {
+            continue;
+        }
+        if let Some(plane) = PlaneUv::of(&built[m.geometry]) {
+            bakes.insert(m.material, plane);
+        }
+    }
+    bakes
+}
+
 /// The output directory of `scene` under `dir`: `dir/<scene stem>`.
 pub fn scene_dir(dir: &Path, scene: &Path) -> PathBuf {
     dir.join(scene.file_stem().unwrap_or(scene.as_os_str()))
@@ -115,6 +141,7 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
         }
         built.push(mesh);
     }
+    let bakes = checker_bakes(desc, &built);
     for (k, m) in desc.meshes.iter().enumerate() {
         let origin = &desc.geometries[m.geometry].origin;
         let mesh = &built[m.geometry];
@@ -125,10 +152,13 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
             warn_at(origin, "motion blur is not exported: the mesh is where it is at the shutter's opening".into());
         }
         let emitter = emitter_of_mesh(k);
+        // A baked checkerboard's uvs run over the mesh's plane.
+        let baked_uvs =
+            bakes.get(&m.material).map(|plane| mesh.positions.iter().map(|&p| plane.uv(p)).collect::<Vec<_>>());
         let mut world = WorldMesh::placed(
             &mesh.positions,
             mesh.normals.as_deref(),
-            mesh.uvs.as_deref(),
+            baked_uvs.as_deref().or(mesh.uvs.as_deref()),
             &mesh.tris,
             &m.world_from_object,
         );
@@ -227,11 +257,29 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
         let Some(m) = desc.materials.get(k as usize) else { continue };
         let path = format!("Materials (material {k})");
         let map = m.textures.and_then(|set| texture::diffuse_map(desc, set, &mut |w| warn_at(&path, w)));
+        let map = match map {
+            None => None,
+            Some(KdMap::Image(t)) => Some(texture::DiffuseMap::read(desc, cache, t)?),
+            Some(KdMap::Checker(t, c)) => match bakes.get(&k) {
+                Some(plane) => Some(texture::DiffuseMap::baked(t, plane.bake(c))),
+                None => {
+                    warn_at(
+                        &path,
+                        format!(
+                            "{}: the checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: \
+                             not exported (it is baked into an image only over a flat mesh that alone has its material)",
+                            t.origin
+                        ),
+                    );
+                    None
+                }
+            },
+        };
         let e = match map {
             None => bsdf::bsdf(m, desc.ambient, None, &mut |w| warn_at(&path, w)).0,
             Some(map) => {
                 // The map's file holds kd times the factor the BSDF applies, known once it is made.
-                let (map, file) = (texture::DiffuseMap::read(desc, cache, map)?, texture::diffuse_file(k));
+                let file = texture::diffuse_file(k);
                 let bitmap = map.bitmap(&file, &mut |w| warn_at(&path, w));
                 let (e, factor) = bsdf::bsdf(m, desc.ambient, Some(bitmap), &mut |w| warn_at(&path, w));
                 files.push((file.clone(), map.exr(&file, factor)?));

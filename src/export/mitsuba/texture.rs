@@ -13,10 +13,12 @@
 //!   Mitsuba's bilinear lookup puts texel centres at (i + 1/2) / W, glint's at i / W, so a
 //!   `to_uv` translation by half a texel makes both blend the same texels at the same point.
 //!   Checked with Mitsuba 3.x's own `bitmap.eval` on a 4 x 2 image.
+//! - **Checkerboards.** The course's checkerboard is solid (read at the 3D point), Mitsuba's is
+//!   2D: one that replaces `kd` on a flat mesh is baked into an image over the mesh's plane
+//!   ([`super::checker`]) and exported as an image map is; elsewhere it is warned.
 //! - **Left out.** Trilinear (mipmapped) maps are exported as bilinear ones (Mitsuba's `bitmap`
-//!   has no mip maps), with a warning. The course's checkerboard and Perlin textures are solid
-//!   (read at the 3D point), Mitsuba's are 2D; they and the other decal modes (blend_kd,
-//!   replace_ks, replace_all, normal and bump maps) are warned and not exported.
+//!   has no mip maps), with a warning. Perlin textures (solid too) and the other decal modes
+//!   (blend_kd, replace_ks, replace_all, normal and bump maps) are warned and not exported.
 
 use super::xml::Element;
 use crate::error::{Error, Result};
@@ -24,33 +26,64 @@ use crate::film::Film;
 use crate::scene::GeometryCache;
 use crate::scene::build::cached_image;
 use crate::scene::desc::{SceneDesc, TextureDesc, TextureSource};
-use crate::texture::Decal;
 use crate::texture::image::{Image, Interpolation};
+use crate::texture::{Checkerboard, Decal};
 use glam::Vec3;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The image map that replaces `kd` in the texture set `set`; every other map of the set is
-/// named in a warning.
-pub fn diffuse_map<'d>(desc: &'d SceneDesc, set: u32, warn: &mut dyn FnMut(String)) -> Option<&'d TextureDesc> {
-    let mut found = None;
-    for &i in desc.texture_sets.get(set as usize).map(Vec::as_slice).unwrap_or_default() {
-        let Some(t) = desc.textures.get(i as usize) else { continue };
-        match (&t.source, t.decal) {
-            (TextureSource::Image { .. }, Decal::ReplaceKd) if found.is_none() => found = Some(t),
-            (TextureSource::Image { .. }, decal) => {
-                warn(format!("{}: the {} image map is not exported", t.origin, decal.name()))
+/// The map that replaces `kd` in the texture set `set`: an image map, else a checkerboard
+/// (which [`super::checker`] may bake); every other map of the set is named in a warning.
+pub fn diffuse_map<'d>(desc: &'d SceneDesc, set: u32, warn: &mut dyn FnMut(String)) -> Option<KdMap<'d>> {
+    let maps: Vec<&TextureDesc> = desc
+        .texture_sets
+        .get(set as usize)
+        .map(Vec::as_slice)
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|&i| desc.textures.get(i as usize))
+        .collect();
+    let image =
+        maps.iter().position(|t| matches!(t.source, TextureSource::Image { .. }) && t.decal == Decal::ReplaceKd);
+    let checker =
+        maps.iter().position(|t| matches!(t.source, TextureSource::Checkerboard(_)) && t.decal == Decal::ReplaceKd);
+    let found = image.or(checker);
+    for (k, t) in maps.iter().enumerate() {
+        if Some(k) == found {
+            continue;
+        }
+        match &t.source {
+            TextureSource::Image { .. } => {
+                warn(format!("{}: the {} image map is not exported", t.origin, t.decal.name()))
             }
-            (TextureSource::Checkerboard(_), _) => warn(format!(
-                "{}: the checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: not exported",
-                t.origin
+            TextureSource::Checkerboard(_) => warn(format!(
+                "{}: the {} checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: not exported",
+                t.origin,
+                t.decal.name()
             )),
-            (TextureSource::Perlin(_), _) => {
-                warn(format!("{}: Perlin noise has no Mitsuba twin: not exported", t.origin))
-            }
+            TextureSource::Perlin(_) => warn(format!("{}: Perlin noise has no Mitsuba twin: not exported", t.origin)),
         }
     }
-    found
+    let t = maps.get(found?)?;
+    Some(match &t.source {
+        TextureSource::Checkerboard(c) => KdMap::Checker(t, c),
+        _ => KdMap::Image(t),
+    })
+}
+
+/// A map that replaces `kd` ([`diffuse_map`]).
+#[derive(Debug, Clone, Copy)]
+pub enum KdMap<'d> {
+    Image(&'d TextureDesc),
+    Checker(&'d TextureDesc, &'d Checkerboard),
+}
+
+impl KdMap<'_> {
+    pub fn origin(&self) -> &str {
+        match self {
+            KdMap::Image(t) | KdMap::Checker(t, _) => &t.origin,
+        }
+    }
 }
 
 /// An image map that replaces `kd`, with its image decoded.
@@ -61,7 +94,12 @@ pub struct DiffuseMap<'d> {
 }
 
 impl<'d> DiffuseMap<'d> {
-    /// Decodes the image of `map` (one that [`diffuse_map`] gave) as the renderer does, through
+    /// The checkerboard `map` baked into `image` ([`super::checker`]), looked up nearest.
+    pub fn baked(map: &'d TextureDesc, image: Image) -> DiffuseMap<'d> {
+        DiffuseMap { map, interpolation: Interpolation::Nearest, image: Arc::new(image) }
+    }
+
+    /// Decodes the image of `map` (an image map that [`diffuse_map`] gave) as the renderer does, through
     /// `cache` (once per run, with the renderer's error for an unreadable image).
     pub fn read(desc: &SceneDesc, cache: &GeometryCache, map: &'d TextureDesc) -> Result<DiffuseMap<'d>> {
         let TextureSource::Image { path, interpolation } = &map.source else {
