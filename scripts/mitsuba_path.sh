@@ -80,6 +80,7 @@ if [ -z "$variant" ]; then
         variant=scalar_rgb
     fi
 fi
+[ "$variant" = llvm_ad_rgb ] || echo "note: llvm_ad_rgb did not render here; it needs an LLVM newer than 15 (apt-get install libllvm19, or DRJIT_LIBLLVM_PATH)" >&2
 echo "mitsuba variant: $variant; DRJIT_LIBLLVM_PATH=${DRJIT_LIBLLVM_PATH:-}; uptime: $(uptime)" >&2
 
 # name glint-scene glint-image mitsuba-xml spp
