@@ -140,8 +140,8 @@ def run(
     written to ``report`` as JSON when given). ``address``: a running cluster's (default
     ``RAY_ADDRESS``; neither: a local instance started and stopped here). ``frames_per_task``: that many frames a task
     instead of batches sized as the run goes (``glint._batches``). ``keep_workers``: render on
-glint's kept workers (``glint._kept``), which stay that many idle seconds for the next command
-(a running cluster only). ``disconnect=False`` leaves
+    glint's kept workers (``glint._kept``), which stay that many idle seconds for the next
+    command (a running cluster only). ``disconnect=False`` leaves
     the connection to a running cluster (``address``) open, for a caller that ends its process
     right after without Ray's disconnect (``main``); a local cluster is always stopped."""
     started = time.time()
