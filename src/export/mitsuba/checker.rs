@@ -69,9 +69,11 @@ impl PlaneUv {
             let e1 = (edge - n * n.dot(edge)).try_normalize()?;
             (e1, n.cross(e1))
         };
-        let (s, t) = (p.iter().map(|q| q.dot(e1)), p.iter().map(|q| q.dot(e2)));
-        let (s0, s1) = s.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-        let (t0, t1) = t.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        // The points' range along `e`.
+        let range = |e: Vec3| {
+            p.iter().map(|q| q.dot(e)).fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
+        };
+        let ((s0, s1), (t0, t1)) = (range(e1), range(e2));
         let (ws, wt) = (s1 - s0, t1 - t0);
         if !(ws > 0.0 && wt > 0.0) {
             return None;

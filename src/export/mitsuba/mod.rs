@@ -263,14 +263,8 @@ pub fn export(desc: &SceneDesc, cache: &GeometryCache) -> Result<Export> {
             Some(KdMap::Checker(t, c)) => match bakes.get(&k) {
                 Some(plane) => Some(texture::DiffuseMap::baked(t, plane.bake(c))),
                 None => {
-                    warn_at(
-                        &path,
-                        format!(
-                            "{}: the checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: \
-                             not exported (it is baked into an image only over a flat mesh that alone has its material)",
-                            t.origin
-                        ),
-                    );
+                    let why = " (it is baked into an image only over a flat mesh that alone has its material)";
+                    warn_at(&path, texture::checkerboard_left_out(t, why));
                     None
                 }
             },

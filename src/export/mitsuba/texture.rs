@@ -56,11 +56,7 @@ pub fn diffuse_map<'d>(desc: &'d SceneDesc, set: u32, warn: &mut dyn FnMut(Strin
             TextureSource::Image { .. } => {
                 warn(format!("{}: the {} image map is not exported", t.origin, t.decal.name()))
             }
-            TextureSource::Checkerboard(_) => warn(format!(
-                "{}: the {} checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: not exported",
-                t.origin,
-                t.decal.name()
-            )),
+            TextureSource::Checkerboard(_) => warn(checkerboard_left_out(t, "")),
             TextureSource::Perlin(_) => warn(format!("{}: Perlin noise has no Mitsuba twin: not exported", t.origin)),
         }
     }
@@ -78,12 +74,13 @@ pub enum KdMap<'d> {
     Checker(&'d TextureDesc, &'d Checkerboard),
 }
 
-impl KdMap<'_> {
-    pub fn origin(&self) -> &str {
-        match self {
-            KdMap::Image(t) | KdMap::Checker(t, _) => &t.origin,
-        }
-    }
+/// The warning for the checkerboard `t`, left out (`why`, appended: where it is not baked).
+pub fn checkerboard_left_out(t: &TextureDesc, why: &str) -> String {
+    format!(
+        "{}: the {} checkerboard texture is solid (read at the 3D point), Mitsuba's is 2D: not exported{why}",
+        t.origin,
+        t.decal.name()
+    )
 }
 
 /// An image map that replaces `kd`, with its image decoded.
