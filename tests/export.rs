@@ -234,11 +234,25 @@ fn the_course_cornell_box() {
         .map(|d| floats(prop(d, "reflectance")))
         .collect();
     assert!(walls.iter().any(|r| close(r, &[0.156863, 0.803922, 0.172549])), "{walls:?}");
-    // Two spheres, the glass one a dielectric (its absorption warned).
+    // Two spheres, the glass one a dielectric (its absorption warned) plus its normalized
+    // ModifiedPhong lobe (ks 0.3, exponent 200) as a rough reflector of alpha sqrt(2 / 802),
+    // both doubled in a blend.
     let spheres = elements(&doc, "shape").into_iter().filter(|s| s.attribute("type") == Some("sphere")).count();
     assert_eq!(spheres, 2);
-    assert!(elements(&doc, "bsdf").iter().any(|b| b.attribute("type") == Some("dielectric")));
+    let glass = elements(&doc, "bsdf")
+        .into_iter()
+        .find(|b| {
+            b.attribute("type") == Some("blendbsdf")
+                && plugin(*b, "bsdf").is_some_and(|c| c.attribute("type") == Some("roughconductor"))
+        })
+        .expect("the glass: a blend of its lobe and a dielectric");
+    let parts: Vec<_> = glass.children().filter(|c| c.has_tag_name("bsdf")).collect();
+    let lobe = parts[0];
+    assert_eq!(parts[1].attribute("type"), Some("dielectric"));
+    assert!(close(&floats(prop(lobe, "alpha")), &[(2.0f32 / 802.0).sqrt()]));
+    assert!(close(&floats(prop(lobe, "specular_reflectance")), &[0.6; 3]));
     assert!(e.warnings.iter().any(|w| w.message.contains("AbsorptionCoefficient")));
+    assert!(e.warnings.iter().any(|w| w.message.contains("approximated by a roughconductor")));
     check_meshes_read_back(&e, &scene, 0);
 }
 

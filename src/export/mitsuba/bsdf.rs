@@ -7,11 +7,16 @@
 //!   ModifiedBlinnPhong without `normalized`) reflect `kd * cos` without the 1/pi, so their
 //!   `reflectance` is `pi * kd`; the normalized models and Torrance-Sparrow's diffuse part have
 //!   the 1/pi: `reflectance = kd`.
-//! - The specular lobe `ks`: the Phong and Blinn-Phong lobes have no Mitsuba twin: warned, and
-//!   only the diffuse part is exported. Torrance-Sparrow's (a Blinn microfacet distribution with
-//!   the conductor Fresnel) is approximated by `roughconductor` (Beckmann, `alpha` =
+//! - The specular lobe `ks`: Torrance-Sparrow's (a Blinn microfacet distribution with the
+//!   conductor Fresnel) is approximated by `roughconductor` (Beckmann, `alpha` =
 //!   `sqrt(2 / (p + 2))`, the Beckmann width of the same Blinn exponent; Smith shadowing instead
 //!   of V-cavities), said in a warning; `kdfresnel`'s `(1 - F)` on the diffuse part is dropped.
+//!   The Phong and Blinn-Phong lobes have no Mitsuba twin: each is approximated, said in a
+//!   warning, by a `roughconductor` of no Fresnel (`material="none"`) as wide (the Beckmann
+//!   `alpha` of [`lobes::half_vector_exponent`]: a Phong lobe of exponent `p` is about a Blinn
+//!   lobe of `4 p`) and as reflective along the normal (`specular_reflectance` = `ks` times
+//!   [`lobes::specular_scale`]: 1 for the normalized models). Away from the normal they differ
+//!   (the microfacet lobe stretches and loses light to shadowing at grazing angles).
 //! - Mirrors: `conductor` with `material="none"` and `specular_reflectance` = `MirrorReflectance`;
 //!   conductors: `conductor` with `eta`, `k` and that reflectance; dielectrics: `dielectric` with
 //!   `int_ior` (absorption inside needs a medium: warned). `Roughness` (glint's perturbed
@@ -24,6 +29,7 @@
 //!   course's surfaces reflect on both sides. Dielectrics are two-sided already.
 
 use super::xml::Element;
+use crate::material::brdf::lobes;
 use crate::material::{Brdf, Fresnel, Material, MaterialKind};
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -58,12 +64,21 @@ pub fn bsdf(
                 }
                 parts.push(Part::Rough { ks: m.specular, alpha: beckmann_alpha(m.phong_exponent), fresnel });
             }
-            model => warn(format!(
-                "the {} specular lobe (SpecularReflectance {}, exponent {}) has no Mitsuba twin: only the diffuse part is exported",
-                model_name(model),
-                super::xml::triple(m.specular),
-                m.phong_exponent
-            )),
+            model => {
+                // A Phong or Blinn-Phong lobe: a rough perfect reflector of about its width and
+                // its reflectance along the normal.
+                let alpha = beckmann_alpha(lobes::half_vector_exponent(model, m.phong_exponent));
+                let ks = m.specular * lobes::specular_scale(model, m.phong_exponent);
+                warn(format!(
+                    "the {} specular lobe (SpecularReflectance {}, exponent {}) has no Mitsuba twin: approximated by a roughconductor of no Fresnel (Beckmann alpha {:.4}, specular_reflectance {}: its width and its reflectance along the normal)",
+                    model_name(model),
+                    super::xml::triple(m.specular),
+                    m.phong_exponent,
+                    alpha,
+                    super::xml::triple(ks)
+                ));
+                parts.push(Part::Rough { ks, alpha, fresnel: Fresnel::One });
+            }
         }
     }
     match m.kind {
@@ -191,5 +206,82 @@ impl Part {
                 e.reflectance("specular_reflectance", ks * s)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use roxmltree::{Document, Node};
+
+    /// The exported BSDF of `m` as XML, and its warnings.
+    fn exported(m: &Material) -> (String, Vec<String>) {
+        let mut warnings = Vec::new();
+        let (e, _) = bsdf(m, Vec3::ZERO, None, &mut |w| warnings.push(w));
+        (e.document(), warnings)
+    }
+
+    fn float(n: Node, name: &str) -> f32 {
+        let p = n.children().find(|c| c.attribute("name") == Some(name)).unwrap_or_else(|| panic!("{name}"));
+        let v = p.attribute("value").unwrap_or_else(|| panic!("{name} has a value"));
+        v.split(',').next().unwrap().trim().parse().unwrap()
+    }
+
+    /// The roughconductor of an exported BSDF.
+    fn rough<'a>(doc: &'a Document) -> Node<'a, 'a> {
+        doc.descendants().find(|n| n.attribute("type") == Some("roughconductor")).expect("a roughconductor")
+    }
+
+    #[test]
+    fn phong_and_blinn_phong_lobes_become_rough_reflectors_as_wide_and_as_bright_along_the_normal() {
+        let lobe = |brdf, p: f32| Material {
+            diffuse: Vec3::splat(0.5),
+            specular: Vec3::splat(0.2),
+            phong_exponent: p,
+            brdf,
+            ..Material::default()
+        };
+        // A normalized Phong lobe of exponent 90 is about a Blinn lobe of 360: alpha
+        // sqrt(2 / 362); it reflects ks along the normal. The sum with the diffuse part is a
+        // blend of both, each doubled.
+        let (text, warnings) = exported(&lobe(Brdf::ModifiedPhong { normalized: true }, 90.0));
+        let doc = Document::parse(&text).unwrap();
+        let r = rough(&doc);
+        assert!((float(r, "alpha") - (2.0f32 / 362.0).sqrt()).abs() < 1e-6);
+        assert_eq!(
+            r.children().find(|c| c.attribute("name") == Some("material")).unwrap().attribute("value"),
+            Some("none")
+        );
+        assert!((float(r, "specular_reflectance") - 0.4).abs() < 1e-6);
+        assert!(warnings.iter().any(|w| w.contains("approximated by a roughconductor")), "{warnings:?}");
+        // A normalized Blinn-Phong lobe keeps its exponent.
+        let (text, _) = exported(&lobe(Brdf::ModifiedBlinnPhong { normalized: true }, 50.0));
+        let doc = Document::parse(&text).unwrap();
+        assert!((float(rough(&doc), "alpha") - (2.0f32 / 52.0).sqrt()).abs() < 1e-6);
+        // The original Phong lobe reflects ks 2 pi / (p + 1) along the normal.
+        let (text, _) = exported(&lobe(Brdf::OriginalPhong, 9.0));
+        let doc = Document::parse(&text).unwrap();
+        let want = 2.0 * 0.2 * 2.0 * PI / 10.0;
+        assert!((float(rough(&doc), "specular_reflectance") - want).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_glass_lobe_is_added_to_the_dielectric() {
+        let m = Material {
+            specular: Vec3::splat(0.3),
+            phong_exponent: 200.0,
+            brdf: Brdf::ModifiedPhong { normalized: true },
+            kind: MaterialKind::Dielectric { eta: 1.5, absorption: Vec3::ZERO },
+            ..Material::default()
+        };
+        let (text, _) = exported(&m);
+        let doc = Document::parse(&text).unwrap();
+        let top = doc.root_element();
+        // Not wrapped in twosided: the dielectric has both sides, and the one-sided lobe is not
+        // seen from inside (where glint's paths go on by reflection and refraction alone).
+        assert_eq!(top.attribute("type"), Some("blendbsdf"));
+        let glass = top.children().find(|c| c.attribute("type") == Some("dielectric")).expect("the glass");
+        assert!((float(glass, "specular_transmittance") - 2.0).abs() < 1e-6);
+        assert!((float(rough(&doc), "specular_reflectance") - 0.6).abs() < 1e-6);
     }
 }

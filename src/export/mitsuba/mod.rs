@@ -15,7 +15,8 @@
 //! written as `DIR/NAME/textures/matK_kd.exr` ([`texture`]), as do checkerboards that replace
 //! `kd` on a flat mesh, baked ([`checker`]). Whatever Mitsuba cannot express is
 //! named in a warning, never silently changed: the other texture maps, ambient light, infinite
-//! planes (exported as large squares), motion blur, glossy lobes, absorption in dielectrics.
+//! planes (exported as large squares), motion blur, absorption in dielectrics; the Phong and
+//! Blinn-Phong glossy lobes are approximated by rough reflectors ([`bsdf`]), also warned.
 //!
 //! The export is made in memory ([`export`]) and written afterwards ([`Export::write`]), so that
 //! a caller can refuse warnings (`--strict`) before anything is written.

@@ -37,6 +37,17 @@ fn lobe(model: Brdf) -> Lobe {
     }
 }
 
+/// The exponent of a half-vector lobe `cos^q(alpha_h)` about as wide as the model's specular
+/// lobe of exponent `p`: `p` itself for Blinn-Phong and Torrance-Sparrow; `4 p` for the Phong
+/// models, whose `alpha_r` (from the mirror direction) is about twice `alpha_h` near the
+/// highlight, so that `cos^p(2 a) ~ exp(-2 p a^2) ~ cos^(4 p)(a)`.
+pub fn half_vector_exponent(model: Brdf, p: f32) -> f32 {
+    match lobe(model) {
+        Lobe::Mirror => 4.0 * p,
+        Lobe::Half => p,
+    }
+}
+
 /// The reflectance of a unit `kd` under uniform light.
 fn diffuse_scale(model: Brdf) -> f32 {
     match model {
@@ -50,8 +61,9 @@ fn diffuse_scale(model: Brdf) -> f32 {
 
 /// About the reflectance of a unit `ks` seen along the normal: the integral of the specular
 /// term's `cos^p` lobe (exactly `2 pi / (p + 1)` for the original Phong model, the others
-/// approximately), 1 for the normalized models and Torrance-Sparrow (whose `F G <= 1`).
-fn specular_scale(model: Brdf, p: f32) -> f32 {
+/// approximately), 1 for the normalized models and Torrance-Sparrow (whose `F G <= 1`). (The
+/// Mitsuba export scales its stand-in for the lobe by it.)
+pub fn specular_scale(model: Brdf, p: f32) -> f32 {
     match model {
         Brdf::OriginalPhong => 2.0 * PI / (p + 1.0),
         Brdf::ModifiedPhong { normalized: false } => 2.0 * PI / (p + 2.0),
