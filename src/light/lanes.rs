@@ -59,6 +59,49 @@ impl Light {
     }
 }
 
+/// One light's samples for the lanes of a packet ([`Light::sample_li_surface_with_lanes`]),
+/// lane-wise: lane `i`'s where bit `i` of `mask` is set (the other lanes hold no meaning).
+#[derive(Debug, Clone, Copy)]
+pub struct LightSamples {
+    pub mask: u32,
+    pub wi: [Vec3; LANES],
+    pub dist: [f32; LANES],
+    pub weight: [Vec3; LANES],
+    pub pdf: [f32; LANES],
+    pub delta: [bool; LANES],
+}
+
+impl LightSamples {
+    /// No lane has a sample.
+    pub const NONE: LightSamples = LightSamples {
+        mask: 0,
+        wi: [Vec3::ZERO; LANES],
+        dist: [0.0; LANES],
+        weight: [Vec3::ZERO; LANES],
+        pdf: [0.0; LANES],
+        delta: [false; LANES],
+    };
+
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, s: LightSample) {
+        (self.wi[i], self.dist[i], self.weight[i], self.pdf[i], self.delta[i]) =
+            (s.wi, s.dist, s.weight, s.pdf, s.delta);
+        self.mask |= 1 << i;
+    }
+
+    /// Lane `i`'s sample, if it has one.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Option<LightSample> {
+        (self.mask >> i & 1 == 1).then(|| LightSample {
+            wi: self.wi[i],
+            dist: self.dist[i],
+            weight: self.weight[i],
+            pdf: self.pdf[i],
+            delta: self.delta[i],
+        })
+    }
+}
+
 impl Light {
     /// [`Light::sample_li_surface_with`] for each lane `i` of `mask` (at `p[i]`, its shadow
     /// rays leaving from `origin[i]`, normal `n[i]`, drawn with `u[i]`): each lane's own sample,
@@ -74,15 +117,17 @@ impl Light {
         n: &[Vec3; LANES],
         u: &[Vec2; LANES],
         how: LightSampling,
-    ) -> [Option<LightSample>; LANES] {
+    ) -> LightSamples {
         match (self, how) {
             (Light::Mesh(l), LightSampling::Seen) => return l.sample_li_facing_lanes(mask, origin, u),
             (Light::Point(l), _) => return l.sample_li_each(mask, origin),
             _ => {}
         }
-        let mut out = [None; LANES];
+        let mut out = LightSamples::NONE;
         for i in lanes(mask) {
-            out[i] = self.sample_li_surface_with(p[i], origin[i], n[i], u[i], how);
+            if let Some(s) = self.sample_li_surface_with(p[i], origin[i], n[i], u[i], how) {
+                out.set(i, s);
+            }
         }
         out
     }
@@ -92,14 +137,20 @@ impl PointLight {
     /// [`PointLight::sample_li`] from each lane `i` of `mask` at `from[i]`, all lanes at once
     /// (every sample kept, as the path tracer's lone paths keep it).
     #[inline(always)]
-    fn sample_li_each(&self, mask: u32, from: &[Vec3; LANES]) -> [Option<LightSample>; LANES] {
+    fn sample_li_each(&self, mask: u32, from: &[Vec3; LANES]) -> LightSamples {
         let (wi, dist, d2, finite) = towards8(&V8::from_lanes(from), &V8::splat(self.position));
         let got = mask & finite.bits();
-        let (wi, dist, d2) = (wi.to_lanes(), dist.to_array(), d2.to_array());
-        let mut out = [None; LANES];
+        let d2 = d2.to_array();
+        let mut out = LightSamples {
+            mask: got,
+            wi: wi.to_lanes(),
+            dist: dist.to_array(),
+            pdf: [1.0; LANES],
+            delta: [true; LANES],
+            ..LightSamples::NONE
+        };
         for i in lanes(got) {
-            out[i] =
-                Some(LightSample { wi: wi[i], dist: dist[i], weight: self.intensity / d2[i], pdf: 1.0, delta: true });
+            out.weight[i] = self.intensity / d2[i];
         }
         out
     }
@@ -218,7 +269,7 @@ mod tests {
                             (v(s.wi), s.dist.to_bits(), v(s.weight), s.pdf.to_bits(), s.delta)
                         })
                     };
-                    assert_eq!(bits(got[i]), bits(alone), "{light:?} {how:?} lane {i}");
+                    assert_eq!(bits(got.get(i)), bits(alone), "{light:?} {how:?} lane {i}");
                     kept += alone.is_some() as u32;
                 }
             }

@@ -20,6 +20,7 @@
 //! came from faces turned away and brought nothing. Larger meshes keep the whole-mesh
 //! distribution, whose triangle is found by binary search instead of a pass over every triangle.
 
+use super::lanes::LightSamples;
 use super::{LightSample, SHADOW_REACH, towards, towards8};
 use crate::geometry::packet::{F8, LANES, V8, lanes};
 use glam::{Vec2, Vec3, Vec4};
@@ -273,16 +274,13 @@ impl MeshLight {
     /// `facing_point` finds it: the areas below only grow, so testing every triangle picks
     /// the one its early exit stops at.
     #[inline(always)]
-    pub fn sample_li_facing_lanes(
-        &self,
-        mask: u32,
-        from: &[Vec3; LANES],
-        u: &[Vec2; LANES],
-    ) -> [Option<LightSample>; LANES] {
-        let mut out = [None; LANES];
+    pub fn sample_li_facing_lanes(&self, mask: u32, from: &[Vec3; LANES], u: &[Vec2; LANES]) -> LightSamples {
+        let mut out = LightSamples::NONE;
         if self.facing.is_none() {
             for i in lanes(mask) {
-                out[i] = self.sample_li(from[i], u[i]);
+                if let Some(s) = self.sample_li(from[i], u[i]) {
+                    out.set(i, s);
+                }
             }
             return out;
         }
@@ -326,15 +324,10 @@ impl MeshLight {
         let cos = F8::ZERO - V8::from_lanes(&chosen.map(|t| self.normals[t])).dot(&wi);
         let pdf = d2 / (total * cos);
         let got = mask & (total.gt(F8::ZERO) & finite & cos.gt(F8::ZERO)).bits();
-        let (wi, dist, pdf) = (wi.to_lanes(), dist.to_array(), pdf.to_array());
+        out.mask = got;
+        (out.wi, out.dist, out.pdf) = (wi.to_lanes(), (dist * F8::splat(SHADOW_REACH)).to_array(), pdf.to_array());
         for i in lanes(got) {
-            out[i] = Some(LightSample {
-                wi: wi[i],
-                dist: dist[i] * SHADOW_REACH,
-                weight: self.radiance / pdf[i],
-                pdf: pdf[i],
-                delta: false,
-            });
+            out.weight[i] = self.radiance / out.pdf[i];
         }
         out
     }
@@ -526,7 +519,7 @@ mod tests {
                         )
                     })
                 };
-                assert_eq!(bits(got[i]), bits(alone), "case {k}, lane {i}, from {}", from[i]);
+                assert_eq!(bits(got.get(i)), bits(alone), "case {k}, lane {i}, from {}", from[i]);
                 seen += alone.is_some() as u32;
             }
         }

@@ -45,7 +45,7 @@ pub mod spot;
 pub use area::AreaLight;
 pub use directional::DirectionalLight;
 pub use environment::{EnvMap, EnvMapping, EnvSampling, EnvironmentLight};
-pub use lanes::{LanePoint, LaneSamples};
+pub use lanes::{LanePoint, LaneSamples, LightSamples};
 pub use mesh::MeshLight;
 pub use point::PointLight;
 pub use sphere::SphereLight;

@@ -122,44 +122,43 @@ fn bounce(
         }
         let how = params.light_sampling();
         // The samples of `light` for the lanes of `mask`, each with its own `u`.
-        let samples = |light: &Light, mask: u32, choice: f32, u: &[Vec2; LANES], stats: &mut RayStats| {
-            let drawn = light.sample_li_surface_with_lanes(mask, &p, &origin, &normal, u, how);
-            let mut pending = [None; LANES];
-            for i in lanes(mask) {
-                let v = vertex(i);
-                pending[i] =
-                    drawn[i].and_then(|ls| brought(ls, origin[i], choice, surface(i), v, &st[i], params, stats));
-            }
-            pending
-        };
+        let samples =
+            |light: &Light, mask: u32, choice: f32, u: &[Vec2; LANES], into: &mut Shadows, stats: &mut RayStats| {
+                let drawn = light.sample_li_surface_with_lanes(mask, &p, &origin, &normal, u, how);
+                for i in lanes(drawn.mask) {
+                    let ls = drawn.get(i).expect("a lane of the mask has a sample");
+                    if let Some(shadow) = brought(ls, origin[i], choice, surface(i), vertex(i), &st[i], params, stats) {
+                        into.set(i, shadow);
+                    }
+                }
+            };
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
                 let u = if light.needs_sample() { draw(FIRST_LIGHT + k as u32) } else { [Vec2::ZERO; LANES] };
-                let pending = samples(light, nee, 1.0, &u, stats);
-                let unblocked = unblocked(scene, &pending);
-                for i in lanes(nee) {
-                    direct[i] += lit_by(&pending, unblocked, i);
+                let mut shadows = Shadows::NONE;
+                samples(light, nee, 1.0, &u, &mut shadows, stats);
+                let unblocked = shadows.unblocked(scene);
+                for i in lanes(unblocked) {
+                    direct[i] += shadows.value[i];
                 }
             }
         } else if n > 0 {
             let choice = params.light_choice(n);
             let u = draw(FIRST_LIGHT);
             let picks = u.map(|u| pick_light(u, n));
-            let mut pending = [None; LANES];
+            let mut shadows = Shadows::NONE;
             // Each light once, for the lanes that chose it.
             let mut left = nee;
             while left != 0 {
                 let k = picks[left.trailing_zeros() as usize].0;
                 let mask = lanes(left).filter(|&i| picks[i].0 == k).fold(0u32, |m, i| m | 1 << i);
-                let of_k = samples(&scene.lights[k], mask, choice, &picks.map(|p| p.1), stats);
-                for i in lanes(mask) {
-                    pending[i] = of_k[i];
-                }
+                samples(&scene.lights[k], mask, choice, &picks.map(|p| p.1), &mut shadows, stats);
                 left &= !mask;
             }
-            let unblocked = unblocked(scene, &pending);
+            let unblocked = shadows.unblocked(scene);
             for i in lanes(nee) {
-                direct[i] = lit_by(&pending, unblocked, i) / choice;
+                let lit = if unblocked >> i & 1 == 1 { shadows.value[i] } else { Vec3::ZERO };
+                direct[i] = lit / choice;
             }
         }
         for i in lanes(nee) {
@@ -208,25 +207,38 @@ fn bounce(
     }
 }
 
-/// The lanes of `pending` whose shadow rays nothing blocks, traced as one packet.
-#[inline(always)]
-fn unblocked(scene: &Scene, pending: &[Option<Unshadowed>; LANES]) -> u32 {
-    let mask = (0..LANES).filter(|&i| pending[i].is_some()).fold(0u32, |m, i| m | 1 << i);
-    if mask == 0 {
-        return 0;
-    }
-    let idle = Ray::new(Vec3::ZERO, Vec3::Z);
-    let rays = pending.map(|p| p.map_or(idle, |p| p.ray));
-    let dist = pending.map(|p| p.map_or(0.0, |p| p.dist));
-    mask & !scene.occluded_packet(&RayPacket::new(&rays, mask), &dist)
+/// The shadow rays of a packet's light samples (the lanes of `mask`), each with what its sample
+/// brings where nothing blocks it ([`Unshadowed`], kept lane-wise for the packet).
+#[derive(Clone, Copy)]
+struct Shadows {
+    mask: u32,
+    rays: [Ray; LANES],
+    dist: [f32; LANES],
+    value: [Vec3; LANES],
 }
 
-/// What lane `i`'s light sample brings: its value where its shadow ray is unblocked.
-#[inline(always)]
-fn lit_by(pending: &[Option<Unshadowed>; LANES], unblocked: u32, i: usize) -> Vec3 {
-    match pending[i] {
-        Some(p) if unblocked >> i & 1 == 1 => p.value,
-        _ => Vec3::ZERO,
+impl Shadows {
+    /// No lane has a shadow ray.
+    const NONE: Shadows = Shadows {
+        mask: 0,
+        rays: [Ray { o: Vec3::ZERO, d: Vec3::Z, time: 0.0 }; LANES],
+        dist: [0.0; LANES],
+        value: [Vec3::ZERO; LANES],
+    };
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, s: Unshadowed) {
+        (self.rays[i], self.dist[i], self.value[i]) = (s.ray, s.dist, s.value);
+        self.mask |= 1 << i;
+    }
+
+    /// The lanes whose shadow rays nothing blocks, traced as one packet.
+    #[inline(always)]
+    fn unblocked(&self, scene: &Scene) -> u32 {
+        if self.mask == 0 {
+            return 0;
+        }
+        self.mask & !scene.occluded_packet(&RayPacket::new(&self.rays, self.mask), &self.dist)
     }
 }
 
