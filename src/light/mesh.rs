@@ -291,37 +291,41 @@ impl MeshLight {
         // 0 for a triangle turned away changes no bit of the sum).
         let mut own = [F8::ZERO; FACING_LIMIT];
         let mut total = F8::ZERO;
-        for (t, own) in own.iter_mut().enumerate().take(count) {
-            let n = self.normals[t];
+        // (Zipped slices of `count`: no bounds checks in the loops, nor in the lanes' lookups of
+        // their triangle below, whose index is at most `count - 1`.)
+        let (normals, planes, areas) = (&self.normals[..count], &self.planes[..count], &self.areas[..count]);
+        let (corners, edges) = (&self.corners[..count], &self.edges[..count]);
+        for (own, ((n, &plane), &area)) in own.iter_mut().zip(normals.iter().zip(planes).zip(areas)) {
             let dot = F8::splat(n.x) * fx + F8::splat(n.y) * fy + F8::splat(n.z) * fz;
-            *own = F8::select(dot.gt(F8::splat(self.planes[t])), F8::splat(self.areas[t]), F8::ZERO);
+            *own = F8::select(dot.gt(F8::splat(plane)), F8::splat(area), F8::ZERO);
             total = total + *own;
         }
         let (ux, uy) = (F8::from_array(u.map(|u| u.x)), F8::from_array(u.map(|u| u.y)));
         let target = ux * total;
         let (mut below, mut chosen, mut start) = (F8::ZERO, F8::ZERO, F8::ZERO);
-        for (t, own) in own.iter().enumerate().take(count) {
+        for (t, own) in own[..count].iter().enumerate() {
             let take = own.gt(F8::ZERO) & below.le(target);
             chosen = F8::select(take, F8::splat(t as f32), chosen);
             start = F8::select(take, below, start);
             below = below + *own;
         }
-        let chosen = chosen.to_array().map(|t| t as usize);
+        let last = count - 1;
+        let chosen = chosen.to_array().map(|t| (t as usize).min(last));
         // point_in, lane-wise.
-        let width = F8::from_array(chosen.map(|t| self.areas[t]));
+        let width = F8::from_array(chosen.map(|t| areas[t]));
         let x = (target - start) / width;
         let max = F8::splat(1.0 - f32::EPSILON);
         let clamped = F8::select(x.lt(F8::ZERO), F8::ZERO, F8::select(x.gt(max), max, x));
         let ux = F8::select(width.gt(F8::ZERO), clamped, F8::splat(0.5));
         let r = ux.sqrt();
         let (b1, b2) = (F8::splat(1.0) - r, uy * r);
-        let corner = V8::from_lanes(&chosen.map(|t| self.corners[t]));
-        let e1 = V8::from_lanes(&chosen.map(|t| self.edges[t][0]));
-        let e2 = V8::from_lanes(&chosen.map(|t| self.edges[t][1]));
+        let corner = V8::from_lanes(&chosen.map(|t| corners[t]));
+        let e1 = V8::from_lanes(&chosen.map(|t| edges[t][0]));
+        let e2 = V8::from_lanes(&chosen.map(|t| edges[t][1]));
         let p = corner.add(&e1.scale(b1)).add(&e2.scale(b2));
         // sample_at, lane-wise.
         let (wi, dist, d2, finite) = towards8(&f, &p);
-        let cos = F8::ZERO - V8::from_lanes(&chosen.map(|t| self.normals[t])).dot(&wi);
+        let cos = F8::ZERO - V8::from_lanes(&chosen.map(|t| normals[t])).dot(&wi);
         let pdf = d2 / (total * cos);
         let got = mask & (total.gt(F8::ZERO) & finite & cos.gt(F8::ZERO)).bits();
         out.mask = got;
