@@ -24,7 +24,7 @@ use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
 use crate::integrator::surface::Surface;
 use crate::integrator::{LaneCtx, Options, RayStats};
-use crate::light::Light;
+use crate::light::{Light, LightSampling};
 use crate::material::brdf::lanes::sample_lambertian_lanes;
 use crate::sampling::Dim;
 use crate::scene::Scene;
@@ -120,23 +120,21 @@ fn bounce(
         for i in lanes(nee) {
             (p[i], origin[i], normal[i]) = (surface(i).it.p, light_origin(surface(i)), vertex(i).bsdf.n);
         }
-        let how = params.light_sampling();
-        // The samples of `light` for the lanes of `mask`, each with its own `u`.
-        let samples =
-            |light: &Light, mask: u32, choice: f32, u: &[Vec2; LANES], into: &mut Shadows, stats: &mut RayStats| {
-                let drawn = light.sample_li_surface_with_lanes(mask, &p, &origin, &normal, u, how);
-                for i in lanes(drawn.mask) {
-                    let ls = drawn.get(i).expect("a lane of the mask has a sample");
-                    if let Some(shadow) = brought(ls, origin[i], choice, surface(i), vertex(i), &st[i], params, stats) {
-                        into.set(i, shadow);
-                    }
-                }
-            };
+        let at = NeeLanes {
+            p,
+            origin,
+            normal,
+            how: params.light_sampling(),
+            surfaces: &surfaces,
+            vertices: &vertices,
+            st,
+            params,
+        };
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
                 let u = if light.needs_sample() { draw(FIRST_LIGHT + k as u32) } else { [Vec2::ZERO; LANES] };
                 let mut shadows = Shadows::NONE;
-                samples(light, nee, 1.0, &u, &mut shadows, stats);
+                at.sample(light, nee, 1.0, &u, &mut shadows, stats);
                 let unblocked = shadows.unblocked(scene);
                 for i in lanes(unblocked) {
                     direct[i] += shadows.value[i];
@@ -152,7 +150,7 @@ fn bounce(
             while left != 0 {
                 let k = picks[left.trailing_zeros() as usize].0;
                 let mask = lanes(left).filter(|&i| picks[i].0 == k).fold(0u32, |m, i| m | 1 << i);
-                samples(&scene.lights[k], mask, choice, &picks.map(|p| p.1), &mut shadows, stats);
+                at.sample(&scene.lights[k], mask, choice, &picks.map(|p| p.1), &mut shadows, stats);
                 left &= !mask;
             }
             let unblocked = shadows.unblocked(scene);
@@ -203,6 +201,41 @@ fn bounce(
         match next {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
+        }
+    }
+}
+
+/// Where a packet's lanes sample the lights from (next-event estimation at one bounce): their
+/// points, the points their shadow rays leave from, their models' normals, and their surfaces
+/// and vertices.
+struct NeeLanes<'s, 'a> {
+    p: [Vec3; LANES],
+    origin: [Vec3; LANES],
+    normal: [Vec3; LANES],
+    how: LightSampling,
+    surfaces: &'s [Option<Surface<'a>>; LANES],
+    vertices: &'s [Option<Vertex>; LANES],
+    st: &'s [PathState; LANES],
+    params: &'s PathParams,
+}
+
+impl NeeLanes<'_, '_> {
+    /// The samples of `light` (chosen with probability `choice`) for the lanes of `mask`, each
+    /// drawn with its own `u`, and what each brings unless its shadow ray is blocked, set in
+    /// `into`. (A method, not a closure: a closure is compiled for the baseline CPU, apart from
+    /// the AVX2 build of the tile loop that an inlined method joins; it was 26% of the course
+    /// Cornell box's instructions.)
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn sample(&self, light: &Light, mask: u32, choice: f32, u: &[Vec2; LANES], into: &mut Shadows, stats: &mut RayStats) {
+        let drawn = light.sample_li_surface_with_lanes(mask, &self.p, &self.origin, &self.normal, u, self.how);
+        for i in lanes(drawn.mask) {
+            let ls = drawn.get(i).expect("a lane of the mask has a sample");
+            let (s, v) = (self.surfaces[i].as_ref(), self.vertices[i].as_ref());
+            let (s, v) = (s.expect("a lane with a sample has a surface"), v.expect("and a vertex"));
+            if let Some(shadow) = brought(ls, self.origin[i], choice, s, v, &self.st[i], self.params, stats) {
+                into.set(i, shadow);
+            }
         }
     }
 }
