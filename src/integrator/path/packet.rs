@@ -110,8 +110,9 @@ fn bounce(
     }
     let vertex = |i: usize| vertices[i].as_ref().expect("a live lane has a vertex");
     let surface = |i: usize| surfaces[i].as_ref().expect("a live lane has a surface");
-    // A bounce's samples of one event for every lane at once: each lane's own draw, bit for bit.
-    let draw = |event: u32| ctx.draw(Dim::bounce(depth, event));
+    // A bounce's samples of one event for every lane at once (each lane's own draw, bit for bit)
+    // are `ctx.draw(Dim::bounce(depth, event))`: called here, not through a closure, which would
+    // be compiled for the baseline CPU apart from the AVX2 tile loop (see `NeeLanes::sample`).
     if nee != 0 {
         let mut direct = [Vec3::ZERO; LANES];
         let n = scene.lights.len();
@@ -132,7 +133,11 @@ fn bounce(
         };
         if !params.one_light {
             for (k, light) in scene.lights.iter().enumerate() {
-                let u = if light.needs_sample() { draw(FIRST_LIGHT + k as u32) } else { [Vec2::ZERO; LANES] };
+                let u = if light.needs_sample() {
+                    ctx.draw(Dim::bounce(depth, FIRST_LIGHT + k as u32))
+                } else {
+                    [Vec2::ZERO; LANES]
+                };
                 let mut shadows = Shadows::NONE;
                 at.sample(light, nee, 1.0, &u, &mut shadows, stats);
                 let unblocked = shadows.unblocked(scene);
@@ -142,7 +147,7 @@ fn bounce(
             }
         } else if n > 0 {
             let choice = params.light_choice(n);
-            let u = draw(FIRST_LIGHT);
+            let u = ctx.draw(Dim::bounce(depth, FIRST_LIGHT));
             let picks = u.map(|u| pick_light(u, n));
             let mut shadows = Shadows::NONE;
             // Each light once, for the lanes that chose it.
@@ -170,8 +175,8 @@ fn bounce(
     let roulette = roulette_at(depth, params);
     // The choice's numbers, drawn only where they decide something (as walk does).
     let choices = lanes(*live).any(|i| vertex(i).p_delta > 0.0) || roulette;
-    let choice = if choices { draw(CHOICE) } else { [Vec2::ONE; LANES] };
-    let directions = if *live != 0 { draw(DIRECTION) } else { [Vec2::ZERO; LANES] };
+    let choice = if choices { ctx.draw(Dim::bounce(depth, CHOICE)) } else { [Vec2::ONE; LANES] };
+    let directions = if *live != 0 { ctx.draw(Dim::bounce(depth, DIRECTION)) } else { [Vec2::ZERO; LANES] };
     // The lanes that go on by a Lambertian model (importance-sampled) draw their directions
     // together; the others, and the specular events, lane by lane as walk does.
     let (mut lambertian, mut normal, mut kd) = (0u32, [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
@@ -227,7 +232,15 @@ impl NeeLanes<'_, '_> {
     /// Cornell box's instructions.)
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn sample(&self, light: &Light, mask: u32, choice: f32, u: &[Vec2; LANES], into: &mut Shadows, stats: &mut RayStats) {
+    fn sample(
+        &self,
+        light: &Light,
+        mask: u32,
+        choice: f32,
+        u: &[Vec2; LANES],
+        into: &mut Shadows,
+        stats: &mut RayStats,
+    ) {
         let drawn = light.sample_li_surface_with_lanes(mask, &self.p, &self.origin, &self.normal, u, self.how);
         for i in lanes(drawn.mask) {
             let ls = drawn.get(i).expect("a lane of the mask has a sample");
