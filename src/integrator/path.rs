@@ -335,8 +335,9 @@ fn squares_crossed_by(scene: &Scene, st: &PathState, t_hit: f32, params: &PathPa
     l
 }
 
-/// What the surface emits towards the path, weighed as the module doc says.
-#[inline]
+/// What the surface emits towards the path, weighed as the module doc says. (Inlined into the
+/// AVX2 builds that call it at every hit, most of which find no emitter.)
+#[inline(always)]
 fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> Vec3 {
     let Some(e) = s.m.emitter else { return Vec3::ZERO };
     if !s.front {
@@ -348,11 +349,25 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
     if params.mis == Mis::Off {
         return Vec3::ZERO;
     }
-    let light = &scene.lights[e.light as usize];
+    weighed_emission(scene, s, st, params, e.radiance, e.light)
+}
+
+/// [`emission`] of radiance `radiance` from the emitter of light `light`, reached by a direction
+/// drawn by the reflection model: its MIS share.
+#[inline]
+fn weighed_emission(
+    scene: &Scene,
+    s: &Surface,
+    st: &PathState,
+    params: &PathParams,
+    radiance: Vec3,
+    light: u32,
+) -> Vec3 {
+    let light = &scene.lights[light as usize];
     // The density `unshadowed` drew this point with.
     let pdf = light.pdf_hit_with(st.from, s.it.p, s.ng, params.light_sampling());
     let light_pdf = pdf * params.light_choice(scene.lights.len());
-    e.radiance * params.mis_weight(st.pdf, light_pdf)
+    radiance * params.mis_weight(st.pdf, light_pdf)
 }
 
 /// The reflection model a path uses at `s`, around the normal on the viewer's side (a path

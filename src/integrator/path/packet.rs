@@ -132,13 +132,15 @@ fn bounce(
             params,
         };
         if !params.one_light {
+            // One set of shadow rays for every light: each light's sample sets its lanes anew.
+            let mut shadows = Shadows::NONE;
             for (k, light) in scene.lights.iter().enumerate() {
                 let u = if light.needs_sample() {
                     ctx.draw(Dim::bounce(depth, FIRST_LIGHT + k as u32))
                 } else {
                     [Vec2::ZERO; LANES]
                 };
-                let mut shadows = Shadows::NONE;
+                shadows.mask = 0;
                 at.sample(light, nee, 1.0, &u, &mut shadows, stats);
                 let unblocked = shadows.unblocked(scene);
                 for i in lanes(unblocked) {
@@ -199,7 +201,11 @@ fn bounce(
     for i in lanes(*live) {
         let v = vertex(i);
         let next = if lambertian >> i & 1 == 1 {
-            drawn[i].and_then(|b| by_model(surface(i), v, &st[i], params, b.wi, b.f, b.pdf))
+            // (A match, not `and_then`, whose closure is compiled for the baseline CPU.)
+            match drawn[i] {
+                Some(b) => by_model(surface(i), v, &st[i], params, b.wi, b.f, b.pdf),
+                None => None,
+            }
         } else {
             scatter(surface(i), v, &st[i], params, picked[i], &ctx.lane(i), || directions[i])
         };
