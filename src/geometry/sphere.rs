@@ -22,8 +22,9 @@ pub fn sphere_geometry(center: Vec3, radius: f32, o: Vec3, d: Vec3, t: f32) -> L
     LocalGeometry { p, ng: n, ns: n, uv, dpdu, dpdv }
 }
 
-/// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere.
-#[inline]
+/// The nearest `t` in `(tol.t_min, tmax)` where `o + t*d` meets the sphere. (Inlined into its
+/// callers, so that the packet walks' AVX2 builds test their lanes with it in theirs.)
+#[inline(always)]
 pub fn intersect_sphere(center: Vec3, radius: f32, o: Vec3, d: Vec3, tmax: f32, tol: Tolerance) -> Option<f32> {
     // Most rays that reach a sphere's box pass it by a wide margin: an f32 discriminant, well
     // below zero even allowing for its rounding (a few ulps of the terms it subtracts, here
