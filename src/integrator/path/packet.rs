@@ -234,8 +234,8 @@ impl NeeLanes<'_, '_> {
     /// The samples of `light` (chosen with probability `choice`) for the lanes of `mask`, each
     /// drawn with its own `u`, and what each brings unless its shadow ray is blocked, set in
     /// `into`. (A method, not a closure: a closure is compiled for the baseline CPU, apart from
-    /// the AVX2 build of the tile loop that an inlined method joins; it was 26% of the course
-    /// Cornell box's instructions.)
+    /// the AVX2 build of the tile loop that an inlined method joins; as a closure this ran 26%
+    /// of the course Cornell box's instructions, in baseline code.)
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn sample(
@@ -259,8 +259,9 @@ impl NeeLanes<'_, '_> {
     }
 }
 
-/// The shadow rays of a packet's light samples (the lanes of `mask`), each with what its sample
-/// brings where nothing blocks it ([`Unshadowed`], kept lane-wise for the packet).
+/// The shadow rays of a packet's light samples (the lanes of `mask`; the others hold no meaning),
+/// each with what its sample brings where nothing blocks it ([`Unshadowed`], kept lane-wise for
+/// the packet).
 #[derive(Clone, Copy)]
 struct Shadows {
     mask: u32,
