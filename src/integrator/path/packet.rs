@@ -236,7 +236,6 @@ impl NeeLanes<'_, '_> {
     /// `into`. (A method, not a closure: a closure is compiled for the baseline CPU, apart from
     /// the AVX2 build of the tile loop that an inlined method joins; as a closure this ran 26%
     /// of the course Cornell box's instructions, in baseline code.)
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn sample(
         &self,
