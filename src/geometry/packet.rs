@@ -241,6 +241,15 @@ impl RayPacket {
         RayPacket { rays: all, active: active & ((1 << rays.len()) - 1), o, d }
     }
 
+    /// A packet of all eight `rays`, with the lanes in `active` in use: [`RayPacket::new`]
+    /// without its copy into a packet of idle rays.
+    #[inline(always)]
+    pub fn of(rays: [Ray; LANES], active: u32) -> RayPacket {
+        let o = V8::from_lanes(&rays.map(|r| r.o));
+        let d = V8::from_lanes(&rays.map(|r| r.d));
+        RayPacket { rays, active: active & ((1 << LANES) - 1), o, d }
+    }
+
     /// The packet of rays from `o` along `d` (lane by lane) at the moments `time`.
     #[inline]
     pub fn from_soa(o: V8, d: V8, time: &[f32; LANES], active: u32) -> RayPacket {

@@ -87,7 +87,7 @@ fn bounce(
     stats.rays += live.count_ones() as u64;
     // Camera rays start outside every dielectric: walk's culling condition for the packet.
     let cull = opts.cull_backfaces && depth == 0;
-    let hits = scene.intersect_packet(&RayPacket::new(&st.map(|s| s.ray), *live), cull);
+    let hits = scene.intersect_packet(&RayPacket::of(st.map(|s| s.ray), *live), cull);
     // Each hit lane's surface and vertex.
     let mut surfaces: [Option<Surface>; LANES] = [const { None }; LANES];
     let mut vertices: [Option<Vertex>; LANES] = [const { None }; LANES];
@@ -290,7 +290,7 @@ impl Shadows {
         if self.mask == 0 {
             return 0;
         }
-        self.mask & !scene.occluded_packet(&RayPacket::new(&self.rays, self.mask), &self.dist)
+        self.mask & !scene.occluded_packet(&RayPacket::of(self.rays, self.mask), &self.dist)
     }
 }
 
