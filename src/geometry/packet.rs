@@ -236,9 +236,7 @@ impl RayPacket {
         assert!(rays.len() <= LANES);
         let mut all = [Ray::new(Vec3::ZERO, Vec3::Z); LANES];
         all[..rays.len()].copy_from_slice(rays);
-        let o = V8::from_lanes(&all.map(|r| r.o));
-        let d = V8::from_lanes(&all.map(|r| r.d));
-        RayPacket { rays: all, active: active & ((1 << rays.len()) - 1), o, d }
+        RayPacket::of(all, active & ((1 << rays.len()) - 1))
     }
 
     /// A packet of all eight `rays`, with the lanes in `active` in use: [`RayPacket::new`]

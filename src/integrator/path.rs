@@ -66,7 +66,7 @@ use super::{Options, RayStats, SampleCtx};
 use crate::geometry::Ray;
 use crate::light::{Light, LightSample};
 use crate::material::brdf::lanes;
-use crate::material::{Bsdf, Material};
+use crate::material::{Bsdf, Emitter, Material};
 use crate::sampling::warp::{self, Frame};
 use crate::scene::Scene;
 use crate::texture::RayCone;
@@ -349,25 +349,18 @@ fn emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams) -> 
     if params.mis == Mis::Off {
         return Vec3::ZERO;
     }
-    weighed_emission(scene, s, st, params, e.radiance, e.light)
+    weighed_emission(scene, s, st, params, e)
 }
 
-/// [`emission`] of radiance `radiance` from the emitter of light `light`, reached by a direction
-/// drawn by the reflection model: its MIS share.
+/// [`emission`] of the emitter `e` reached by a direction drawn by the reflection model: its MIS
+/// share.
 #[inline]
-fn weighed_emission(
-    scene: &Scene,
-    s: &Surface,
-    st: &PathState,
-    params: &PathParams,
-    radiance: Vec3,
-    light: u32,
-) -> Vec3 {
-    let light = &scene.lights[light as usize];
+fn weighed_emission(scene: &Scene, s: &Surface, st: &PathState, params: &PathParams, e: Emitter) -> Vec3 {
+    let light = &scene.lights[e.light as usize];
     // The density `unshadowed` drew this point with.
     let pdf = light.pdf_hit_with(st.from, s.it.p, s.ng, params.light_sampling());
     let light_pdf = pdf * params.light_choice(scene.lights.len());
-    radiance * params.mis_weight(st.pdf, light_pdf)
+    e.radiance * params.mis_weight(st.pdf, light_pdf)
 }
 
 /// The reflection model a path uses at `s`, around the normal on the viewer's side (a path

@@ -52,22 +52,23 @@ pub fn bsdf(
         None => {}
     }
     if m.specular != Vec3::ZERO {
+        // The Beckmann width of the lobe's half-vector exponent (the lobe's own for
+        // Torrance-Sparrow and Blinn-Phong).
+        let alpha = beckmann_alpha(lobes::half_vector_exponent(m.brdf, m.phong_exponent));
         match m.brdf {
             Brdf::TorranceSparrow { kdfresnel, fresnel } => {
                 warn(format!(
                     "Torrance-Sparrow's specular lobe (exponent {}) is approximated by Mitsuba's roughconductor (Beckmann alpha {:.4}, Smith shadowing)",
-                    m.phong_exponent,
-                    beckmann_alpha(m.phong_exponent)
+                    m.phong_exponent, alpha
                 ));
                 if kdfresnel {
                     warn("kdfresnel: the (1 - F) factor of the diffuse part is not exported".into());
                 }
-                parts.push(Part::Rough { ks: m.specular, alpha: beckmann_alpha(m.phong_exponent), fresnel });
+                parts.push(Part::Rough { ks: m.specular, alpha, fresnel });
             }
             model => {
                 // A Phong or Blinn-Phong lobe: a rough perfect reflector of about its width and
                 // its reflectance along the normal.
-                let alpha = beckmann_alpha(lobes::half_vector_exponent(model, m.phong_exponent));
                 let ks = m.specular * lobes::specular_scale(model, m.phong_exponent);
                 warn(format!(
                     "the {} specular lobe (SpecularReflectance {}, exponent {}) has no Mitsuba twin: approximated by a roughconductor of no Fresnel (Beckmann alpha {:.4}, specular_reflectance {}: its width and its reflectance along the normal)",
