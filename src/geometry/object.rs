@@ -116,7 +116,7 @@ impl Object {
         for i in lanes(live) {
             (rays[i].o, rays[i].d) = self.local_ray(&p.rays[i]);
         }
-        Some(RayPacket::new(&rays, live))
+        Some(RayPacket::of(rays, live))
     }
 
     /// [`Object::intersect`] for the lanes `live` of a packet `p`, each before its `tmax`; `r`
