@@ -315,8 +315,6 @@ fn squares_crossed(scene: &Scene, st: &PathState, t_hit: f32, params: &PathParam
 /// [`squares_crossed`] for a scene with squares (out of line: most scenes have none).
 #[inline(never)]
 fn squares_crossed_by(scene: &Scene, st: &PathState, t_hit: f32, params: &PathParams) -> Vec3 {
-    let d = st.ray.d.normalize();
-    let choice = params.light_choice(scene.lights.len());
     let mut l = Vec3::ZERO;
     for square in &scene.squares {
         let Some(t) = square.crossing(st.ray.o, st.ray.d) else { continue };
@@ -324,7 +322,9 @@ fn squares_crossed_by(scene: &Scene, st: &PathState, t_hit: f32, params: &PathPa
             continue;
         }
         // The density its light sample would have drawn this direction with, from where it
-        // sampled the lights.
+        // sampled the lights (worked out only for the rays that cross a square: few do).
+        let d = st.ray.d.normalize();
+        let choice = params.light_choice(scene.lights.len());
         let light_pdf = square.pdf_li_with(st.from, d, params.light_sampling()) * choice;
         let seen = square.radiance * params.mis_weight(st.pdf, light_pdf);
         l += match st.medium {

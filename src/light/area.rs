@@ -17,8 +17,10 @@
 //! its angles' sum loses precision in `f32` as the solid angle shrinks): there it samples by
 //! area, and [`AreaLight::pdf_li_seen`] says the same.
 
-use super::{LightSample, LightSampling, towards};
-use crate::sampling::acos::acos4;
+use super::lanes::LightSamples;
+use super::{LightSample, LightSampling, towards, towards8};
+use crate::geometry::packet::{F8, LANES, V8, lanes};
+use crate::sampling::acos::{acos4, acos8};
 use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::TAU;
 
@@ -157,6 +159,68 @@ impl AreaLight {
 
     /// The density of a sample drawn as `how` says ([`AreaLight::sample_li`] or
     /// [`AreaLight::sample_li_seen`]) being the unit direction `wi` from `from`.
+    /// [`AreaLight::sample_li_seen`] from each lane `i` of `mask` at `from[i]`, drawn with
+    /// `u[i]`: the spherical rectangle of all lanes at once, each lane bit for bit its own
+    /// sample (the same operations in the same order; the C library's sine and cosine lane by
+    /// lane). Lanes to which the square subtends too little are sampled by area, one by one.
+    #[inline(always)]
+    pub fn sample_li_seen_lanes(&self, mask: u32, from: &[Vec3; LANES], u: &[Vec2; LANES]) -> LightSamples {
+        let k = F8::splat;
+        let half = 0.5 * self.size;
+        let corner = V8::splat(self.position - (self.u + self.v) * half);
+        let d = corner.sub(&V8::from_lanes(from));
+        let (x, y) = (V8::splat(self.u), V8::splat(self.v));
+        let z = V8::splat(self.u.cross(self.v));
+        let (x0, y0, z0) = (d.dot(&x), d.dot(&y), d.dot(&z));
+        // The normal turned away from the point: z0 < 0.
+        let flip = z0.gt(F8::ZERO);
+        let z0 = F8::select(flip, -z0, z0);
+        let z = V8(z.0.map(|c| F8::select(flip, -c, c)));
+        let (x1, y1) = (x0 + k(self.size), y0 + k(self.size));
+        let zz = z0 * z0;
+        let c = |e: F8| e / (e * e + zz).sqrt();
+        let (c0, c1, c2, c3) = (c(y0), c(x1), c(y1), c(x0));
+        let (g0, g1) = (acos8(c0 * c1 * k(1.0)), acos8(c1 * c2 * k(-1.0)));
+        let (g2, g3) = (acos8(c2 * c3 * k(1.0)), acos8(c3 * c0 * k(-1.0)));
+        let kk = k(TAU) - g2 - g3;
+        let solid_angle = g0 + g1 - kk;
+        let inf = k(f32::INFINITY);
+        let seen = mask & (solid_angle.ge(k(MIN_SOLID_ANGLE)) & solid_angle.abs().lt(inf)).bits();
+        let (ux, uy) = (F8::from_array(u.map(|u| u.x)), F8::from_array(u.map(|u| u.y)));
+        let au = (ux * solid_angle + kk).to_array();
+        let (mut sin, mut cos) = ([1.0; LANES], [0.0; LANES]);
+        for i in lanes(seen) {
+            (sin[i], cos[i]) = au[i].sin_cos();
+        }
+        let (sin, cos) = (F8::from_array(sin), F8::from_array(cos));
+        let (b0, b1) = (-c0, c2);
+        let fu = (cos * b0 - b1) / sin;
+        let xu = clamp8(copysign8(-z0, fu) / (fu * fu + b0 * b0 - k(1.0)).max(F8::ZERO).sqrt(), x0, x1);
+        let dd = (xu * xu + zz).sqrt();
+        let h0 = y0 / (dd * dd + y0 * y0).sqrt();
+        let h1 = y1 / (dd * dd + y1 * y1).sqrt();
+        let hv = h0 + uy * (h1 - h0);
+        let hv2 = hv * hv;
+        let yv = F8::select(hv2.lt(k(1.0 - 1e-6)), (hv * dd) / (k(1.0) - hv2).sqrt(), y1);
+        let yv = clamp8(yv, y0, y1);
+        let t = x.scale(xu).add(&y.scale(yv)).add(&z.scale(z0));
+        let (wi, dist, _, finite) = towards8(&V8::splat(Vec3::ZERO), &t);
+        let got = seen & finite.bits();
+        let pdf = k(1.0) / solid_angle;
+        let (wi, dist, pdf, sa) = (wi.to_lanes(), dist.to_array(), pdf.to_array(), solid_angle.to_array());
+        let mut out = LightSamples::NONE;
+        for i in lanes(got) {
+            let s = LightSample { wi: wi[i], dist: dist[i], weight: self.radiance * sa[i], pdf: pdf[i], delta: false };
+            out.set(i, s);
+        }
+        for i in lanes(mask & !seen) {
+            if let Some(s) = self.sample_li(from[i], u[i]) {
+                out.set(i, s);
+            }
+        }
+        out
+    }
+
     #[inline]
     pub fn pdf_li_with(&self, from: Vec3, wi: Vec3, how: LightSampling) -> f32 {
         match how {
@@ -226,6 +290,19 @@ impl AreaLight {
     pub fn contribution(&self, wi: Vec3, d2: f32) -> Vec3 {
         self.radiance * (self.area() * self.normal.dot(wi).abs() / d2)
     }
+}
+
+/// `f32::clamp` of each lane (NaN stays NaN, as it does there).
+#[inline(always)]
+fn clamp8(v: F8, lo: F8, hi: F8) -> F8 {
+    let v = F8::select(v.lt(lo), lo, v);
+    F8::select(v.gt(hi), hi, v)
+}
+
+/// `f32::copysign` of each lane: the size of `v`, the sign of `sign`.
+#[inline(always)]
+fn copysign8(v: F8, sign: F8) -> F8 {
+    F8(v.0.copysign(sign.0), v.1.copysign(sign.1))
 }
 
 #[cfg(test)]
@@ -369,5 +446,49 @@ mod tests {
             assert!(p.x.abs() <= 1.5 + 1e-5 && p.y.abs() <= 1.5 + 1e-5);
         }
         assert!(AreaLight::new(Vec3::ZERO, Vec3::ZERO, 1.0, Vec3::ONE).is_none());
+    }
+
+    #[test]
+    fn seen_samples_of_eight_lanes_are_each_lanes_own_bit_for_bit() {
+        let (light, points) = seen_cases();
+        let mut rng = Lcg(11);
+        let (mut seen, mut by_area) = (0, 0);
+        for k in 0..3000 {
+            let from: [Vec3; LANES] = std::array::from_fn(|i| {
+                let (a, b) = (rng.next_2d(), rng.next_2d());
+                match (k + i) % 5 {
+                    // The test points, points near the square and far, and one in its plane.
+                    0 => points[(k + i) % points.len()],
+                    1 => light.position + (Vec3::new(a.x, a.y, b.x) - 0.5) * 2.0,
+                    2 => Vec3::new(a.x, a.y, b.x) * 20.0 - 10.0,
+                    3 => light.point(a),
+                    _ => light.position + light.normal * (0.01 + b.y) + light.u * (a.x - 0.5) * 4.0,
+                }
+            });
+            let u: [Vec2; LANES] = std::array::from_fn(|i| match (k + i) % 6 {
+                0 => Vec2::ZERO,
+                1 => Vec2::splat(1.0 - f32::EPSILON),
+                _ => rng.next_2d(),
+            });
+            let mask = if k % 3 == 0 { 0b0110_1011 } else { 0xff };
+            let got = light.sample_li_seen_lanes(mask, &from, &u);
+            for i in 0..LANES {
+                let alone = (mask >> i & 1 == 1).then(|| light.sample_li_seen(from[i], u[i])).flatten();
+                assert_eq!(
+                    LightSample::bits(got.get(i)),
+                    LightSample::bits(alone),
+                    "case {k}, lane {i}, from {}",
+                    from[i]
+                );
+                if mask >> i & 1 == 1 {
+                    match light.seen(from[i]) {
+                        Some(_) => seen += 1,
+                        None => by_area += 1,
+                    }
+                }
+            }
+        }
+        // Both ways of sampling are met.
+        assert!(seen > 5000 && by_area > 2000, "{seen} by solid angle, {by_area} by area");
     }
 }

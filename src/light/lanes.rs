@@ -120,6 +120,7 @@ impl Light {
     ) -> LightSamples {
         match (self, how) {
             (Light::Mesh(l), LightSampling::Seen) => return l.sample_li_facing_lanes(mask, origin, u),
+            (Light::Area(l), LightSampling::Seen) => return l.sample_li_seen_lanes(mask, origin, u),
             (Light::Point(l), _) => return l.sample_li_each(mask, origin),
             _ => {}
         }

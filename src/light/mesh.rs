@@ -513,17 +513,12 @@ mod tests {
             let got = light.sample_li_facing_lanes(mask, &from, &u);
             for i in 0..LANES {
                 let alone = (mask >> i & 1 == 1).then(|| light.sample_li_facing(from[i], u[i])).flatten();
-                let bits = |s: Option<LightSample>| {
-                    s.map(|s| {
-                        (
-                            s.wi.to_array().map(f32::to_bits),
-                            s.dist.to_bits(),
-                            s.pdf.to_bits(),
-                            s.weight.to_array().map(f32::to_bits),
-                        )
-                    })
-                };
-                assert_eq!(bits(got.get(i)), bits(alone), "case {k}, lane {i}, from {}", from[i]);
+                assert_eq!(
+                    LightSample::bits(got.get(i)),
+                    LightSample::bits(alone),
+                    "case {k}, lane {i}, from {}",
+                    from[i]
+                );
                 seen += alone.is_some() as u32;
             }
         }

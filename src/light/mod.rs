@@ -98,6 +98,21 @@ pub struct LightSample {
     pub delta: bool,
 }
 
+/// A sample's bits (direction, distance, density, weight), for tests that hold two ways of
+/// drawing it to the same result.
+#[cfg(test)]
+pub(crate) type SampleBits = ([u32; 3], u32, u32, [u32; 3]);
+
+#[cfg(test)]
+impl LightSample {
+    pub(crate) fn bits(s: Option<LightSample>) -> Option<SampleBits> {
+        s.map(|s| {
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            (bits(s.wi), s.dist.to_bits(), s.pdf.to_bits(), bits(s.weight))
+        })
+    }
+}
+
 impl Light {
     /// Whether [`Light::sample_li`] reads its 2D sample (lights with extent).
     #[inline]

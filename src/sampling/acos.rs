@@ -7,6 +7,7 @@
 //! half-angle form `acos(|x|) = 2 asin(sqrt((1 - |x|) / 2))`, which keeps small results (x near
 //! 1) to full relative precision.
 
+use crate::geometry::packet::F8;
 use glam::{BVec4A, Vec4};
 use std::f32::consts::{FRAC_PI_2, PI};
 
@@ -27,6 +28,12 @@ pub fn acos4(x: Vec4) -> Vec4 {
     let near_zero = Vec4::splat(FRAC_PI_2) - Vec4::select(positive, r, -r);
     let near_one = Vec4::select(positive, r * 2.0, Vec4::splat(PI) - r * 2.0);
     Vec4::select(big, near_one, near_zero)
+}
+
+/// [`acos4`] of each of eight lanes (each half as [`acos4`] computes it: the same bits).
+#[inline(always)]
+pub fn acos8(x: F8) -> F8 {
+    F8(acos4(x.0), acos4(x.1))
 }
 
 #[cfg(test)]

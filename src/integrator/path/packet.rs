@@ -10,11 +10,13 @@
 //! a packet and a lone ray find two surfaces at exactly the same distance, on an edge, see
 //! [`crate::render`]).
 //!
-//! Lockstep pays where a packet's rays meet the same nodes: camera rays and their light
-//! samples always, the later bounces only in small scenes, whose few nodes every ray meets. In a
-//! scene of more than one object (a top-level BVH), or of one large mesh, the lanes go on alone
-//! after the first hit (measured in BENCH.md). Splitting (`SplittingFactor`) traces each lane
-//! alone from the start.
+//! Tracing a bounce's rays as a packet pays where they meet the same nodes: camera rays and
+//! their light samples always, the later bounces only in small scenes, whose few nodes every ray
+//! meets. In a scene of more than one object (a top-level BVH), or of one large mesh, the lanes
+//! trace their rays alone after the first hit (measured in BENCH.md), but still go on in
+//! lockstep, their samples drawn, lights sampled and directions chosen together, while at least
+//! [`LOCKSTEP_LANES`] of them are live; the rest go on alone ([`walk`]). Splitting
+//! (`SplittingFactor`) traces each lane alone from the start.
 
 use super::{
     CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, brought, by_model, escaped,
@@ -30,10 +32,16 @@ use crate::sampling::Dim;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 
-/// Scenes of one object (a merged mesh) and at most this many triangles trace every bounce in
-/// lockstep; others only the first (see the module doc). The course's Cornell boxes have a few
+/// Scenes of one object (a merged mesh) and at most this many triangles trace every bounce's
+/// rays as packets; others only the first's (see the module doc). The course's Cornell boxes have a few
 /// dozen; veach-ajar, 380 thousand, is faster going on lane by lane (BENCH.md).
 const LOCKSTEP_TRIANGLES: usize = 4096;
+
+/// Other scenes trace each lane's rays alone after the first bounce, but go on in lockstep
+/// (drawing samples, sampling lights and directions for the lanes together) while at least this
+/// many lanes are live; the last few go on alone ([`walk`]), whose bounce costs less than a
+/// packet's of few lanes (veach-ajar with Russian roulette: BENCH-journal.md).
+const LOCKSTEP_LANES: u32 = 4;
 
 /// Radiance arriving along each active camera ray of `p`: [`super::camera_ray`] for each lane.
 #[inline(always)]
@@ -53,13 +61,18 @@ pub fn camera_packet(
         return out;
     }
     let max_depth = max_depth(scene, params);
-    // Bounces traced in lockstep (see the module doc).
-    let lockstep = if scene.objects.len() <= 1 && scene.triangle_count <= LOCKSTEP_TRIANGLES { u32::MAX } else { 1 };
+    // Bounces whose rays are traced as packets (see the module doc).
+    let small = scene.objects.len() <= 1 && scene.triangle_count <= LOCKSTEP_TRIANGLES;
+    let packet_bounces = if small { u32::MAX } else { 1 };
     let mut st: [PathState; LANES] = std::array::from_fn(|i| start(&p.rays[i], opts));
     let mut live = p.active;
     let mut depth = 0;
-    while live != 0 && depth < lockstep {
-        bounce(scene, &mut st, &mut live, &mut out, depth, max_depth, params, opts, ctx, stats);
+    while live != 0 {
+        let packets = depth < packet_bounces;
+        if !packets && live.count_ones() < LOCKSTEP_LANES {
+            break;
+        }
+        bounce(scene, &mut st, &mut live, &mut out, depth, max_depth, packets, params, opts, ctx, stats);
         depth += 1;
     }
     for i in lanes(live) {
@@ -69,7 +82,8 @@ pub fn camera_packet(
 }
 
 /// One bounce of the paths `live` (all at `depth`): what [`walk`]'s loop does once for each,
-/// the closest hits and each light's shadow rays traced as packets. Paths that end leave `live`.
+/// the closest hits and each light's shadow rays traced as packets (`packets`) or lane by lane.
+/// Paths that end leave `live`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn bounce(
@@ -79,6 +93,7 @@ fn bounce(
     out: &mut [Vec3; LANES],
     depth: u32,
     max_depth: u32,
+    packets: bool,
     params: &PathParams,
     opts: &Options,
     ctx: &LaneCtx,
@@ -87,7 +102,15 @@ fn bounce(
     stats.rays += live.count_ones() as u64;
     // Camera rays start outside every dielectric: walk's culling condition for the packet.
     let cull = opts.cull_backfaces && depth == 0;
-    let hits = scene.intersect_packet(&RayPacket::of(st.map(|s| s.ray), *live), cull);
+    let hits = if packets {
+        scene.intersect_packet(&RayPacket::of(st.map(|s| s.ray), *live), cull)
+    } else {
+        let mut hits = [None; LANES];
+        for i in lanes(*live) {
+            hits[i] = scene.intersect(&st[i].ray, f32::INFINITY, cull);
+        }
+        hits
+    };
     // Each hit lane's surface and vertex.
     let mut surfaces: [Option<Surface>; LANES] = [const { None }; LANES];
     let mut vertices: [Option<Vertex>; LANES] = [const { None }; LANES];
@@ -142,7 +165,7 @@ fn bounce(
                 };
                 shadows.mask = 0;
                 at.sample(light, nee, 1.0, &u, &mut shadows, stats);
-                let unblocked = shadows.unblocked(scene);
+                let unblocked = shadows.unblocked(scene, packets);
                 for i in lanes(unblocked) {
                     direct[i] += shadows.value[i];
                 }
@@ -160,7 +183,7 @@ fn bounce(
                 at.sample(&scene.lights[k], mask, choice, &picks.map(|p| p.1), &mut shadows, stats);
                 left &= !mask;
             }
-            let unblocked = shadows.unblocked(scene);
+            let unblocked = shadows.unblocked(scene, packets);
             for i in lanes(nee) {
                 let lit = if unblocked >> i & 1 == 1 { shadows.value[i] } else { Vec3::ZERO };
                 direct[i] = lit / choice;
@@ -284,11 +307,16 @@ impl Shadows {
         self.mask |= 1 << i;
     }
 
-    /// The lanes whose shadow rays nothing blocks, traced as one packet.
+    /// The lanes whose shadow rays nothing blocks, traced as one packet (`packets`) or lane by lane.
     #[inline(always)]
-    fn unblocked(&self, scene: &Scene) -> u32 {
+    fn unblocked(&self, scene: &Scene, packets: bool) -> u32 {
         if self.mask == 0 {
             return 0;
+        }
+        if !packets {
+            return lanes(self.mask)
+                .filter(|&i| !scene.occluded(&self.rays[i], self.dist[i]))
+                .fold(0, |m, i| m | 1 << i);
         }
         self.mask & !scene.occluded_packet(&RayPacket::of(self.rays, self.mask), &self.dist)
     }
