@@ -14,7 +14,8 @@
 //! their light samples always, the later bounces only in small scenes, whose few nodes every ray
 //! meets. In a scene of more than one object (a top-level BVH), or of one large mesh, the lanes
 //! trace their rays alone after the first hit (measured in BENCH.md), but still go on in
-//! lockstep, their samples drawn, lights sampled and directions chosen together, while at least
+//! lockstep, their samples drawn, lights sampled and directions chosen together. Whichever way
+//! their rays are traced, the lanes stay in lockstep after the first bounce while at least
 //! [`LOCKSTEP_LANES`] of them are live; the rest go on alone ([`walk`]). Splitting
 //! (`SplittingFactor`) traces each lane alone from the start.
 
@@ -37,10 +38,10 @@ use glam::{Vec2, Vec3};
 /// dozen; veach-ajar, 380 thousand, is faster going on lane by lane (BENCH.md).
 const LOCKSTEP_TRIANGLES: usize = 4096;
 
-/// Other scenes trace each lane's rays alone after the first bounce, but go on in lockstep
-/// (drawing samples, sampling lights and directions for the lanes together) while at least this
-/// many lanes are live; the last few go on alone ([`walk`]), whose bounce costs less than a
-/// packet's of few lanes (veach-ajar with Russian roulette: BENCH-journal.md).
+/// After the first bounce the lanes go on in lockstep while at least this many are live; the
+/// last few go on alone ([`walk`]), whose bounce costs less than a packet's of few lanes. Under
+/// Russian roulette, whose paths end one by one, keeping the last lanes in lockstep cost the
+/// course Cornell box 11% of its time and veach-ajar 7% (BENCH-journal.md).
 const LOCKSTEP_LANES: u32 = 4;
 
 /// Radiance arriving along each active camera ray of `p`: [`super::camera_ray`] for each lane.
@@ -61,17 +62,13 @@ pub fn camera_packet(
         return out;
     }
     let max_depth = max_depth(scene, params);
-    // Bounces whose rays are traced as packets (see the module doc).
+    // Whether the bounces after the first trace their rays as packets (see the module doc).
     let small = scene.objects.len() <= 1 && scene.triangle_count <= LOCKSTEP_TRIANGLES;
-    let packet_bounces = if small { u32::MAX } else { 1 };
     let mut st: [PathState; LANES] = std::array::from_fn(|i| start(&p.rays[i], opts));
     let mut live = p.active;
     let mut depth = 0;
-    while live != 0 {
-        let packets = depth < packet_bounces;
-        if !packets && live.count_ones() < LOCKSTEP_LANES {
-            break;
-        }
+    while live != 0 && (depth == 0 || live.count_ones() >= LOCKSTEP_LANES) {
+        let packets = depth == 0 || small;
         bounce(scene, &mut st, &mut live, &mut out, depth, max_depth, packets, params, opts, ctx, stats);
         depth += 1;
     }
