@@ -197,6 +197,38 @@ fn light_boxes_sampled_by_their_facing_sides_keep_the_mean() {
     }
 }
 
+/// A diffuse ceiling (y = 1.5, facing down) with a box of light hanging from it (x, z in [-0.25,
+/// 0.25], y in [1, 1.5]), seen from below at MaxRecursionDepth 0: every visible vertex is a
+/// path's last, and the ceiling beside the box is lit by its side faces from close by.
+fn ceiling_with_a_light_box() -> String {
+    let scene = floor_under_a_light_box();
+    let scene = scene.replace("-4 0 -4  -4 0 4  4 0 4  4 0 -4", "-4 1.5 -4  4 1.5 -4  4 1.5 4  -4 1.5 4");
+    let scene = scene
+        .replace(r#""Position": "0 1.2 3", "Gaze": "0 -0.45 -1""#, r#""Position": "0 0.2 1.2", "Gaze": "0 1 -0.9""#);
+    scene.replace(r#""MaxRecursionDepth": "2""#, r#""MaxRecursionDepth": "0""#)
+}
+
+/// With MIS the last vertex of a path also draws its model's direction, so that its light
+/// samples are weighed against it: a light box's samples grow as `1 / d^2` near it, and counted
+/// in full there they are fireflies. The mean stays; the ceiling beside a light box has a
+/// fraction of the squared error that the light samples alone leave.
+#[test]
+fn the_last_vertex_weighs_its_light_samples_with_mis() {
+    let scene = ceiling_with_a_light_box();
+    assert!(scene.contains("1.5 -4"), "the ceiling replaced the floor");
+    let nee_is = PathParams { next_event: true, importance: true, ..Default::default() };
+    let mis = PathParams { mis: Mis::Power, ..nee_is };
+    assert_same_mean("MIS at the last vertex", &render_film(&scene, mis, 64), &render_film(&scene, nee_is, 64));
+    // The noise of each at 4 spp: its squared error against a render of many samples.
+    let reference = render_film(&scene, nee_is, 1024);
+    let error = |film: &Film| {
+        let d = film.pixels.iter().zip(&reference.pixels).map(|(a, b)| f64::from((a.x - b.x).powi(2)));
+        d.sum::<f64>() / film.pixels.len() as f64
+    };
+    let (alone, weighed) = (error(&render_film(&scene, nee_is, 4)), error(&render_film(&scene, mis, 4)));
+    assert!(weighed < 0.5 * alone, "squared error at 4 spp: {weighed} with MIS, {alone} with light samples alone");
+}
+
 /// A diffuse floor (y = 0) and a diffuse back wall (z = -1) under the course's square area light
 /// (edge 1, 0.4 above the floor, tilted): with MIS its light samples take only their share, and
 /// the directions drawn for the floor's and the wall's reflection model that cross the square

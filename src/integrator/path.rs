@@ -37,7 +37,10 @@
 //! sampled by NEE (as their `Sampler` asks) and seen by rays that escape, weighed like emission.
 //!
 //! Paths send at most `MaxRecursionDepth` rays on from their surfaces (the last surface still
-//! samples the lights, as the references show); with `RussianRoulette` there is no limit (the
+//! samples the lights, as the references show; with MIS, in a scene lit by a mesh light, it also
+//! draws its model's direction, whose ray counts only the MIS share of the emission it reaches,
+//! so that its light samples are weighed as every other vertex's are: [`weighs_last`]); with
+//! `RussianRoulette` there is no limit (the
 //! course's references do not), but from bounce `MinRecursionDepth` on continue with probability
 //! `q = min(1, max channel of the throughput)` and divide by it. `SplittingFactor` N traces N
 //! directions from a camera ray's first hit, each weighted 1/N. Light travelling inside a
@@ -68,7 +71,7 @@ use crate::light::{Light, LightSample};
 use crate::material::brdf::lanes;
 use crate::material::{Bsdf, Emitter, Material};
 use crate::sampling::warp::{self, Frame};
-use crate::scene::Scene;
+use crate::scene::{Hit, Scene};
 use crate::texture::RayCone;
 use glam::{Vec2, Vec3};
 
@@ -166,6 +169,10 @@ fn walk(
             l += st.beta * escaped(scene, &st, params);
             return l;
         };
+        if st.depth > max_depth {
+            past_last(scene, &mut st, &hit, params, &mut l);
+            return l;
+        }
         let s = Surface::new(scene, &st.ray, &hit, st.cone);
         let Some(v) = arrive(scene, &mut st, &s, hit.t, max_depth, params, &mut l) else { return l };
         if v.nee {
@@ -217,8 +224,12 @@ struct Vertex {
     /// model (for the MIS weights: 0 at the last vertex, where no direction follows).
     nee: bool,
     p_model: f32,
-    /// Whether this is the path's last vertex: it still samples the lights, and sends no ray on.
+    /// Whether the path sends no ray on from here: its last vertex without MIS.
     at_end: bool,
+    /// Whether this is the path's last vertex: it still samples the lights; with MIS it also
+    /// draws its model's direction (a specular choice ends the path), and the ray that follows
+    /// only counts the MIS share of the emission it reaches (see [`arrive`]).
+    last: bool,
 }
 
 /// What a path does where its ray meets the surface `s` at distance `t_hit`: the square
@@ -250,14 +261,46 @@ fn arrive(
     // From here on the cone is the one the rays leaving this hit start with.
     st.cone = st.cone.at(t_hit);
     *l += st.beta * emission(scene, s, st, params);
-    let at_end = st.depth >= max_depth;
-    if at_end && !params.next_event {
+    let last = st.depth >= max_depth;
+    if last && !params.next_event {
         return None;
     }
     let (bsdf, lit, p_delta) = model_and_delta(s);
+    let at_end = last && !(params.mis != Mis::Off && weighs_last(scene));
     let p_model = if at_end { 0.0 } else { (1.0 - p_delta).max(0.0) };
     let lambertian = bsdf.lambertian();
-    Some(Vertex { bsdf, p_delta, lambertian, nee: params.next_event && lit, p_model, at_end })
+    Some(Vertex { bsdf, p_delta, lambertian, nee: params.next_event && lit, p_model, at_end, last })
+}
+
+/// Whether a path's last vertex draws its model's direction (with MIS: [`Vertex::last`]), so
+/// that its light samples are weighed against it as every other vertex's are: where some light
+/// is a mesh, whose samples (by area over its faces) grow as `1 / d^2` near it. Without that
+/// direction a light sample at the last vertex counts in full, and those near a light box were
+/// the course Cornell box's fireflies (one seed's pixel of 695 where the converged render has
+/// 0.5; its largest squared errors 3e3-6e5 at 14 spp in three seeds of four, 270 with the
+/// direction). Every other light's samples stay bounded (points; squares and spheres by solid
+/// angle), and there the extra ray costs more than it gains (veach-ajar's square: 7% more time for
+/// 0.2% less error; BENCH-journal.md).
+#[inline]
+fn weighs_last(scene: &Scene) -> bool {
+    scene.lights.iter().any(|l| matches!(l, Light::Mesh(_)))
+}
+
+/// What the ray drawn at a path's last vertex (with MIS: [`Vertex::last`]) brings where it meets
+/// the surface of `hit`, added to `l`: the squares it crossed and the MIS share of what the
+/// surface emits, as [`arrive`] adds them; the path ends there. (The surface is worked out only
+/// where it emits.)
+#[inline(always)]
+fn past_last(scene: &Scene, st: &mut PathState, hit: &Hit, params: &PathParams, l: &mut Vec3) {
+    *l += st.beta * squares_crossed(scene, st, hit.t, params);
+    if scene.hit_material(hit).emitter.is_none() {
+        return;
+    }
+    if let Some(c) = st.medium {
+        st.beta *= (-c * hit.t).exp();
+    }
+    let s = Surface::new(scene, &st.ray, hit, st.cone);
+    *l += st.beta * emission(scene, &s, st, params);
 }
 
 /// Whether Russian roulette may stop a path at bounce `depth`.
@@ -542,7 +585,11 @@ fn scatter(
     let depth = st.depth;
     let glossy = |event: u32| ctx.get_random(depth, event);
     if choice < p_delta {
-        // The specular part: one of its lobes, by weight.
+        // The specular part (nothing at the last vertex, whose ray only weighs light samples):
+        // one of its lobes, by weight.
+        if v.last {
+            return None;
+        }
         let pick = (choice / p_delta).min(1.0 - f32::EPSILON);
         let (sample, lobe) = s.m.sample_delta(s.wo, s.ns, s.front, pick, glossy)?;
         let medium = if !lobe.transmitted {

@@ -532,6 +532,18 @@ impl Scene {
         SurfaceInteraction { p, ng, ns, material: obj.material_at(hit.local.slot), primitive, light: None }
     }
 
+    /// The material of the surface at a hit (what [`Scene::interaction`] names, without the
+    /// rest of it).
+    #[inline(always)]
+    pub fn hit_material(&self, hit: &Hit) -> &Material {
+        let m = if hit.plane {
+            self.planes[hit.index as usize].material
+        } else {
+            self.objects[hit.index as usize].material_at(hit.local.slot)
+        };
+        &self.materials[m as usize]
+    }
+
     /// The surface parameterisation at a hit (see [`crate::geometry::interaction`]).
     #[inline(always)]
     pub fn uv_geometry(&self, ray: &Ray, hit: &Hit) -> UvGeometry {

@@ -21,7 +21,7 @@
 
 use super::{
     CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, brought, by_model, escaped,
-    light_origin, max_depth, pick_light, roulette_at, scatter, start, survives, walk,
+    light_origin, max_depth, past_last, pick_light, roulette_at, scatter, start, survives, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
@@ -119,6 +119,11 @@ fn bounce(
             *live &= !(1 << i);
             continue;
         };
+        if depth > max_depth {
+            past_last(scene, st, hit, params, &mut out[i]);
+            *live &= !(1 << i);
+            continue;
+        }
         let s = surfaces[i].insert(Surface::new(scene, &st.ray, hit, st.cone));
         match arrive(scene, st, s, hit.t, max_depth, params, &mut out[i]) {
             Some(v) => {
@@ -190,9 +195,11 @@ fn bounce(
             out[i] += st[i].beta * direct[i];
         }
     }
-    // The last vertices send no ray on.
-    if depth >= max_depth {
-        *live = 0;
+    // The last vertices send no ray on (but with MIS, see `Vertex::last`).
+    for i in lanes(*live) {
+        if vertex(i).at_end {
+            *live &= !(1 << i);
+        }
     }
     let roulette = roulette_at(depth, params);
     // The choice's numbers, drawn only where they decide something (as walk does).
