@@ -66,6 +66,7 @@
 
 use super::surface::Surface;
 use super::{Options, RayStats, SampleCtx};
+use crate::accel::aabb::slab;
 use crate::geometry::Ray;
 use crate::light::{Light, LightSample};
 use crate::material::brdf::lanes;
@@ -163,6 +164,9 @@ fn walk(
 ) -> Vec3 {
     let max_depth = max_depth(scene, params);
     loop {
+        if st.depth > max_depth && !may_bring_emission(scene, &st.ray) {
+            return l;
+        }
         stats.rays += 1;
         let cull = opts.cull_backfaces && st.depth == 0 && st.medium.is_none();
         let Some(hit) = scene.intersect(&st.ray, f32::INFINITY, cull) else {
@@ -284,6 +288,16 @@ fn arrive(
 #[inline]
 fn weighs_last(scene: &Scene) -> bool {
     scene.lights.iter().any(|l| matches!(l, Light::Mesh(_)))
+}
+
+/// Whether the ray drawn at a path's last vertex can meet an emitter ([`Scene::emitter_bounds`]):
+/// where not, it is not traced, as it would bring nothing.
+#[inline(always)]
+fn may_bring_emission(scene: &Scene, ray: &Ray) -> bool {
+    match scene.emitter_bounds {
+        Some(b) => slab(b.min, b.max, ray.o, ray.d.recip(), f32::INFINITY).is_some(),
+        None => true,
+    }
 }
 
 /// What the ray drawn at a path's last vertex (with MIS: [`Vertex::last`]) brings where it meets

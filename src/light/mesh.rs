@@ -22,6 +22,7 @@
 
 use super::lanes::LightSamples;
 use super::{LightSample, SHADOW_REACH, towards, towards8};
+use crate::accel::aabb::Aabb;
 use crate::geometry::packet::{F8, LANES, V8, lanes};
 use glam::{Vec2, Vec3, Vec4};
 
@@ -130,6 +131,11 @@ impl MeshLight {
 
     pub fn triangle_count(&self) -> usize {
         self.corners.len()
+    }
+
+    /// The box around the mesh's triangles.
+    pub fn bounds(&self) -> Aabb {
+        self.corners.iter().zip(&self.edges).fold(Aabb::EMPTY, |b, (&a, &[e1, e2])| b.grow(a).grow(a + e1).grow(a + e2))
     }
 
     /// A point of the mesh drawn with `u`: the triangle by `u.x` (reused, rescaled, inside it),

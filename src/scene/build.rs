@@ -83,6 +83,10 @@ pub struct Scene {
     /// The course's square area lights among `lights`: not geometry, but the path tracer's
     /// multiple importance sampling finds them along its rays ([`crate::integrator::path`]).
     pub squares: Vec<AreaLight>,
+    /// A box around every emitter that rays can find, where they are all light meshes (no
+    /// light sphere, environment or square light), a little larger than them: a ray that misses
+    /// it brings no emission wherever it ends. `None` where that cannot be said.
+    pub emitter_bounds: Option<Aabb>,
     pub materials: Vec<Material>,
     /// Finite objects, in top-level BVH slot order.
     pub objects: Vec<Object>,
@@ -230,6 +234,7 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         cameras: desc.cameras.clone(),
         ambient: desc.ambient,
         squares: lights.iter().filter_map(|l| if let Light::Area(a) = l { Some(*a) } else { None }).collect(),
+        emitter_bounds: emitter_bounds(&lights),
         lights,
         environments,
         materials: desc.materials.clone(),
@@ -243,6 +248,25 @@ pub fn build_with(desc: &SceneDesc, cache: &GeometryCache, opts: &BuildOptions) 
         file_objects: desc.meshes.len() + desc.spheres.len(),
     };
     Ok((scene, warnings))
+}
+
+/// [`Scene::emitter_bounds`] of a scene's lights: their light meshes' box, grown by a
+/// thousandth of its size (and a millionth of its distance from the origin) against the
+/// rounding of a slab test of rays that meet an emitter at its edge.
+fn emitter_bounds(lights: &[Light]) -> Option<Aabb> {
+    let mut b = Aabb::EMPTY;
+    for light in lights {
+        match light {
+            Light::Mesh(m) => b = b.union(m.bounds()),
+            Light::Point(_) | Light::Directional(_) | Light::Spot(_) => {}
+            Light::Area(_) | Light::Sphere(_) | Light::Environment(_) => return None,
+        }
+    }
+    if b.is_empty() {
+        return Some(b);
+    }
+    let margin = (b.max - b.min).max_element() * 1e-3 + b.min.abs().max(b.max.abs()).max_element() * 1e-6;
+    Some(Aabb::new(b.min - margin, b.max + margin))
 }
 
 /// Up to this many placed triangles, static mesh objects are merged into one world-space mesh

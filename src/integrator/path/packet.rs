@@ -21,7 +21,7 @@
 
 use super::{
     CHOICE, DIRECTION, FIRST_LIGHT, PathParams, PathState, Unshadowed, Vertex, arrive, brought, by_model, escaped,
-    light_origin, max_depth, past_last, pick_light, roulette_at, scatter, start, survives, walk,
+    light_origin, max_depth, may_bring_emission, past_last, pick_light, roulette_at, scatter, start, survives, walk,
 };
 use crate::geometry::Ray;
 use crate::geometry::packet::{LANES, RayPacket, lanes};
@@ -96,6 +96,13 @@ fn bounce(
     ctx: &LaneCtx,
     stats: &mut RayStats,
 ) {
+    if depth > max_depth {
+        for i in lanes(*live) {
+            if !may_bring_emission(scene, &st[i].ray) {
+                *live &= !(1 << i);
+            }
+        }
+    }
     stats.rays += live.count_ones() as u64;
     // Camera rays start outside every dielectric: walk's culling condition for the packet.
     let cull = opts.cull_backfaces && depth == 0;
