@@ -97,10 +97,14 @@ fn bounce(
     stats: &mut RayStats,
 ) {
     if depth > max_depth {
+        // The rays of the last vertices (see `Vertex::last`) that can meet an emitter.
         for i in lanes(*live) {
             if !may_bring_emission(scene, &st[i].ray) {
                 *live &= !(1 << i);
             }
+        }
+        if *live == 0 {
+            return;
         }
     }
     stats.rays += live.count_ones() as u64;
