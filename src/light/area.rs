@@ -157,8 +157,6 @@ impl AreaLight {
         Some(LightSample { wi, dist, weight: self.radiance * r.solid_angle, pdf, delta: false })
     }
 
-    /// The density of a sample drawn as `how` says ([`AreaLight::sample_li`] or
-    /// [`AreaLight::sample_li_seen`]) being the unit direction `wi` from `from`.
     /// [`AreaLight::sample_li_seen`] from each lane `i` of `mask` at `from[i]`, drawn with
     /// `u[i]`: the spherical rectangle of all lanes at once, each lane bit for bit its own
     /// sample (the same operations in the same order; the C library's sine and cosine lane by
@@ -221,6 +219,8 @@ impl AreaLight {
         out
     }
 
+    /// The density of a sample drawn as `how` says ([`AreaLight::sample_li`] or
+    /// [`AreaLight::sample_li_seen`]) being the unit direction `wi` from `from`.
     #[inline]
     pub fn pdf_li_with(&self, from: Vec3, wi: Vec3, how: LightSampling) -> f32 {
         match how {
