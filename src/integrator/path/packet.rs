@@ -144,8 +144,6 @@ fn bounce(
             None => *live &= !(1 << i),
         }
     }
-    let vertex = |i: usize| vertices[i].as_ref().expect("a live lane has a vertex");
-    let surface = |i: usize| surfaces[i].as_ref().expect("a live lane has a surface");
     // A bounce's samples of one event for every lane at once (each lane's own draw, bit for bit)
     // are `ctx.draw(Dim::bounce(depth, event))`: called here, not through a closure, which would
     // be compiled for the baseline CPU apart from the AVX2 tile loop (see `NeeLanes::sample`).
@@ -155,7 +153,8 @@ fn bounce(
         // Where each lane samples the lights from, for all lanes at once.
         let (mut p, mut origin, mut normal) = ([Vec3::ZERO; LANES], [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
         for i in lanes(nee) {
-            (p[i], origin[i], normal[i]) = (surface(i).it.p, light_origin(surface(i)), vertex(i).bsdf.n);
+            let s = live_lane(&surfaces, i);
+            (p[i], origin[i], normal[i]) = (s.it.p, light_origin(s), live_lane(&vertices, i).bsdf.n);
         }
         let at = NeeLanes {
             p,
@@ -208,13 +207,16 @@ fn bounce(
     }
     // The last vertices send no ray on (but with MIS, see `Vertex::last`).
     for i in lanes(*live) {
-        if vertex(i).at_end {
+        if live_lane(&vertices, i).at_end {
             *live &= !(1 << i);
         }
     }
     let roulette = roulette_at(depth, params);
     // The choice's numbers, drawn only where they decide something (as walk does).
-    let choices = lanes(*live).any(|i| vertex(i).p_delta > 0.0) || roulette;
+    let mut choices = roulette;
+    for i in lanes(*live) {
+        choices |= live_lane(&vertices, i).p_delta > 0.0;
+    }
     let choice = if choices { ctx.draw(Dim::bounce(depth, CHOICE)) } else { [Vec2::ONE; LANES] };
     let directions = if *live != 0 { ctx.draw(Dim::bounce(depth, DIRECTION)) } else { [Vec2::ZERO; LANES] };
     // The lanes that go on by a Lambertian model (importance-sampled) draw their directions
@@ -222,7 +224,7 @@ fn bounce(
     let (mut lambertian, mut normal, mut kd) = (0u32, [Vec3::ZERO; LANES], [Vec3::ZERO; LANES]);
     let mut picked = [0.0f32; LANES];
     for i in lanes(*live) {
-        let v = vertex(i);
+        let v = live_lane(&vertices, i);
         let u = if v.p_delta > 0.0 || roulette { choice[i] } else { Vec2::ONE };
         if roulette && !survives(&mut st[i], u) {
             *live &= !(1 << i);
@@ -237,21 +239,29 @@ fn bounce(
     let drawn =
         if lambertian != 0 { sample_lambertian_lanes(lambertian, &normal, &kd, &directions) } else { [None; LANES] };
     for i in lanes(*live) {
-        let v = vertex(i);
+        let v = live_lane(&vertices, i);
         let next = if lambertian >> i & 1 == 1 {
             // (A match, not `and_then`, whose closure is compiled for the baseline CPU.)
             match drawn[i] {
-                Some(b) => by_model(surface(i), v, &st[i], params, b.wi, b.f, b.pdf),
+                Some(b) => by_model(live_lane(&surfaces, i), v, &st[i], params, b.wi, b.f, b.pdf),
                 None => None,
             }
         } else {
-            scatter(surface(i), v, &st[i], params, picked[i], &ctx.lane(i), || directions[i])
+            scatter(live_lane(&surfaces, i), v, &st[i], params, picked[i], &ctx.lane(i), || directions[i])
         };
         match next {
             Some(next) => st[i] = next,
             None => *live &= !(1 << i),
         }
     }
+}
+
+/// Lane `i`'s entry of one of a bounce's per-lane arrays (surfaces, vertices), which every live
+/// lane has. (A function, not a closure: closures over these arrays fell out of line, compiled
+/// for the baseline CPU and called from the AVX2 tile loop at every use; see `NeeLanes::sample`.)
+#[inline(always)]
+fn live_lane<T>(entries: &[Option<T>; LANES], i: usize) -> &T {
+    entries[i].as_ref().expect("a live lane has a surface and a vertex")
 }
 
 /// Where a packet's lanes sample the lights from (next-event estimation at one bounce): their
@@ -287,8 +297,7 @@ impl NeeLanes<'_, '_> {
         let drawn = light.sample_li_surface_with_lanes(mask, &self.p, &self.origin, &self.normal, u, self.how);
         for i in lanes(drawn.mask) {
             let ls = drawn.get(i).expect("a lane of the mask has a sample");
-            let (s, v) = (self.surfaces[i].as_ref(), self.vertices[i].as_ref());
-            let (s, v) = (s.expect("a lane with a sample has a surface"), v.expect("and a vertex"));
+            let (s, v) = (live_lane(self.surfaces, i), live_lane(self.vertices, i));
             if let Some(shadow) = brought(ls, self.origin[i], choice, s, v, &self.st[i], self.params, stats) {
                 into.set(i, shadow);
             }
